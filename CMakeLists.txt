@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+project(sedem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SEDEM_TESTS "Build the test suite" ON)
+option(SEDEM_BENCH "Build the benchmarks" OFF)
+option(SEDEM_NATIVE "Tune for this CPU (-march=native)" OFF)
+
+find_package(OpenMP REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Release: fast, but keep IEEE semantics (no -ffast-math): results must be reproducible bit for bit.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
+if(SEDEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE SEDEM_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SEDEM_COMMIT)
+  set(SEDEM_COMMIT "unknown")
+endif()
+
+file(GLOB_RECURSE SEDEM_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+add_library(sedem_lib STATIC ${SEDEM_LIB_SOURCES})
+target_include_directories(sedem_lib PUBLIC src)
+target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
+                                              SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 tomlplusplus::tomlplusplus
+                                      nlohmann_json::nlohmann_json)
+
+add_executable(sedem src/app/main.cpp)
+target_link_libraries(sedem PRIVATE sedem_lib)
+
+if(SEDEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SEDEM_BENCH)
+  add_subdirectory(bench)
+endif()

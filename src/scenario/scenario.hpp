@@ -1,0 +1,123 @@
+// The validated, fully resolved description of one simulation (every default filled in).
+// Built from TOML by scenario/loader.cpp; read by the engine and the writers. SI units throughout.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sedem {
+
+// DLVO parameters for K_ad (PHYSICS.md §5). Information route to the adhesion coefficient.
+struct DlvoParams {
+  double hamaker = 1e-20;             // A [J]
+  double separation = 4e-10;          // H0 [m]
+  double valence = 2;                 // z [1]
+  double surface_potential = 0.025;   // psi0 [V]
+  double temperature = 293;           // T [K]
+  double salt_concentration = 1e-3;   // c [mol/L]
+  double permittivity = 80;           // relative permittivity eps [1]
+  std::string form = "consistent";    // "consistent" | "literal" (eq. 4 as printed)
+};
+
+struct Material {
+  double density = 2500;              // rho_p [kg/m^3]
+  double youngs_modulus = 1e11;       // E [Pa]
+  double poisson_ratio = 0.2;         // nu [1]
+  double restitution_energy = 0.9;    // B [1], energy ratio per collision
+  double friction = 0.1;              // k_fr [1]
+  double adhesion = 0;                // K_ad [N/m]
+  std::optional<DlvoParams> dlvo;     // if set, adhesion was computed from it
+};
+
+// Size distribution of one species.
+struct SizeDistribution {
+  std::string kind = "mono";          // "mono" | "discrete" | "lognormal"
+  double radius = 5e-5;               // mono [m]
+  std::vector<double> radii;          // discrete [m]
+  std::vector<double> fractions;      // discrete: volume fractions of the species' volume (sum 1)
+  double median = 5e-5;               // lognormal median radius [m]
+  double sigma_ln = 0.3;              // lognormal sigma of ln r [1]
+  double min_factor = 0.5;            // lognormal truncation, lower bound / median [1]
+  double max_factor = 2.0;            // lognormal truncation, upper bound / median [1]
+};
+
+struct Species {
+  std::string name;
+  SizeDistribution distribution;
+  double volume_fraction = 0;         // of the box W^2 * L0; used when count == 0
+  std::int64_t count = 0;             // number of particles; 0 = derive from volume_fraction
+  Material material;                  // resolved: global [material] with per-species overrides
+};
+
+struct Scenario {
+  std::string source_file;            // path of the TOML file (for messages)
+
+  // [run]
+  double duration = 1.0;              // [s]
+  std::uint64_t seed = 1;
+  std::string output = "output";      // output directory
+
+  // [domain]
+  double width = 1e-3;                // W [m], box is [0,W]^2 x [0, inf)
+  double height = 1e-2;               // L0 [m], initial suspension height
+  std::string lateral = "walls";      // "walls" | "periodic"
+  double side_wall_friction = 0;      // [1]; 0 = frictionless side walls (eq. 9)
+
+  // [fluid]
+  double fluid_density = 1000;        // [kg/m^3]
+  double viscosity = 1e-3;            // mu0 [Pa s]
+  std::string viscosity_model = "krieger-dougherty";  // | "constant"
+  std::optional<double> fixed_concentration;  // C_KD; empty = "domain" average
+  double concentration_cap = 0.55;    // [1]
+  double fluid_velocity_z = 0;        // v_l [m/s] (0 in sedimentation)
+
+  // [gravity]
+  double g = 9.81;                    // [m/s^2]
+  bool buoyancy = true;
+  double tilt = 0;                    // rotation of gravity about the y axis [rad] (incline tests)
+
+  // [material] and [[species]]
+  Material material;
+  std::vector<Species> species;
+
+  // [insertion]
+  std::string insertion_mode = "random";  // "random" | "file" | "column"
+  std::string insertion_file;             // CSV x,y,z,radius[,species]
+  double gap = -1;                        // random: g_min [m]; column: g0 [m]; resolved (> 0) after load
+  std::int64_t column_count = 10;         // column: number of particles
+  std::int64_t max_attempts = 100000000;  // random: total rejection attempts
+
+  // [contact]
+  std::string hertz = "standard";         // | "paper" (k_H x sqrt 2)
+  double switch_band = 1e-4;              // v_h / v_t [1]; 0 = literal switch
+  double tangential_damping = 0.1;        // zeta_t [1]
+  std::string friction_model = "spring";  // | "regularized" (research option, PHYSICS §6)
+  double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"
+
+  // [walls]
+  double bottom_friction = -1;            // [1]; resolved from material.friction if < 0
+  double bottom_adhesion = -1;            // [N/m]; resolved from material.adhesion if < 0
+  bool rigid_walls = false;               // E*_wall = E/(1-nu^2) instead of same-material
+
+  // [time_step]
+  std::string dt_mode = "adaptive";       // | "fixed"
+  double dt_value = 0;                    // fixed dt [s]
+  double collision_fraction = 0.02;       // k_c [1]
+  double stiffness_fraction = 0.2;        // c_s [1]
+  double drag_fraction = 0.05;            // [1]
+  double max_growth = 0.02;               // dt may rise by this fraction per step [1]
+  bool exact_drag = false;                // split exact drag v <- v_l + (v-v_l) exp(-dt/tau)
+
+  // [neighbor]
+  double skin = -1;                       // Verlet skin [m]; resolved to 0.2 * d_max if < 0
+
+  // [output]
+  double timeseries_interval = 1e-3;      // [s]
+  double snapshot_interval = 0;           // [s]; 0 = only initial and final
+  std::vector<std::int64_t> track;        // particle ids
+  double track_interval = 1e-3;           // [s]
+  double progress_interval = 2.0;         // wall seconds between progress lines
+};
+
+}  // namespace sedem

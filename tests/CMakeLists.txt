@@ -1,0 +1,23 @@
+# Test suite. Every tests/**/*.cpp except tests/slow/ goes into sedem_tests (labels unit/validation);
+# tests/slow/*.cpp goes into sedem_slow_tests (label slow, run by `make test-slow`).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB_RECURSE SEDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER SEDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/slow/.*")
+file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
+
+add_executable(sedem_tests ${SEDEM_TEST_SOURCES})
+target_link_libraries(sedem_tests PRIVATE sedem_lib GTest::gtest GTest::gtest_main)
+target_compile_definitions(sedem_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               SEDEM_BINARY="$<TARGET_FILE:sedem>")
+add_dependencies(sedem_tests sedem)
+gtest_discover_tests(sedem_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+if(SEDEM_SLOW_SOURCES)
+  add_executable(sedem_slow_tests ${SEDEM_SLOW_SOURCES})
+  target_link_libraries(sedem_slow_tests PRIVATE sedem_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(sedem_slow_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                      SEDEM_BINARY="$<TARGET_FILE:sedem>")
+  gtest_discover_tests(sedem_slow_tests PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60)
+endif()
