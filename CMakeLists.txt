@@ -50,3 +50,6 @@ endif()
 if(SEDEM_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `sedem plot` runs the script copied beside the binary.
+configure_file(python/sedem_plot.py ${CMAKE_BINARY_DIR}/python/sedem_plot.py COPYONLY)

@@ -1,1 +1,111 @@
-int main(){return 0;}
+// sedem command line: run, check, validate, plot, help. Input errors exit with status 2, faults with 1.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "app/runner.hpp"
+#include "app/validate.hpp"
+#include "core/error.hpp"
+#include "scenario/loader.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The plotting script is copied beside the binary at build time (build/python/sedem_plot.py).
+fs::path plot_script() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (const fs::path& candidate : {exe.parent_path() / "python" / "sedem_plot.py",
+                                    exe.parent_path().parent_path() / "python" / "sedem_plot.py"})
+    if (fs::exists(candidate)) return candidate;
+  return {};
+}
+
+sedem::Scenario load(const std::string& file, const std::vector<std::string>& sets) {
+  auto result = sedem::load_scenario(file, sets);
+  for (const auto& w : result.warnings) fmt::print(stderr, "sedem: warning: {}\n", w);
+  return std::move(result.scenario);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sedem: discrete element simulation of suspension sedimentation and filter-cake consolidation"};
+  app.set_version_flag("--version", fmt::format("sedem {} ({}, {})", SEDEM_VERSION, SEDEM_COMMIT, SEDEM_COMPILER));
+  app.require_subcommand(1);
+
+  std::string file;
+  std::vector<std::string> sets;
+  std::string output;
+  int threads = 0;
+  bool force = false, quiet = false;
+
+  auto* run = app.add_subcommand("run", "run a scenario file");
+  run->add_option("file", file, "scenario file (TOML)")->required();
+  run->add_option("--set", sets, "override a key, e.g. --set material.adhesion=100 (repeatable)");
+  run->add_option("--output,-o", output, "output directory (default: [run] output)");
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--force", force, "replace an existing run in the output directory");
+  run->add_flag("--quiet,-q", quiet, "no progress line");
+
+  auto* check = app.add_subcommand("check", "validate a scenario and print its characteristic numbers");
+  check->add_option("file", file, "scenario file (TOML)")->required();
+  check->add_option("--set", sets, "override a key (repeatable)");
+
+  auto* validate = app.add_subcommand("validate", "run the built-in physics checks and print a table");
+  validate->add_option("--threads,-j", threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
+
+  std::string plot_dir;
+  auto* plot = app.add_subcommand("plot", "draw the figures of a run directory (matplotlib)");
+  plot->add_option("dir", plot_dir, "run directory")->required();
+
+  auto* help = app.add_subcommand("help", "print this help");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  try {
+    if (*help) {
+      std::cout << app.help();
+      return 0;
+    }
+    if (*run) {
+      sedem::app::RunOptions options{output, threads, force, quiet};
+      sedem::app::run_scenario(load(file, sets), options);
+      return 0;
+    }
+    if (*check) {
+      sedem::app::print_check(load(file, sets));
+      fmt::print("scenario is valid\n");
+      return 0;
+    }
+    if (*validate) return sedem::app::run_validation(threads, std::cout) ? 0 : 1;
+    if (*plot) {
+      const fs::path script = plot_script();
+      if (script.empty()) {
+        fmt::print(stderr, "sedem: plot: cannot find python/sedem_plot.py beside the sedem binary\n");
+        return 1;
+      }
+      const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), plot_dir);
+      const int rc = std::system(cmd.c_str());
+      return rc == 0 ? 0 : (WIFEXITED(rc) ? WEXITSTATUS(rc) : 1);
+    }
+  } catch (const sedem::InputError& e) {
+    for (const auto& m : e.messages()) fmt::print(stderr, "sedem: error: {}\n", m);
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "sedem: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

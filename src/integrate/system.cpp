@@ -1,0 +1,452 @@
+// Setup of the species tables, the force loop over the full pair list and the planes, and the
+// velocity-Verlet step: half-kick -> drift -> contact detection -> forces -> half-kick (PHYSICS.md §2).
+#include "integrate/system.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "physics/body/drag.hpp"
+#include "parallel/for_each.hpp"
+#include "physics/contact/effective.hpp"
+
+namespace sedem {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Unlike-species mixing of B, k_fr and K_ad: geometric mean (equal species keep their own value).
+double mix(double a, double b) { return a == b ? a : std::sqrt(a * b); }
+
+}  // namespace
+
+System::System(const Scenario& s, Particles particles) : p_(std::move(particles)) {
+  const std::size_t n = p_.size();
+  box_ = {s.width, s.lateral == "periodic"};
+  ns_ = std::max<int>(1, static_cast<int>(s.species.size()));
+  auto material = [&](int a) -> const Material& {
+    return s.species.empty() ? s.material : s.species[static_cast<std::size_t>(a)].material;
+  };
+
+  // Masses from the species densities.
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = p_.radius[i];
+    p_.mass[i] = material(p_.species[i]).density * (4.0 / 3.0) * units::pi * r * r * r;
+    p_.inv_mass[i] = 1.0 / p_.mass[i];
+  }
+
+  // Pair and wall tables (§3).
+  e_eff_.resize(ns_ * ns_);
+  g8_eff_ = restitution_ = friction_ = adhesion_ = e_eff_;
+  wall_e_eff_.resize(ns_);
+  wall_g8_eff_ = species_restitution_ = weight_factor_ = wall_e_eff_;
+  for (int a = 0; a < ns_; ++a) {
+    const Material& ma = material(a);
+    for (int b = 0; b < ns_; ++b) {
+      const Material& mb = material(b);
+      const int k = a * ns_ + b;
+      e_eff_[k] = physics::effective_youngs(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus, mb.poisson_ratio);
+      g8_eff_[k] = 8 * physics::effective_shear(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus, mb.poisson_ratio);
+      restitution_[k] = mix(ma.restitution_energy, mb.restitution_energy);
+      friction_[k] = mix(ma.friction, mb.friction);
+      adhesion_[k] = mix(ma.adhesion, mb.adhesion);
+    }
+    const double e = ma.youngs_modulus, nu = ma.poisson_ratio;
+    if (s.rigid_walls) {
+      wall_e_eff_[a] = e / (1 - nu * nu);
+      wall_g8_eff_[a] = 8 * physics::shear_modulus(e, nu) / (2 - nu);
+    } else {
+      wall_e_eff_[a] = physics::effective_youngs(e, nu, e, nu);
+      wall_g8_eff_[a] = 8 * physics::effective_shear(e, nu, e, nu);
+    }
+    species_restitution_[a] = ma.restitution_energy;
+    weight_factor_[a] = s.buoyancy ? (ma.density - s.fluid_density) / ma.density : 1.0;
+  }
+  paper_hertz_ = s.hertz == "paper";
+  bottom_adhesion_ = s.bottom_adhesion;
+  wall_active_ = {true, !box_.periodic, !box_.periodic, !box_.periodic, !box_.periodic};
+  wall_friction_ = {s.bottom_friction, s.side_wall_friction, s.side_wall_friction, s.side_wall_friction,
+                    s.side_wall_friction};
+  for (int w = 0; w < kWallCount; ++w) {
+    if (!wall_active_[w]) continue;
+    walls_[w].unloading.assign(n, 0);
+    if (wall_friction_[w] > 0) {
+      walls_[w].xi_x.assign(n, 0.0);
+      walls_[w].xi_y.assign(n, 0.0);
+      walls_[w].xi_z.assign(n, 0.0);
+    }
+  }
+
+  // Fluid (§7): domain-average concentration unless fixed, Krieger–Dougherty viscosity.
+  double solid_volume = 0;
+  for (std::size_t i = 0; i < n; ++i) solid_volume += p_.mass[i] / material(p_.species[i]).density;
+  concentration_ = s.fixed_concentration ? *s.fixed_concentration : solid_volume / (s.width * s.width * s.height);
+  viscosity_ = s.viscosity_model == "constant" ? s.viscosity
+                                               : physics::krieger_dougherty(s.viscosity, concentration_, s.concentration_cap);
+  fluid_vz_ = s.fluid_velocity_z;
+  exact_drag_ = s.exact_drag;
+  gx_ = s.g * std::sin(s.tilt);
+  gz_ = -s.g * std::cos(s.tilt);
+
+  // Reference settling speed (largest particle) sets the switch dead band v_h = switch_band * v_t (§4).
+  max_radius_ = 0;
+  std::vector<double> species_rmax(ns_, 0.0), species_rmin(ns_, kInf);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int a = p_.species[i];
+    species_rmax[a] = std::max(species_rmax[a], p_.radius[i]);
+    species_rmin[a] = std::min(species_rmin[a], p_.radius[i]);
+    max_radius_ = std::max(max_radius_, p_.radius[i]);
+  }
+  v_settle_ = 0;
+  for (int a = 0; a < ns_; ++a) {
+    if (species_rmax[a] <= 0 || viscosity_ <= 0) continue;
+    const Material& m = material(a);
+    const double drho = s.buoyancy ? m.density - s.fluid_density : m.density;
+    v_settle_ = std::max(v_settle_, physics::stokes_velocity(species_rmax[a], drho, s.g, viscosity_));
+  }
+  law_.switch_velocity = s.switch_band * v_settle_;
+  law_.tangential_damping = s.tangential_damping;
+  law_.regularized_friction = s.friction_model == "regularized";
+  law_.regularization_velocity = s.regularization_velocity;
+  skin_ = s.skin;
+
+  // Constants of the time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes.
+  double m_min = kInf;
+  tau_min_ = kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    m_min = std::min(m_min, p_.mass[i]);
+    if (viscosity_ > 0) tau_min_ = std::min(tau_min_, p_.mass[i] / physics::stokes_coefficient(viscosity_, p_.radius[i]));
+  }
+  m_eff_min_ = 0.5 * m_min;
+  k_hertz_max_ = 0;
+  for (int a = 0; a < ns_; ++a) {
+    if (species_rmax[a] <= 0) continue;
+    k_hertz_max_ = std::max(k_hertz_max_, physics::hertz_stiffness(wall_e_eff_[a], species_rmax[a], paper_hertz_));
+    for (int b = 0; b < ns_; ++b) {
+      if (species_rmax[b] <= 0) continue;
+      const double r_eff = physics::effective_radius(species_rmax[a], species_rmax[b]);
+      k_hertz_max_ = std::max(k_hertz_max_, physics::hertz_stiffness(e_eff_[a * ns_ + b], r_eff, paper_hertz_));
+    }
+  }
+  adaptive_ = s.dt_mode != "fixed";
+  k_collision_ = s.collision_fraction;
+  c_stiffness_ = s.stiffness_fraction;
+  drag_fraction_ = s.drag_fraction;
+  max_growth_ = s.max_growth;
+
+  rebuild();
+  compute_forces(0.0);
+  update_motion_bounds();
+  if (adaptive_) {
+    dt_ = 0;
+    choose_dt();
+  } else {
+    dt_ = s.dt_value;
+  }
+}
+
+physics::PairParams System::pair_params(std::size_t i, std::size_t j) const {
+  const int k = p_.species[i] * ns_ + p_.species[j];
+  const double r_eff = physics::effective_radius(p_.radius[i], p_.radius[j]);
+  return {physics::hertz_stiffness(e_eff_[k], r_eff, paper_hertz_),
+          g8_eff_[k],
+          r_eff,
+          physics::effective_mass(p_.mass[i], p_.mass[j]),
+          restitution_[k],
+          friction_[k],
+          adhesion_[k] * physics::adhesion_radius(r_eff)};
+}
+
+physics::PairParams System::wall_params(std::size_t i, Wall w) const {
+  const int a = p_.species[i];
+  const double r = p_.radius[i];
+  const double adhesion = w == kBottom ? bottom_adhesion_ : 0.0;  // adhesion only at the floor (§5)
+  return {physics::hertz_stiffness(wall_e_eff_[a], r, paper_hertz_), wall_g8_eff_[a], r, p_.mass[i],
+          species_restitution_[a], wall_friction_[w], adhesion * physics::adhesion_radius(r)};
+}
+
+void System::plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const {
+  nx = ny = nz = 0;
+  switch (w) {
+    case kBottom: dist = p_.z[i]; nz = 1; break;
+    case kXLow: dist = p_.x[i]; nx = 1; break;
+    case kXHigh: dist = box_.width - p_.x[i]; nx = -1; break;
+    case kYLow: dist = p_.y[i]; ny = 1; break;
+    case kYHigh: dist = box_.width - p_.y[i]; ny = -1; break;
+    default: dist = kInf;
+  }
+}
+
+void System::rebuild() {
+  const auto t0 = std::chrono::steady_clock::now();
+  builder_.build(p_, box_, skin_, max_radius_, pairs_);
+  x_built_ = p_.x;
+  y_built_ = p_.y;
+  z_built_ = p_.z;
+  times_.neighbors += seconds_since(t0);
+}
+
+void System::compute_forces(double dt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = p_.size();
+  const bool has_external = !external_fx.empty();
+  const double drag_mu = exact_drag_ ? 0.0 : viscosity_;
+  // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion.
+  const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+    const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
+    const double weight = p_.mass[i] * weight_factor_[p_.species[i]];
+    const double drag = physics::stokes_coefficient(drag_mu, ri);
+    double fx = weight * gx_ - drag * vxi;
+    double fy = weight * gy_ - drag * vyi;
+    double fz = weight * gz_ - drag * (vzi - fluid_vz_);
+    if (has_external) {
+      fx += external_fx[i];
+      fy += external_fy[i];
+      fz += external_fz[i];
+    }
+    double stiffness = 0;
+
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.neighbors[k];
+      const double dx = neighbor::wrap_delta(xi - p_.x[j], box_), dy = neighbor::wrap_delta(yi - p_.y[j], box_),
+                   dz = zi - p_.z[j];
+      const double d2 = dx * dx + dy * dy + dz * dz, touch = ri + p_.radius[j];
+      if (d2 >= touch * touch) {  // apart: the contact's history is reset
+        pairs_.xi_x[k] = pairs_.xi_y[k] = pairs_.xi_z[k] = 0.0;
+        pairs_.unloading[k] = 0;
+        continue;
+      }
+      const double dist = std::sqrt(d2), inv = 1.0 / dist;
+      const auto c = physics::contact_force(
+          dx * inv, dy * inv, dz * inv, touch - dist, vxi - p_.vx[j], vyi - p_.vy[j], vzi - p_.vz[j], dt,
+          pair_params(i, j), law_, {pairs_.xi_x[k], pairs_.xi_y[k], pairs_.xi_z[k], pairs_.unloading[k]});
+      fx += c.fx;
+      fy += c.fy;
+      fz += c.fz;
+      stiffness += c.stiffness;
+    }
+
+    for (int w = 0; w < kWallCount; ++w) {
+      if (!wall_active_[w]) continue;
+      double dist, nx, ny, nz;
+      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
+      WallHistory& h = walls_[w];
+      if (dist >= ri) {
+        h.unloading[i] = 0;
+        if (!h.xi_x.empty()) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+        continue;
+      }
+      double none_x = 0, none_y = 0, none_z = 0;
+      const bool spring = !h.xi_x.empty();
+      const auto c = physics::contact_force(nx, ny, nz, ri - dist, vxi, vyi, vzi, dt, wall_params(i, static_cast<Wall>(w)),
+                                            law_,
+                                            {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
+                                             spring ? h.xi_z[i] : none_z, h.unloading[i]});
+      fx += c.fx;
+      fy += c.fy;
+      fz += c.fz;
+      stiffness += c.stiffness;
+    }
+
+    p_.fx[i] = fx;
+    p_.fy[i] = fy;
+    p_.fz[i] = fz;
+    acc[0] = std::max(acc[0], stiffness * p_.inv_mass[i]);
+  });
+  step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
+  times_.forces += seconds_since(t0);
+}
+
+void System::step() {
+  const std::size_t n = p_.size();
+  const double dt = dt_, half = 0.5 * dt;
+  auto t0 = std::chrono::steady_clock::now();
+
+  // Exact split drag (optional): v <- v_l + (v - v_l) exp(-h/tau) around each half-kick.
+  auto decay = [&](std::size_t i, double h) {
+    const double f = std::exp(-h * physics::stokes_coefficient(viscosity_, p_.radius[i]) * p_.inv_mass[i]);
+    p_.vx[i] *= f;
+    p_.vy[i] *= f;
+    p_.vz[i] = fluid_vz_ + (p_.vz[i] - fluid_vz_) * f;
+  };
+
+  // Half-kick and drift; track the largest displacement since the last list build.
+  const double trigger = 0.25 * skin_ * skin_;  // (skin/2)^2
+  const auto [max_shift2] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+    if (exact_drag_) decay(i, half);
+    const double a = half * p_.inv_mass[i];
+    p_.vx[i] += a * p_.fx[i];
+    p_.vy[i] += a * p_.fy[i];
+    p_.vz[i] += a * p_.fz[i];
+    p_.x[i] += dt * p_.vx[i];
+    p_.y[i] += dt * p_.vy[i];
+    p_.z[i] += dt * p_.vz[i];
+    if (box_.periodic) {
+      if (p_.x[i] < 0) p_.x[i] += box_.width; else if (p_.x[i] >= box_.width) p_.x[i] -= box_.width;
+      if (p_.y[i] < 0) p_.y[i] += box_.width; else if (p_.y[i] >= box_.width) p_.y[i] -= box_.width;
+    }
+    const double ux = neighbor::wrap_delta(p_.x[i] - x_built_[i], box_),
+                 uy = neighbor::wrap_delta(p_.y[i] - y_built_[i], box_), uz = p_.z[i] - z_built_[i];
+    acc[0] = std::max(acc[0], ux * ux + uy * uy + uz * uz);
+  });
+  times_.integration += seconds_since(t0);
+
+  if (max_shift2 > trigger) rebuild();
+  compute_forces(dt);
+
+  t0 = std::chrono::steady_clock::now();
+  parallel::for_each(n, [&](std::size_t i) {
+    const double a = half * p_.inv_mass[i];
+    p_.vx[i] += a * p_.fx[i];
+    p_.vy[i] += a * p_.fy[i];
+    p_.vz[i] += a * p_.fz[i];
+    if (exact_drag_) decay(i, half);
+  });
+  update_motion_bounds();
+  time_ += dt;
+  ++steps_;
+  if (adaptive_) choose_dt();
+  times_.integration += seconds_since(t0);
+}
+
+void System::update_motion_bounds() {
+  const auto [v2, a2] = parallel::max_reduce<2>(p_.size(), {0.0, 0.0}, [&](std::size_t i, std::array<double, 2>& acc) {
+    const double wz = p_.vz[i] - fluid_vz_;
+    acc[0] = std::max(acc[0], p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + wz * wz);
+    const double f2 = p_.fx[i] * p_.fx[i] + p_.fy[i] * p_.fy[i] + p_.fz[i] * p_.fz[i];
+    acc[1] = std::max(acc[1], f2 * p_.inv_mass[i] * p_.inv_mass[i]);
+  });
+  step_vmax_ = std::sqrt(v2);
+  step_amax_ = std::sqrt(a2);
+}
+
+System::DtCriteria System::dt_criteria() const {
+  DtCriteria c{kInf, kInf, kInf, kInf};
+  // Stiffness: c_s sqrt(m_i / sum_c (k_n + k_t)), the smallest over particles (the bound of §9 per particle).
+  if (std::isfinite(step_ratio_min_)) c.stiffness = c_stiffness_ * std::sqrt(step_ratio_min_);
+  if (std::isfinite(tau_min_)) c.drag = drag_fraction_ * tau_min_;
+  // Guard (not a physics criterion): no particle moves more than a tenth of the skin in one step.
+  const double reach = 0.1 * skin_;
+  if (step_vmax_ > 0 || step_amax_ > 0) {
+    const double by_speed = step_vmax_ > 0 ? reach / step_vmax_ : kInf;
+    const double by_accel = step_amax_ > 0 ? std::sqrt(2 * reach / step_amax_) : kInf;
+    c.motion = std::min(by_speed, by_accel);
+  }
+  // Collision: k_c t_c, t_c = 2.9432 delta_max / v_c, with the conservative v_c = 2 max|v - v_l| raised by
+  // what the largest acceleration adds within the step (a particle at rest next to a contact still hits it).
+  // v_c grows with dt, so dt is found by a short fixed-point iteration from above.
+  if (k_hertz_max_ > 0 && (step_vmax_ > 0 || step_amax_ > 0)) {
+    double dt = std::min({c.stiffness, c.drag, c.motion});
+    if (!std::isfinite(dt)) dt = 1.0;
+    for (int iteration = 0; iteration < 4; ++iteration) {
+      const double v_c = 2 * (step_vmax_ + step_amax_ * dt);
+      const double delta_max = std::pow(5 * m_eff_min_ * v_c * v_c / (4 * k_hertz_max_), 0.4);
+      c.collision = k_collision_ * 2.9432 * delta_max / v_c;
+      dt = std::min(dt, c.collision);
+    }
+  }
+  return c;
+}
+
+void System::choose_dt() {
+  const auto c = dt_criteria();
+  double dt = std::min({c.collision, c.stiffness, c.drag, c.motion});
+  if (!std::isfinite(dt)) dt = 1e-6;  // nothing moves and nothing acts: any step is exact
+  if (dt_ > 0) dt = std::min(dt, (1 + max_growth_) * dt_);
+  dt_ = dt;
+}
+
+void System::set_fixed_dt(double dt) {
+  adaptive_ = false;
+  dt_ = dt;
+}
+
+void System::refresh() {
+  rebuild();
+  compute_forces(0.0);
+  update_motion_bounds();
+}
+
+ContactSummary System::contact_summary() const {
+  const std::size_t n = p_.size();
+  ContactSummary out;
+  out.contacts.assign(n, 0);
+  out.elastic_sum.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.neighbors[k];
+      const double dx = neighbor::wrap_delta(p_.x[i] - p_.x[j], box_), dy = neighbor::wrap_delta(p_.y[i] - p_.y[j], box_),
+                   dz = p_.z[i] - p_.z[j];
+      const double touch = p_.radius[i] + p_.radius[j], dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (dist >= touch) continue;
+      const auto pp = pair_params(i, j);
+      const double delta = touch - dist, beta = pairs_.unloading[k] ? pp.restitution : 1.0;
+      ++out.contacts[i];
+      out.elastic_sum[i] += beta * pp.k_hertz * delta * std::sqrt(delta);
+      if (j > i) ++out.pair_contacts;
+      out.max_overlap_ratio = std::max(out.max_overlap_ratio, delta / std::min(p_.radius[i], p_.radius[j]));
+    }
+    for (int w = 0; w < kWallCount; ++w) {
+      if (!wall_active_[w]) continue;
+      double dist, nx, ny, nz;
+      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
+      if (dist >= p_.radius[i]) continue;
+      const auto pp = wall_params(i, static_cast<Wall>(w));
+      const double delta = p_.radius[i] - dist, beta = walls_[w].unloading[i] ? pp.restitution : 1.0;
+      const double f_el = beta * pp.k_hertz * delta * std::sqrt(delta);
+      ++out.contacts[i];
+      ++out.wall_contacts;
+      out.elastic_sum[i] += f_el;
+      if (w == kBottom) out.floor_force += f_el - pp.adhesion_force;
+      out.max_overlap_ratio = std::max(out.max_overlap_ratio, delta / p_.radius[i]);
+    }
+  }
+  return out;
+}
+
+EnergyBudget System::energy() const {
+  EnergyBudget e;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    e.kinetic += 0.5 * p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+    const double weight = p_.mass[i] * weight_factor_[p_.species[i]];
+    e.gravitational -= weight * (gx_ * p_.x[i] + gy_ * p_.y[i] + gz_ * p_.z[i]);
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.neighbors[k];
+      if (j < i) continue;
+      const double dx = neighbor::wrap_delta(p_.x[i] - p_.x[j], box_), dy = neighbor::wrap_delta(p_.y[i] - p_.y[j], box_),
+                   dz = p_.z[i] - p_.z[j];
+      const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (delta <= 0) continue;
+      const auto pp = pair_params(i, j);
+      e.elastic += physics::elastic_energy(delta, pp.k_hertz, pairs_.unloading[k] ? pp.restitution : 1.0);
+    }
+    for (int w = 0; w < kWallCount; ++w) {
+      if (!wall_active_[w]) continue;
+      double dist, nx, ny, nz;
+      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
+      const double delta = p_.radius[i] - dist;
+      if (delta <= 0) continue;
+      const auto pp = wall_params(i, static_cast<Wall>(w));
+      e.elastic += physics::elastic_energy(delta, pp.k_hertz, walls_[w].unloading[i] ? pp.restitution : 1.0);
+    }
+  }
+  return e;
+}
+
+double System::kinetic_energy() const { return energy().kinetic; }
+
+double System::max_speed() const {
+  double v2 = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    v2 = std::max(v2, p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  return std::sqrt(v2);
+}
+
+}  // namespace sedem

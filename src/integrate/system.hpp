@@ -1,0 +1,126 @@
+// The simulated system: particles, walls, pair list with contact history, and the translation-only
+// velocity-Verlet step with the adaptive time step (PHYSICS.md §2, §9).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "neighbor/pair_list.hpp"
+#include "physics/contact/contact_law.hpp"
+#include "scenario/scenario.hpp"
+
+namespace sedem {
+
+// Planes of the box. The bottom is z = 0 with normal +z; side walls are absent with periodic laterals.
+enum Wall : int { kBottom = 0, kXLow, kXHigh, kYLow, kYHigh, kWallCount };
+
+// Per particle and plane: hysteresis state and tangential spring (springs only on planes with friction).
+struct WallHistory {
+  std::vector<std::uint8_t> unloading;
+  std::vector<double> xi_x, xi_y, xi_z;
+};
+
+// Wall time spent per phase of the step [s].
+struct PhaseTimes {
+  double neighbors = 0, forces = 0, integration = 0;
+};
+
+// Per-particle contact information computed on demand from the current state (for output and analysis).
+struct ContactSummary {
+  std::vector<std::int32_t> contacts;   // contacts of each particle, walls included
+  std::vector<double> elastic_sum;      // sum of |f_el| over its contacts [N]
+  std::int64_t pair_contacts = 0;       // particle-particle contacts, each counted once
+  std::int64_t wall_contacts = 0;       // particle-plane contacts
+  double floor_force = 0;               // total normal force on the bottom plane [N] (f_el - F_ad summed)
+  double max_overlap_ratio = 0;         // max delta / r over all contacts
+};
+
+struct EnergyBudget {
+  double kinetic = 0;        // sum m v^2 / 2 [J]
+  double elastic = 0;        // Hertz energy on the current branches [J]
+  double gravitational = 0;  // -F_g . x summed [J]
+};
+
+class System {
+ public:
+  System(const Scenario& scenario, Particles particles);
+
+  // One velocity-Verlet step with the current dt, then the next dt is chosen (adaptive mode).
+  void step();
+
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double dt() const { return dt_; }
+  const Particles& particles() const { return p_; }
+  const neighbor::PairList& pairs() const { return pairs_; }
+  const WallHistory& wall_history(Wall w) const { return walls_[w]; }
+  std::int64_t neighbor_builds() const { return builder_.builds(); }
+  const PhaseTimes& phase_times() const { return times_; }
+
+  // Model quantities fixed at setup.
+  double concentration() const { return concentration_; }      // C used in mu(C)
+  double viscosity() const { return viscosity_; }              // mu(C) [Pa s]
+  double switch_velocity() const { return law_.switch_velocity; }  // v_h [m/s]
+  double reference_settling_velocity() const { return v_settle_; }  // v_t of the largest particle [m/s]
+  double skin() const { return skin_; }
+
+  // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
+  struct DtCriteria { double collision, stiffness, drag, motion; };
+  DtCriteria dt_criteria() const;
+
+  ContactSummary contact_summary() const;
+  EnergyBudget energy() const;
+  double kinetic_energy() const;
+  double max_speed() const;
+
+  // Test and analysis hooks.
+  void set_fixed_dt(double dt);
+  Particles& mutable_particles() { return p_; }  // callers must call refresh() after moving particles
+  void refresh();                                // rebuild the list and recompute forces at the current state
+  std::vector<double> external_fx, external_fy, external_fz;  // extra force per particle [N] (empty = none)
+
+ private:
+  physics::PairParams pair_params(std::size_t i, std::size_t j) const;
+  physics::PairParams wall_params(std::size_t i, Wall w) const;
+  // Distance from particle i to plane w and its inward normal (n points from the plane to the particle).
+  void plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const;
+  void compute_forces(double dt);
+  void rebuild();
+  void choose_dt();
+  void update_motion_bounds();  // largest |v - v_l| and |a| for the dt criteria
+
+  Particles p_;
+  neighbor::Box box_;
+  neighbor::PairList pairs_;
+  neighbor::PairListBuilder builder_;
+  std::array<WallHistory, kWallCount> walls_;
+  std::array<bool, kWallCount> wall_active_{};
+  std::array<double, kWallCount> wall_friction_{};
+  std::vector<double> x_built_, y_built_, z_built_;  // positions at the last list build
+
+  // Species tables (ns x ns for pairs; ns for walls) and per-species body-force factors.
+  int ns_ = 1;
+  std::vector<double> e_eff_, g8_eff_, restitution_, friction_, adhesion_;
+  std::vector<double> wall_e_eff_, wall_g8_eff_, species_restitution_;
+  std::vector<double> weight_factor_;  // F_g = mass * weight_factor * g_vec
+  double bottom_adhesion_ = 0;         // K_ad of the floor [N/m]
+  bool paper_hertz_ = false;
+  physics::LawSettings law_;
+
+  double gx_ = 0, gy_ = 0, gz_ = 0;  // gravity vector [m/s^2]
+  double fluid_vz_ = 0;              // v_l [m/s]
+  double concentration_ = 0, viscosity_ = 0, v_settle_ = 0, skin_ = 0, max_radius_ = 0;
+  bool exact_drag_ = false;
+
+  // Time step.
+  bool adaptive_ = true;
+  double dt_ = 0, time_ = 0;
+  std::int64_t steps_ = 0;
+  double k_collision_ = 0.02, c_stiffness_ = 0.2, drag_fraction_ = 0.05, max_growth_ = 0.02;
+  double m_eff_min_ = 0, k_hertz_max_ = 0, tau_min_ = 0;
+  double step_vmax_ = 0, step_amax_ = 0, step_ratio_min_ = 0;  // from the last step
+  PhaseTimes times_;
+};
+
+}  // namespace sedem

@@ -1,0 +1,148 @@
+// Linked-cell construction of the full Verlet list, and the carry-over of contact history between builds.
+#include "neighbor/pair_list.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+#include "parallel/for_each.hpp"
+
+namespace sedem::neighbor {
+namespace {
+
+struct Grid {
+  int nx = 1, ny = 1, nz = 1;
+  double cx = 1, cy = 1, cz = 1, z0 = 0;
+  int clamp(int c, int n) const { return c < 0 ? 0 : (c >= n ? n - 1 : c); }
+  int cell_x(double x) const { return static_cast<int>(std::floor(x / cx)); }
+};
+
+}  // namespace
+
+void PairListBuilder::build(const Particles& p, const Box& box, double skin, double max_radius, PairList& list) {
+  const std::size_t n = p.size();
+  ++builds_;
+  std::swap(old_, list);
+
+  // Grid: cells at least as wide as the largest cutoff, so the 27 surrounding cells hold every candidate.
+  const double cell = 2 * max_radius + skin;
+  double zmin = 0, zmax = 0;
+  if (n > 0) {
+    const auto [lo, hi] = std::minmax_element(p.z.begin(), p.z.end());
+    zmin = *lo;
+    zmax = *hi;
+  }
+  Grid g;
+  g.nx = std::max(1, static_cast<int>(std::floor(box.width / cell)));
+  g.ny = g.nx;
+  g.cx = g.cy = box.width / g.nx;
+  g.z0 = zmin;
+  g.nz = std::max(1, static_cast<int>(std::floor((zmax - zmin) / cell)) + 1);
+  g.cz = cell;
+  const std::size_t ncells = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
+
+  auto cell_index = [&](std::size_t i) {
+    int ix, iy;
+    if (box.periodic) {
+      ix = ((g.cell_x(p.x[i]) % g.nx) + g.nx) % g.nx;
+      iy = ((static_cast<int>(std::floor(p.y[i] / g.cy)) % g.ny) + g.ny) % g.ny;
+    } else {
+      ix = g.clamp(g.cell_x(p.x[i]), g.nx);
+      iy = g.clamp(static_cast<int>(std::floor(p.y[i] / g.cy)), g.ny);
+    }
+    const int iz = g.clamp(static_cast<int>(std::floor((p.z[i] - g.z0) / g.cz)), g.nz);
+    return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * g.ny + iy) * g.nx + ix);
+  };
+
+  // Counting sort of particles by cell; stable, so each cell lists its particles in ascending order.
+  cell_of_.resize(n);
+  cell_start_.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of_[i] = cell_index(i);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
+  cell_items_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  // The distinct cells around cell c (wrapping laterally when periodic), written to `out`.
+  auto stencil = [&](std::uint32_t c, std::array<std::uint32_t, 27>& out) {
+    const int ix = static_cast<int>(c % g.nx), iy = static_cast<int>((c / g.nx) % g.ny),
+              iz = static_cast<int>(c / (static_cast<std::size_t>(g.nx) * g.ny));
+    int count = 0;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int jz = iz + dz;
+      if (jz < 0 || jz >= g.nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        int jy = iy + dy;
+        if (box.periodic) jy = (jy + g.ny) % g.ny;
+        else if (jy < 0 || jy >= g.ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          int jx = ix + dx;
+          if (box.periodic) jx = (jx + g.nx) % g.nx;
+          else if (jx < 0 || jx >= g.nx) continue;
+          const auto cj = static_cast<std::uint32_t>((static_cast<std::size_t>(jz) * g.ny + jy) * g.nx + jx);
+          if (std::find(out.begin(), out.begin() + count, cj) == out.begin() + count) out[count++] = cj;
+        }
+      }
+    }
+    return count;
+  };
+
+  // For row i, call visit(j) for every j within the cutoff, in a fixed order.
+  auto for_each_neighbor = [&](std::size_t i, auto&& visit) {
+    std::array<std::uint32_t, 27> cells;
+    const int nc = stencil(cell_of_[i], cells);
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    for (int k = 0; k < nc; ++k) {
+      for (std::uint32_t a = cell_start_[cells[k]]; a < cell_start_[cells[k] + 1]; ++a) {
+        const std::uint32_t j = cell_items_[a];
+        if (j == i) continue;
+        const double dx = wrap_delta(xi - p.x[j], box), dy = wrap_delta(yi - p.y[j], box), dz = zi - p.z[j];
+        const double cut = ri + p.radius[j] + skin;
+        if (dx * dx + dy * dy + dz * dz < cut * cut) visit(j);
+      }
+    }
+  };
+
+  list.offsets.assign(n + 1, 0);
+  parallel::for_each(n, [&](std::size_t i) {
+    std::uint32_t count = 0;
+    for_each_neighbor(i, [&](std::uint32_t) { ++count; });
+    list.offsets[i + 1] = count;
+  });
+  std::partial_sum(list.offsets.begin(), list.offsets.end(), list.offsets.begin());
+  const std::size_t total = list.offsets[n];
+  list.neighbors.resize(total);
+  list.xi_x.assign(total, 0.0);
+  list.xi_y.assign(total, 0.0);
+  list.xi_z.assign(total, 0.0);
+  list.unloading.assign(total, 0);
+  const bool has_old = old_.offsets.size() == n + 1;
+
+  parallel::for_each(n, [&](std::size_t i) {
+    std::uint32_t* row = list.neighbors.data() + list.offsets[i];
+    std::uint32_t k = 0;
+    for_each_neighbor(i, [&](std::uint32_t j) { row[k++] = j; });
+    std::sort(row, row + k);
+    if (!has_old) return;
+    // Merge with the old row (both ascending) to carry each surviving pair's history.
+    std::uint32_t a = old_.offsets[i];
+    const std::uint32_t a_end = old_.offsets[i + 1];
+    for (std::uint32_t b = list.offsets[i]; b < list.offsets[i + 1] && a < a_end; ++b) {
+      while (a < a_end && old_.neighbors[a] < list.neighbors[b]) ++a;
+      if (a < a_end && old_.neighbors[a] == list.neighbors[b]) {
+        list.xi_x[b] = old_.xi_x[a];
+        list.xi_y[b] = old_.xi_y[a];
+        list.xi_z[b] = old_.xi_z[a];
+        list.unloading[b] = old_.unloading[a];
+      }
+    }
+  });
+}
+
+}  // namespace sedem::neighbor

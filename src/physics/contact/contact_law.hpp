@@ -1,0 +1,117 @@
+// The contact law of one pair (or sphere–plane) contact: Hertz with hysteresis (PHYSICS.md §4), constant
+// adhesion while in contact (§5) and the Cundall–Strack tangential spring without rotation (§6).
+//
+// Conventions: n points from j (or the wall) to i; overlap delta > 0 when touching; v is the relative
+// velocity v_i − v_j (half-step velocity); the returned force acts on i (j gets its negative).
+// The law is a pure function of geometry, parameters and history: every operation is odd in (n, v, xi),
+// so the force computed from j's side is bitwise the negative of i's (Newton's third law exactly).
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+namespace sedem::physics {
+
+// Effective parameters of one contact, built from the species tables and the two radii (§3).
+struct PairParams {
+  double k_hertz;         // k_H = (4/3) E* sqrt(R*) [N/m^1.5]  (x sqrt 2 with hertz = "paper")
+  double shear_8g;        // 8 G* [Pa], so k_t = 8 G* sqrt(R* delta)
+  double r_eff;           // R* [m]
+  double m_eff;           // m* [kg]
+  double restitution;     // B [1]: the unloading branch is B k_H delta^1.5
+  double friction;        // k_fr [1]
+  double adhesion_force;  // F_ad = K_ad R_ad, R_ad = 2 R* [N]
+};
+
+// Settings shared by every contact of a run.
+struct LawSettings {
+  double switch_velocity = 0;     // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
+  double tangential_damping = 0;  // zeta_t [1]
+  bool regularized_friction = false;  // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
+  double regularization_velocity = 1e-3;  // v_eps [m/s]
+};
+
+// History of one contact, held beside its neighbour entry (pairs) or per particle and plane (walls).
+struct History {
+  double& xi_x;
+  double& xi_y;
+  double& xi_z;             // tangential spring xi [m]
+  std::uint8_t& unloading;  // 0 = state L (loading, beta = 1), 1 = state U (unloading, beta = B)
+};
+
+struct ContactForce {
+  double fx, fy, fz;   // force on i [N]
+  double elastic;      // f_el = beta k_H delta^1.5 [N]
+  double stiffness;    // k_n + k_t [N/m], for the stiffness time-step criterion (§9)
+};
+
+// Force of one touching contact (delta > 0) with unit normal (nx, ny, nz) and relative velocity v.
+inline ContactForce contact_force(double nx, double ny, double nz, double delta, double vx, double vy,
+                                  double vz, double dt, const PairParams& p, const LawSettings& s,
+                                  History h) noexcept {
+  const double vn = vx * nx + vy * ny + vz * nz;  // overlap rate is -vn
+  // State switch with dead band (§4): L -> U when separating faster than v_h, U -> L when approaching.
+  if (h.unloading == 0) {
+    if (vn > s.switch_velocity) h.unloading = 1;
+  } else if (vn < -s.switch_velocity) {
+    h.unloading = 0;
+  }
+  const double beta = h.unloading ? p.restitution : 1.0;
+  const double sqrt_delta = std::sqrt(delta);
+  const double f_el = beta * p.k_hertz * delta * sqrt_delta;
+  const double f_n = f_el - p.adhesion_force;
+  double stiffness = 1.5 * p.k_hertz * sqrt_delta;  // k_n = (3/2) k_H delta^1/2
+  ContactForce out{f_n * nx, f_n * ny, f_n * nz, f_el, stiffness};
+  if (p.friction <= 0) return out;
+
+  const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;  // tangential relative velocity
+  const double f_max = p.friction * f_el;
+  if (s.regularized_friction) {
+    const double scale = -f_max / std::sqrt(tx * tx + ty * ty + tz * tz +
+                                            s.regularization_velocity * s.regularization_velocity);
+    out.fx += scale * tx;
+    out.fy += scale * ty;
+    out.fz += scale * tz;
+    return out;
+  }
+  // Rotate the spring into the current tangent plane, keeping its length, then add this step's slip.
+  const double old_sq = h.xi_x * h.xi_x + h.xi_y * h.xi_y + h.xi_z * h.xi_z;
+  if (old_sq > 0) {
+    const double xn = h.xi_x * nx + h.xi_y * ny + h.xi_z * nz;
+    double px = h.xi_x - xn * nx, py = h.xi_y - xn * ny, pz = h.xi_z - xn * nz;
+    const double new_sq = px * px + py * py + pz * pz;
+    const double scale = new_sq > 0 ? std::sqrt(old_sq / new_sq) : 0.0;
+    h.xi_x = px * scale;
+    h.xi_y = py * scale;
+    h.xi_z = pz * scale;
+  }
+  h.xi_x += tx * dt;
+  h.xi_y += ty * dt;
+  h.xi_z += tz * dt;
+  const double k_t = p.shear_8g * std::sqrt(p.r_eff * delta);
+  const double gamma_t = 2.0 * s.tangential_damping * std::sqrt(p.m_eff * k_t);
+  double ftx = -k_t * h.xi_x - gamma_t * tx;
+  double fty = -k_t * h.xi_y - gamma_t * ty;
+  double ftz = -k_t * h.xi_z - gamma_t * tz;
+  const double ft_sq = ftx * ftx + fty * fty + ftz * ftz;
+  if (ft_sq > f_max * f_max) {  // Coulomb cap: slide, and keep the spring at the cap
+    const double scale = ft_sq > 0 ? f_max / std::sqrt(ft_sq) : 0.0;
+    ftx *= scale;
+    fty *= scale;
+    ftz *= scale;
+    h.xi_x = -ftx / k_t;
+    h.xi_y = -fty / k_t;
+    h.xi_z = -ftz / k_t;
+  }
+  out.fx += ftx;
+  out.fy += fty;
+  out.fz += ftz;
+  out.stiffness += k_t;
+  return out;
+}
+
+// Hertz elastic energy of a contact on its current branch, (2/5) beta k_H delta^2.5 [J] (diagnostics).
+inline double elastic_energy(double delta, double k_hertz, double beta) noexcept {
+  return 0.4 * beta * k_hertz * delta * delta * std::sqrt(delta);
+}
+
+}  // namespace sedem::physics

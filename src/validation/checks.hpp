@@ -1,0 +1,41 @@
+// Built-in physics checks against analytic references (PHYSICS.md §14), shared by `sedem validate` and the tests.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "scenario/scenario.hpp"
+
+namespace sedem::validation {
+
+struct CheckResult {
+  std::string name;       // e.g. "V5 restitution pair B=0.9 v0=1e-2"
+  std::string quantity;   // what was measured, with unit
+  double reference = 0;
+  double measured = 0;
+  double tolerance = 0;   // on |measured - reference| / |reference| (relative) unless absolute is set
+  bool absolute = false;
+  bool pass() const;
+  double error() const;
+};
+
+// Seed-paper parameter set (PHYSICS §1) with every automatic field resolved, one species of radius r.
+Scenario base_scenario(double radius = 5e-5);
+// Particles at the given positions with the scenario's species 0 radius.
+Particles make_particles(const std::vector<std::array<double, 3>>& positions, double radius);
+
+CheckResult check_kernels();                                     // V1: k_H pair and wall
+std::vector<CheckResult> check_settling(double fixed_concentration);  // V2
+std::vector<CheckResult> check_static_column(double youngs_modulus);  // V4
+CheckResult check_restitution(bool wall, double restitution, double speed, double youngs_modulus);  // V5
+std::vector<CheckResult> check_contact_time(bool wall, double speed, double youngs_modulus);        // V5 t_c
+CheckResult check_friction_slide(double tilt_deg);               // V7 acceleration at 10 deg
+CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus);  // V8
+CheckResult check_adhesive_equilibrium();                        // V9 (B = 1)
+CheckResult check_chatter(double switch_band);                   // V11: std/mean of f_el
+
+// The fast subset run by `sedem validate`.
+std::vector<CheckResult> fast_checks();
+
+}  // namespace sedem::validation
