@@ -1,0 +1,43 @@
+// Atomic output: each file is written beside its target under a temporary name, fsynced and renamed,
+// so a result is never half-written under its final name.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace sedem::io {
+
+// Writes content to path + ".tmp", fsyncs it and renames it onto path. On failure removes the .tmp and
+// throws RuntimeError naming the path and the system's reason.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+// A file written incrementally (timeseries, tracks) under path + ".part"; commit() fsyncs it and renames it onto
+// path. Destroyed without commit(), the buffered text is flushed and the .part file stays, so a partial result
+// never carries the final name. Errors throw RuntimeError naming the file.
+class AtomicStream {
+ public:
+  explicit AtomicStream(std::filesystem::path path);
+  ~AtomicStream();
+  AtomicStream(AtomicStream&& other) noexcept;
+  AtomicStream& operator=(AtomicStream&& other) noexcept;
+  AtomicStream(const AtomicStream&) = delete;
+  AtomicStream& operator=(const AtomicStream&) = delete;
+
+  void write(std::string_view text);  // buffered; reaches the .part file on flush() or when the buffer fills
+  void flush();                       // hands the buffer to the OS (readable in .part), without fsync
+  void commit();                      // flush, fsync, close, rename onto path(); no write after it
+
+  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& part_path() const { return part_path_; }
+  bool is_committed() const { return is_committed_; }
+
+ private:
+  void close_quietly() noexcept;
+
+  std::filesystem::path path_, part_path_;
+  std::string buffer_;
+  int fd_ = -1;
+  bool is_committed_ = false;
+};
+
+}  // namespace sedem::io

@@ -1,0 +1,186 @@
+// CSV formatting with fmt and the insertion-file reader, parsed with std::from_chars (locale-independent).
+#include "io/csv.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string_view>
+#include <system_error>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "core/error.hpp"
+
+namespace sedem::io {
+
+std::string csv_row(std::span<const double> values) { return fmt::format("{:.10g}\n", fmt::join(values, ",")); }
+
+std::string csv_header(std::span<const std::string> names) {
+  for ([[maybe_unused]] const auto& name : names) assert(name.find_first_of(",\"\r\n") == std::string::npos);
+  return fmt::format("{}\n", fmt::join(names, ","));
+}
+
+namespace {
+
+constexpr std::array<std::string_view, 5> column_names{"x", "y", "z", "radius", "species"};
+constexpr std::string_view expected_header = "x,y,z,radius or x,y,z,radius,species";
+constexpr std::size_t max_reported_errors = 20;
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  for (std::size_t start = 0;;) {
+    const auto comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+// The field as it appears in the file, shortened so one bad row cannot flood the message.
+std::string as_shown(std::string_view field) {
+  constexpr std::size_t max_chars = 40;
+  return field.size() <= max_chars ? fmt::format("\"{}\"", field)
+                                   : fmt::format("\"{}...\"", field.substr(0, max_chars));
+}
+
+// Parses the whole field; a leading '+' is accepted. nullopt with error set when it is not a number.
+std::optional<double> parse_double(std::string_view field, std::string& error) {
+  auto s = field;
+  if (s.size() > 1 && s.front() == '+' && s[1] != '-') s.remove_prefix(1);
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (end != s.data() + s.size() || s.empty() || (ec != std::errc{} && ec != std::errc::result_out_of_range)) {
+    error = "is not a number";
+    return std::nullopt;
+  }
+  if (ec == std::errc::result_out_of_range) {
+    error = "is out of the double range";
+    return std::nullopt;
+  }
+  return value;
+}
+
+class RowParser {
+ public:
+  RowParser(std::string file, ParticleCsv& out) : file_(std::move(file)), out_(out) {}
+
+  void parse(std::size_t line_number, std::string_view line) {
+    line_ = line_number;
+    const auto fields = split_fields(line);
+    const std::size_t columns = out_.has_species ? 5 : 4;
+    if (fields.size() != columns) {
+      fail(fmt::format("{} columns", fields.size()),
+           fmt::format("{} ({})", columns, out_.has_species ? "x,y,z,radius,species" : "x,y,z,radius"));
+      return;
+    }
+    std::array<double, 4> v{};
+    bool is_ok = true;
+    for (std::size_t c = 0; c < 4; ++c) {
+      std::string error;
+      const auto value = parse_double(fields[c], error);
+      if (!value) {
+        fail(fmt::format("{} = {} {}", column_names[c], as_shown(fields[c]), error), "a finite number [m]");
+        is_ok = false;
+      } else if (!std::isfinite(*value)) {
+        fail(fmt::format("{} = {} is not finite", column_names[c], as_shown(fields[c])), "a finite number [m]");
+        is_ok = false;
+      } else if (c == 3 && *value <= 0.0) {
+        fail(fmt::format("radius = {} is not positive", as_shown(fields[c])), "radius > 0 [m]");
+        is_ok = false;
+      }
+      v[c] = value.value_or(0.0);
+    }
+    std::int32_t species = 0;
+    if (out_.has_species) {
+      const auto field = fields[4];
+      const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), species);
+      if (field.empty() || end != field.data() + field.size() || ec != std::errc{}) {
+        fail(fmt::format("species = {} is not an integer", as_shown(field)), "an integer in [0, 2147483647]");
+        is_ok = false;
+      } else if (species < 0) {
+        fail(fmt::format("species = {} is negative", as_shown(field)), "an integer >= 0");
+        is_ok = false;
+      }
+    }
+    if (!is_ok) return;
+    out_.x.push_back(v[0]);
+    out_.y.push_back(v[1]);
+    out_.z.push_back(v[2]);
+    out_.radius.push_back(v[3]);
+    out_.species.push_back(species);
+  }
+
+  void fail(const std::string& what, const std::string& expected) {
+    ++error_count_;
+    if (errors_.size() < max_reported_errors)
+      errors_.push_back(fmt::format("{}:{}: {}: expected {}", file_, line_, what, expected));
+  }
+
+  void throw_if_failed() {
+    if (error_count_ == 0) return;
+    if (error_count_ > errors_.size())
+      errors_.push_back(fmt::format("{}: {} more bad rows not shown", file_, error_count_ - errors_.size()));
+    throw InputError(std::move(errors_));
+  }
+
+ private:
+  std::string file_;
+  ParticleCsv& out_;
+  std::size_t line_ = 0, error_count_ = 0;
+  std::vector<std::string> errors_;
+};
+
+}  // namespace
+
+ParticleCsv read_particle_csv(const std::filesystem::path& path) {
+  const auto file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open particle file: expected a readable CSV file", file));
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw InputError(fmt::format("{}: cannot read particle file: expected a readable CSV file", file));
+
+  std::string_view rest = text;
+  if (rest.starts_with("\xEF\xBB\xBF")) rest.remove_prefix(3);
+  auto next_line = [&rest] {
+    const auto eol = rest.find('\n');
+    const auto line = rest.substr(0, eol);
+    rest = eol == std::string_view::npos ? std::string_view{} : rest.substr(eol + 1);
+    return line;
+  };
+
+  ParticleCsv out;
+  const auto header = split_fields(next_line());
+  const bool is_header_4 = header.size() == 4 && std::equal(header.begin(), header.end(), column_names.begin());
+  const bool is_header_5 = header.size() == 5 && std::equal(header.begin(), header.end(), column_names.begin());
+  if (!is_header_4 && !is_header_5)
+    throw InputError(fmt::format("{}:1: header {} is not recognised: expected {}", file,
+                                 as_shown(fmt::format("{}", fmt::join(header, ","))), expected_header));
+  out.has_species = is_header_5;
+
+  RowParser parser(file, out);
+  std::size_t rows = 0;
+  for (std::size_t line_number = 2; !rest.empty(); ++line_number) {
+    const auto line = next_line();
+    if (trim(line).empty()) continue;
+    ++rows;
+    parser.parse(line_number, line);
+  }
+  parser.throw_if_failed();
+  if (rows == 0)
+    throw InputError(fmt::format("{}: no particle rows after the header: expected at least one row", file));
+  return out;
+}
+
+}  // namespace sedem::io

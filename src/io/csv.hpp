@@ -1,0 +1,32 @@
+// CSV text: deterministic row and header formatting for outputs, and the reader of the particle insertion file
+// (columns x,y,z,radius[,species]).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sedem::io {
+
+// Values as "{:.10g}" joined by ',', ending in '\n': the same numbers always give the same text.
+std::string csv_row(std::span<const double> values);
+// Names joined by ',', ending in '\n'. Names must not contain ',', '"' or line breaks.
+std::string csv_header(std::span<const std::string> names);
+
+// Particles read from an insertion file, in file order. species is all zeros when the column is absent.
+struct ParticleCsv {
+  std::vector<double> x, y, z, radius;  // [m]
+  std::vector<std::int32_t> species;
+  bool has_species = false;
+  std::size_t size() const { return x.size(); }
+};
+
+// Reads a file whose first line is the header "x,y,z,radius" or "x,y,z,radius,species" (blank lines are skipped,
+// CRLF and a UTF-8 BOM are accepted). Throws InputError listing every bad row as
+// "file:LINE: <what is wrong>: expected ..." (column count, non-number, non-finite, radius <= 0, species not an
+// integer >= 0), or when the file cannot be read, has a wrong header or no rows.
+ParticleCsv read_particle_csv(const std::filesystem::path& path);
+
+}  // namespace sedem::io

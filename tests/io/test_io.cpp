@@ -1,0 +1,323 @@
+// Tests for src/io: atomic files and streams, CSV formatting and the insertion reader, VTP/PVD output.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
+#include "io/vtk.hpp"
+
+namespace sedem::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+class IoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info->name();
+    std::replace(name.begin(), name.end(), '/', '_');  // parameterised tests are named Test/param
+    dir_ = fs::temp_directory_path() / ("sedem_io_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  static void put(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+  std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(IoTest, WriteFileAtomicReplacesContentAndLeavesNoTmp) {
+  const auto path = dir_ / "result.json";
+  write_file_atomic(path, "old content that is longer");
+  write_file_atomic(path, "new");
+  EXPECT_EQ(read(path), "new");
+  EXPECT_EQ(listing(), std::vector<std::string>{"result.json"});
+}
+
+TEST_F(IoTest, WriteFileAtomicIntoUnwritableDirectoryThrowsAndLeavesNothing) {
+  // A regular file as the parent directory fails even for root, unlike a chmod-ed directory.
+  put(dir_ / "not_a_dir", "x");
+  const auto path = dir_ / "not_a_dir" / "result.csv";
+  try {
+    write_file_atomic(path, "data");
+    FAIL() << "expected RuntimeError";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::strerror(ENOTDIR)), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(listing(), std::vector<std::string>{"not_a_dir"});
+}
+
+TEST_F(IoTest, WriteFileAtomicFailedRenameRemovesTmp) {
+  const auto path = dir_ / "occupied";
+  fs::create_directories(path / "inside");
+  EXPECT_THROW(write_file_atomic(path, "data"), RuntimeError);
+  EXPECT_EQ(listing(), std::vector<std::string>{"occupied"});
+  EXPECT_TRUE(fs::is_directory(path / "inside"));
+}
+
+TEST_F(IoTest, AtomicStreamShowsOnlyPartUntilCommit) {
+  const auto path = dir_ / "timeseries.csv";
+  AtomicStream s(path);
+  s.write("time,steps\n");
+  s.flush();
+  EXPECT_EQ(listing(), std::vector<std::string>{"timeseries.csv.part"});
+  EXPECT_EQ(read(s.part_path()), "time,steps\n");
+  s.write("0.5,10\n");
+  s.commit();
+  EXPECT_TRUE(s.is_committed());
+  EXPECT_EQ(listing(), std::vector<std::string>{"timeseries.csv"});
+  EXPECT_EQ(read(path), "time,steps\n0.5,10\n");
+  EXPECT_THROW(s.write("late"), RuntimeError);
+}
+
+TEST_F(IoTest, AtomicStreamDestroyedWithoutCommitKeepsPartWithAllText) {
+  {
+    AtomicStream s(dir_ / "tracks.csv");
+    s.write("id,x\n");
+    s.write("1,0.5\n");
+  }
+  EXPECT_EQ(listing(), std::vector<std::string>{"tracks.csv.part"});
+  EXPECT_EQ(read(dir_ / "tracks.csv.part"), "id,x\n1,0.5\n");
+}
+
+TEST_F(IoTest, AtomicStreamLargeWriteSpillsToPart) {
+  AtomicStream s(dir_ / "big.csv");
+  const std::string chunk(1000, 'a');
+  for (int i = 0; i < 200; ++i) s.write(chunk);
+  EXPECT_GE(fs::file_size(s.part_path()), 100000u);
+  s.commit();
+  EXPECT_EQ(fs::file_size(dir_ / "big.csv"), 200000u);
+}
+
+TEST(Csv, RowUsesTenSignificantDigits) {
+  const std::vector<double> v{1.0, 0.1, 1e-5, -2.5, 1.0 / 3.0, 123456789012.0};
+  EXPECT_EQ(csv_row(v), "1,0.1,1e-05,-2.5,0.3333333333,1.23456789e+11\n");
+  const std::vector<std::string> names{"time", "dt", "kinetic_energy"};
+  EXPECT_EQ(csv_header(names), "time,dt,kinetic_energy\n");
+}
+
+TEST_F(IoTest, ReadParticleCsvAcceptsGoodFiles) {
+  put(dir_ / "a.csv", "\xEF\xBB\xBFx,y,z,radius,species\r\n0.1,0.2,+0.3,5e-5,0\r\n\r\n-1e-3, 2 ,3.5e-3,2.5E-05,7\r\n");
+  const auto a = read_particle_csv(dir_ / "a.csv");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_TRUE(a.has_species);
+  EXPECT_EQ(a.x, (std::vector<double>{0.1, -1e-3}));
+  EXPECT_EQ(a.y, (std::vector<double>{0.2, 2.0}));
+  EXPECT_EQ(a.z, (std::vector<double>{0.3, 3.5e-3}));
+  EXPECT_EQ(a.radius, (std::vector<double>{5e-5, 2.5e-5}));
+  EXPECT_EQ(a.species, (std::vector<std::int32_t>{0, 7}));
+
+  put(dir_ / "b.csv", "x,y,z,radius\n1,2,3,0.5");
+  const auto b = read_particle_csv(dir_ / "b.csv");
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_FALSE(b.has_species);
+  EXPECT_EQ(b.radius, std::vector<double>{0.5});
+  EXPECT_EQ(b.species, std::vector<std::int32_t>{0});
+}
+
+struct BadCsvCase {
+  const char* label;
+  const char* text;
+  const char* expected;  // substring of the single message, which names the file and line
+};
+
+class ReadParticleCsvRejects : public IoTest, public ::testing::WithParamInterface<BadCsvCase> {};
+
+TEST_P(ReadParticleCsvRejects, NamingFileAndLine) {
+  const auto path = dir_ / "bad.csv";
+  put(path, GetParam().text);
+  try {
+    read_particle_csv(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.messages().size(), 1u) << e.what();
+    const std::string expected = path.string() + ":" + GetParam().expected;
+    EXPECT_NE(e.messages()[0].find(expected), std::string::npos) << e.what() << "\nexpected: " << expected;
+    EXPECT_NE(e.messages()[0].find(": expected "), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Io, ReadParticleCsvRejects,
+    ::testing::Values(
+        BadCsvCase{"too_few_columns", "x,y,z,radius\n1,2,3,4\n1,2,3\n", "3: 3 columns: expected 4"},
+        BadCsvCase{"too_many_columns", "x,y,z,radius,species\n1,2,3,4,0,9\n", "2: 6 columns: expected 5"},
+        BadCsvCase{"not_a_number", "x,y,z,radius\n1,2,3,4\n\n1,abc,3,4\n", "4: y = \"abc\" is not a number"},
+        BadCsvCase{"trailing_junk", "x,y,z,radius\n1,2,3,4mm\n", "2: radius = \"4mm\" is not a number"},
+        BadCsvCase{"empty_field", "x,y,z,radius\n1,,3,4\n", "2: y = \"\" is not a number"},
+        BadCsvCase{"nan", "x,y,z,radius\n1,2,nan,4\n", "2: z = \"nan\" is not finite"},
+        BadCsvCase{"inf", "x,y,z,radius\ninf,2,3,4\n", "2: x = \"inf\" is not finite"},
+        BadCsvCase{"overflow", "x,y,z,radius\n1e999,2,3,4\n", "2: x = \"1e999\" is out of the double range"},
+        BadCsvCase{"zero_radius", "x,y,z,radius\n1,2,3,4\n1,2,3,0\n",
+                   "3: radius = \"0\" is not positive: expected radius > 0"},
+        BadCsvCase{"negative_radius", "x,y,z,radius\n1,2,3,-1e-5\n", "2: radius = \"-1e-5\" is not positive"},
+        BadCsvCase{"negative_species", "x,y,z,radius,species\n1,2,3,4,-1\n", "2: species = \"-1\" is negative"},
+        BadCsvCase{"fractional_species", "x,y,z,radius,species\n1,2,3,4,1.5\n",
+                   "2: species = \"1.5\" is not an integer"},
+        BadCsvCase{"wrong_header", "x,y,radius,z\n1,2,3,4\n", "1: header \"x,y,radius,z\" is not recognised"},
+        BadCsvCase{"missing_header", "1,2,3,4\n", "1: header"},
+        BadCsvCase{"no_rows", "x,y,z,radius\n\n", " no particle rows"}),
+    [](const auto& info) { return std::string(info.param.label); });
+
+TEST_F(IoTest, ReadParticleCsvReportsEveryBadRowAndMissingFile) {
+  put(dir_ / "two.csv", "x,y,z,radius\n1,2,3,-1\n1,2,3,4\nq,2,3,4\n");
+  try {
+    read_particle_csv(dir_ / "two.csv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.messages().size(), 2u) << e.what();
+    EXPECT_NE(e.messages()[0].find("two.csv:2: radius"), std::string::npos) << e.what();
+    EXPECT_NE(e.messages()[1].find("two.csv:4: x"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_particle_csv(dir_ / "absent.csv"), InputError);
+}
+
+// A minimal reader of what write_vtp produces: finds a DataArray by name and decodes its appended block.
+class VtpReader {
+ public:
+  explicit VtpReader(std::string text) : text_(std::move(text)) {
+    const std::string marker = "<AppendedData encoding=\"raw\">";
+    const auto at = text_.find(marker);
+    if (at == std::string::npos) throw std::runtime_error("no raw AppendedData");
+    data_start_ = text_.find('_', at + marker.size());
+    if (data_start_ == std::string::npos) throw std::runtime_error("no '_' opening the appended data");
+    ++data_start_;
+  }
+  const std::string& xml_head() const { return text_; }
+  std::string attribute(const std::string& array, const std::string& key) const {
+    const auto tag = text_.find("Name=\"" + array + "\"");
+    if (tag == std::string::npos || tag > data_start_) throw std::runtime_error("no array " + array);
+    const auto begin = text_.rfind('<', tag);
+    const auto end = text_.find("/>", tag);
+    const auto tag_text = text_.substr(begin, end - begin);
+    const auto k = tag_text.find(" " + key + "=\"");
+    if (k == std::string::npos) throw std::runtime_error("no " + key + " on " + array);
+    const auto v = k + key.size() + 3;
+    return tag_text.substr(v, tag_text.find('"', v) - v);
+  }
+  template <class T>
+  std::vector<T> decode(const std::string& array) const {
+    const auto at = data_start_ + std::stoull(attribute(array, "offset"));
+    std::uint64_t bytes = 0;
+    if (at + sizeof bytes > text_.size()) throw std::runtime_error("offset past end");
+    std::memcpy(&bytes, text_.data() + at, sizeof bytes);
+    if (bytes % sizeof(T) != 0 || at + sizeof bytes + bytes > text_.size()) throw std::runtime_error("bad size");
+    std::vector<T> out(bytes / sizeof(T));
+    std::memcpy(out.data(), text_.data() + at + sizeof bytes, bytes);
+    return out;
+  }
+  std::size_t data_start() const { return data_start_; }
+
+ private:
+  std::string text_;
+  std::size_t data_start_ = 0;
+};
+
+Particles three_particles() {
+  Particles p;
+  p.resize(3);
+  p.x = {0.1, 1.0 / 3.0, -2e-4};
+  p.y = {0.2, 5.5, 7e-5};
+  p.z = {0.3, 1e-9, 9.0};
+  p.vx = {1, 2, 3};
+  p.vy = {4, 5, 6};
+  p.vz = {7, 8, -9};
+  p.radius = {5e-5, 2.5e-5, 1.0 / 7.0};
+  p.id = {10, 11, 4'000'000'000LL};
+  p.species = {0, 1, 2};
+  return p;
+}
+
+TEST_F(IoTest, VtpParsesBack) {
+  const auto p = three_particles();
+  const std::vector<PointArray> extra{{"pressure", 1, {1.5, 2.5, 3.5}}, {"force", 3, {1, 2, 3, 4, 5, 6, 7, 8, 9}}};
+  const auto path = dir_ / "frame_000001.vtp";
+  write_vtp(path, p, extra);
+  EXPECT_EQ(listing(), std::vector<std::string>{"frame_000001.vtp"});
+
+  const VtpReader r(read(path));
+  const auto head = r.xml_head().substr(0, r.data_start());
+  EXPECT_EQ(head.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\"", 0), 0u);
+  EXPECT_NE(head.find("header_type=\"UInt64\""), std::string::npos);
+  EXPECT_NE(head.find("byte_order=\"LittleEndian\""), std::string::npos);
+  EXPECT_NE(head.find("NumberOfPoints=\"3\""), std::string::npos);
+  EXPECT_NE(head.find("NumberOfVerts=\"3\""), std::string::npos);
+
+  const auto points = r.decode<double>("Points");
+  ASSERT_EQ(points.size(), 9u);
+  EXPECT_EQ(points[0], p.x[0]);
+  EXPECT_EQ(points[1], p.y[0]);
+  EXPECT_EQ(points[2], p.z[0]);
+  EXPECT_EQ(points[3], p.x[1]);
+  EXPECT_EQ(points[8], p.z[2]);
+  EXPECT_EQ(r.attribute("Points", "NumberOfComponents"), "3");
+  EXPECT_EQ(r.decode<double>("radius"), p.radius);
+  EXPECT_EQ(r.attribute("species", "type"), "Int32");
+  EXPECT_EQ(r.decode<std::int32_t>("species"), p.species);
+  EXPECT_EQ(r.attribute("id", "type"), "Int64");
+  EXPECT_EQ(r.decode<std::int64_t>("id"), p.id);
+  EXPECT_EQ(r.decode<double>("velocity"), (std::vector<double>{1, 4, 7, 2, 5, 8, 3, 6, -9}));
+  EXPECT_EQ(r.decode<double>("pressure"), extra[0].values);
+  EXPECT_EQ(r.attribute("force", "NumberOfComponents"), "3");
+  EXPECT_EQ(r.decode<double>("force"), extra[1].values);
+  EXPECT_EQ(r.decode<std::int64_t>("connectivity"), (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(r.decode<std::int64_t>("offsets"), (std::vector<std::int64_t>{1, 2, 3}));
+
+  // The last block (offsets) ends exactly where the closing tags begin.
+  const auto end_of_offsets = r.data_start() + std::stoull(r.attribute("offsets", "offset")) + 8 + 3 * 8;
+  EXPECT_EQ(r.xml_head().substr(end_of_offsets), "\n  </AppendedData>\n</VTKFile>\n");
+}
+
+TEST_F(IoTest, VtpRejectsMismatchedExtraArrays) {
+  const auto p = three_particles();
+  EXPECT_THROW(write_vtp(dir_ / "a.vtp", p, {{"pressure", 1, {1.0, 2.0}}}), RuntimeError);
+  EXPECT_THROW(write_vtp(dir_ / "b.vtp", p, {{"radius", 1, {1.0, 2.0, 3.0}}}), RuntimeError);
+  EXPECT_THROW(write_vtp(dir_ / "c.vtp", p, {{"", 1, {1.0, 2.0, 3.0}}}), RuntimeError);
+  EXPECT_TRUE(listing().empty());
+}
+
+TEST_F(IoTest, PvdListsEntriesInOrderAndIsRewritten) {
+  PvdSeries pvd(dir_ / "particles.pvd");
+  pvd.add(0.0, "frames/frame_000000.vtp");
+  pvd.add(0.125, "frames/frame_000001.vtp");
+  pvd.write();
+  const auto first = read(dir_ / "particles.pvd");
+  EXPECT_NE(first.find("<VTKFile type=\"Collection\""), std::string::npos);
+  const auto a = first.find("<DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"frames/frame_000000.vtp\"/>");
+  const auto b = first.find("<DataSet timestep=\"0.125\" group=\"\" part=\"0\" file=\"frames/frame_000001.vtp\"/>");
+  ASSERT_NE(a, std::string::npos) << first;
+  ASSERT_NE(b, std::string::npos) << first;
+  EXPECT_LT(a, b);
+
+  pvd.add(0.1, "frames/a&b.vtp");
+  pvd.write();
+  const auto second = read(dir_ / "particles.pvd");
+  EXPECT_NE(second.find("timestep=\"0.1\" group=\"\" part=\"0\" file=\"frames/a&amp;b.vtp\""), std::string::npos);
+  EXPECT_EQ(listing(), std::vector<std::string>{"particles.pvd"});
+}
+
+}  // namespace
+}  // namespace sedem::io
