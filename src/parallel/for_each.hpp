@@ -1,5 +1,5 @@
 // OpenMP loops over particles with a serial path for small systems (an OpenMP region costs a few
-// microseconds of thread wake-up, more than a step of a 10-particle column). Static schedules and
+// microseconds of thread wake-up, more than a step of a small system). Static schedules and
 // max-reductions only, so results are identical for every thread count.
 #pragma once
 #include <algorithm>

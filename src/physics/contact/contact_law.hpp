@@ -14,9 +14,8 @@ namespace sedem::physics {
 // Effective parameters of one contact, built from the species tables and the two radii (§3).
 struct PairParams {
   double k_hertz;         // k_H = (4/3) E* sqrt(R*) [N/m^1.5]  (x sqrt 2 with hertz = "paper")
-  double shear_8g;        // 8 G* [Pa], so k_t = 8 G* sqrt(R* delta)
-  double r_eff;           // R* [m]
-  double m_eff;           // m* [kg]
+  double k_shear;         // 8 G* sqrt(R*) [N/m^1.5], so k_t = k_shear delta^1/2 = 8 G* sqrt(R* delta)
+  double c_shear;         // 2 zeta_t sqrt(m* k_shear) [kg s^-1 m^-1/4], so gamma_t = c_shear delta^1/4 = 2 zeta_t sqrt(m* k_t)
   double restitution;     // B [1]: the unloading branch is B k_H delta^1.5
   double friction;        // k_fr [1]
   double adhesion_force;  // F_ad = K_ad R_ad, R_ad = 2 R* [N]
@@ -25,7 +24,6 @@ struct PairParams {
 // Settings shared by every contact of a run.
 struct LawSettings {
   double switch_velocity = 0;     // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
-  double tangential_damping = 0;  // zeta_t [1]
   bool regularized_friction = false;  // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
   double regularization_velocity = 1e-3;  // v_eps [m/s]
 };
@@ -87,8 +85,8 @@ inline ContactForce contact_force(double nx, double ny, double nz, double delta,
   h.xi_x += tx * dt;
   h.xi_y += ty * dt;
   h.xi_z += tz * dt;
-  const double k_t = p.shear_8g * std::sqrt(p.r_eff * delta);
-  const double gamma_t = 2.0 * s.tangential_damping * std::sqrt(p.m_eff * k_t);
+  const double k_t = p.k_shear * sqrt_delta;
+  const double gamma_t = p.c_shear * std::sqrt(sqrt_delta);
   double ftx = -k_t * h.xi_x - gamma_t * tx;
   double fty = -k_t * h.xi_y - gamma_t * ty;
   double ftz = -k_t * h.xi_z - gamma_t * tz;
