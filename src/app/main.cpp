@@ -66,7 +66,9 @@ int main(int argc, char** argv) {
   auto* plot = app.add_subcommand("plot", "draw the figures of a run directory (matplotlib)");
   plot->add_option("dir", plot_dir, "run directory")->required();
 
+  bool scenario_reference = false;
   auto* help = app.add_subcommand("help", "print this help");
+  help->add_flag("--scenario", scenario_reference, "print the scenario file reference (markdown)");
 
   try {
     app.parse(argc, argv);
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*help) {
-      std::cout << app.help();
+      std::cout << (scenario_reference ? sedem::scenario_reference_markdown() : app.help());
       return 0;
     }
     if (*run) {

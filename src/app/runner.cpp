@@ -109,7 +109,9 @@ void run_scenario(const Scenario& scenario, const RunOptions& options) {
   std::error_code ec;
   fs::create_directories(dir / "snapshots", ec);
   if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
-  io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(scenario));
+  Scenario resolved = scenario;
+  resolved.output = dir.string();  // where this run actually went
+  io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));
 
   const auto wall_start = std::chrono::steady_clock::now();
   System sys(scenario, std::move(initial));
@@ -138,16 +140,17 @@ void run_scenario(const Scenario& scenario, const RunOptions& options) {
       tracks.write(io::csv_row(std::vector<double>{sys.time(), static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i],
                                                    p.vx[i], p.vy[i], p.vz[i]}));
   };
-  double next_series = 0, next_track = 0, next_snapshot = 0;
+  double next_series = 0, next_track = 0, next_snapshot = 0, last_series_time = -1;
   double output_seconds = 0;
   auto emit = [&](bool final) {
     const auto t0 = std::chrono::steady_clock::now();
-    const bool series_due = final || sys.time() >= next_series;
+    const bool series_due = (final && sys.time() > last_series_time) || sys.time() >= next_series;
     const bool snapshot_due = final || (scenario.snapshot_interval > 0 && sys.time() >= next_snapshot);
     if (series_due || snapshot_due) {
       const ContactSummary c = sys.contact_summary();
       if (series_due) {
         timeseries.write(io::csv_row(timeseries_row(sys, c)));
+        last_series_time = sys.time();
         while (next_series <= sys.time()) next_series += scenario.timeseries_interval;
       }
       if (snapshot_due) {
@@ -156,7 +159,7 @@ void run_scenario(const Scenario& scenario, const RunOptions& options) {
           while (next_snapshot <= sys.time()) next_snapshot += scenario.snapshot_interval;
       }
     }
-    if (!tracked.empty() && (final || sys.time() >= next_track)) {
+    if (!tracked.empty() && sys.time() >= next_track) {
       write_tracks();
       while (next_track <= sys.time()) next_track += scenario.track_interval;
     }

@@ -110,7 +110,7 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
     v_settle_ = std::max(v_settle_, physics::stokes_velocity(species_rmax[a], drho, s.g, viscosity_));
   }
   law_.switch_velocity = s.switch_band * v_settle_;
-  law_.tangential_damping = s.tangential_damping;
+  tangential_damping_ = s.tangential_damping;
   law_.regularized_friction = s.friction_model == "regularized";
   law_.regularization_velocity = s.regularization_velocity;
   skin_ = s.skin;
@@ -133,6 +133,28 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
       k_hertz_max_ = std::max(k_hertz_max_, physics::hertz_stiffness(e_eff_[a * ns_ + b], r_eff, paper_hertz_));
     }
   }
+  // Contact parameters of species with a single radius are fixed: tabulate them once.
+  species_radius_.assign(ns_, 0.0);
+  for (int a = 0; a < ns_; ++a)
+    if (species_rmax[a] == species_rmin[a]) species_radius_[a] = species_rmax[a];
+  pair_table_.resize(ns_ * ns_);
+  wall_table_.resize(ns_ * kWallCount);
+  for (int a = 0; a < ns_; ++a) {
+    const double ra = species_radius_[a];
+    if (ra <= 0) continue;
+    const double ma = material(a).density * (4.0 / 3.0) * units::pi * ra * ra * ra;
+    for (int b = 0; b < ns_; ++b) {
+      const double rb = species_radius_[b];
+      if (rb <= 0) continue;
+      const double mb = material(b).density * (4.0 / 3.0) * units::pi * rb * rb * rb;
+      const int k = a * ns_ + b;
+      pair_table_[k] = make_params(e_eff_[k], g8_eff_[k], physics::effective_radius(ra, rb),
+                                   physics::effective_mass(ma, mb), restitution_[k], friction_[k], adhesion_[k]);
+    }
+    for (int w = 0; w < kWallCount; ++w)
+      wall_table_[a * kWallCount + w] = make_params(wall_e_eff_[a], wall_g8_eff_[a], ra, ma, species_restitution_[a],
+                                                    wall_friction_[w], w == kBottom ? bottom_adhesion_ : 0.0);
+  }
   adaptive_ = s.dt_mode != "fixed";
   k_collision_ = s.collision_fraction;
   c_stiffness_ = s.stiffness_fraction;
@@ -150,24 +172,31 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
   }
 }
 
+physics::PairParams System::make_params(double e_eff, double g8_eff, double r_eff, double m_eff, double restitution,
+                                        double friction, double adhesion) const {
+  const double sqrt_r = std::sqrt(r_eff);
+  const double k_shear = g8_eff * sqrt_r;
+  return {physics::hertz_stiffness(e_eff, r_eff, paper_hertz_),
+          k_shear,
+          2 * tangential_damping_ * std::sqrt(m_eff * k_shear),
+          restitution,
+          friction,
+          adhesion * physics::adhesion_radius(r_eff)};
+}
+
 physics::PairParams System::pair_params(std::size_t i, std::size_t j) const {
-  const int k = p_.species[i] * ns_ + p_.species[j];
-  const double r_eff = physics::effective_radius(p_.radius[i], p_.radius[j]);
-  return {physics::hertz_stiffness(e_eff_[k], r_eff, paper_hertz_),
-          g8_eff_[k],
-          r_eff,
-          physics::effective_mass(p_.mass[i], p_.mass[j]),
-          restitution_[k],
-          friction_[k],
-          adhesion_[k] * physics::adhesion_radius(r_eff)};
+  const int a = p_.species[i], b = p_.species[j], k = a * ns_ + b;
+  if (species_radius_[a] > 0 && species_radius_[b] > 0) return pair_table_[k];  // both species of one size
+  return make_params(e_eff_[k], g8_eff_[k], physics::effective_radius(p_.radius[i], p_.radius[j]),
+                     physics::effective_mass(p_.mass[i], p_.mass[j]), restitution_[k], friction_[k], adhesion_[k]);
 }
 
 physics::PairParams System::wall_params(std::size_t i, Wall w) const {
   const int a = p_.species[i];
-  const double r = p_.radius[i];
+  if (species_radius_[a] > 0) return wall_table_[a * kWallCount + w];
   const double adhesion = w == kBottom ? bottom_adhesion_ : 0.0;  // adhesion only at the floor (§5)
-  return {physics::hertz_stiffness(wall_e_eff_[a], r, paper_hertz_), wall_g8_eff_[a], r, p_.mass[i],
-          species_restitution_[a], wall_friction_[w], adhesion * physics::adhesion_radius(r)};
+  return make_params(wall_e_eff_[a], wall_g8_eff_[a], p_.radius[i], p_.mass[i], species_restitution_[a],
+                     wall_friction_[w], adhesion);
 }
 
 void System::plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const {
@@ -217,9 +246,11 @@ void System::compute_forces(double dt) {
       const double dx = neighbor::wrap_delta(xi - p_.x[j], box_), dy = neighbor::wrap_delta(yi - p_.y[j], box_),
                    dz = zi - p_.z[j];
       const double d2 = dx * dx + dy * dy + dz * dz, touch = ri + p_.radius[j];
-      if (d2 >= touch * touch) {  // apart: the contact's history is reset
-        pairs_.xi_x[k] = pairs_.xi_y[k] = pairs_.xi_z[k] = 0.0;
-        pairs_.unloading[k] = 0;
+      if (d2 >= touch * touch) {  // apart: the contact's history is reset (written only if set: most entries are)
+        if (pairs_.unloading[k] || pairs_.xi_x[k] != 0 || pairs_.xi_y[k] != 0 || pairs_.xi_z[k] != 0) {
+          pairs_.xi_x[k] = pairs_.xi_y[k] = pairs_.xi_z[k] = 0.0;
+          pairs_.unloading[k] = 0;
+        }
         continue;
       }
       const double dist = std::sqrt(d2), inv = 1.0 / dist;
@@ -408,6 +439,75 @@ ContactSummary System::contact_summary() const {
     }
   }
   return out;
+}
+
+void System::for_each_contact(const std::function<void(const ContactRecord&)>& visit) const {
+  // The law on copies of the history with dt = 0 (no slip increment) and an infinite dead band (no switch).
+  physics::LawSettings frozen = law_;
+  frozen.switch_velocity = kInf;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.neighbors[k];
+      if (j < i) continue;
+      const double dx = neighbor::wrap_delta(p_.x[i] - p_.x[j], box_), dy = neighbor::wrap_delta(p_.y[i] - p_.y[j], box_),
+                   dz = p_.z[i] - p_.z[j];
+      const double touch = p_.radius[i] + p_.radius[j], dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (dist >= touch) continue;
+      const auto pp = pair_params(i, j);
+      double xi_x = pairs_.xi_x[k], xi_y = pairs_.xi_y[k], xi_z = pairs_.xi_z[k];
+      std::uint8_t unloading = pairs_.unloading[k];
+      const double inv = 1.0 / dist;
+      const auto c = physics::contact_force(dx * inv, dy * inv, dz * inv, touch - dist, p_.vx[i] - p_.vx[j],
+                                            p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j], 0.0, pp, frozen,
+                                            {xi_x, xi_y, xi_z, unloading});
+      ContactRecord r;
+      r.i = static_cast<std::uint32_t>(i);
+      r.j = static_cast<std::int32_t>(j);
+      r.nx = dx * inv;
+      r.ny = dy * inv;
+      r.nz = dz * inv;
+      r.overlap = touch - dist;
+      r.lx = dx;
+      r.ly = dy;
+      r.lz = dz;
+      r.elastic = c.elastic;
+      r.normal = c.elastic - pp.adhesion_force;
+      r.fx = c.fx;
+      r.fy = c.fy;
+      r.fz = c.fz;
+      visit(r);
+    }
+    for (int w = 0; w < kWallCount; ++w) {
+      if (!wall_active_[w]) continue;
+      double dist, nx, ny, nz;
+      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
+      if (dist >= p_.radius[i]) continue;
+      const WallHistory& h = walls_[w];
+      const bool spring = !h.xi_x.empty();
+      double xi_x = spring ? h.xi_x[i] : 0.0, xi_y = spring ? h.xi_y[i] : 0.0, xi_z = spring ? h.xi_z[i] : 0.0;
+      std::uint8_t unloading = h.unloading[i];
+      const auto pp = wall_params(i, static_cast<Wall>(w));
+      const auto c = physics::contact_force(nx, ny, nz, p_.radius[i] - dist, p_.vx[i], p_.vy[i], p_.vz[i], 0.0, pp,
+                                            frozen, {xi_x, xi_y, xi_z, unloading});
+      ContactRecord r;
+      r.i = static_cast<std::uint32_t>(i);
+      r.wall = w;
+      r.nx = nx;
+      r.ny = ny;
+      r.nz = nz;
+      r.overlap = p_.radius[i] - dist;
+      r.lx = dist * nx;
+      r.ly = dist * ny;
+      r.lz = dist * nz;
+      r.elastic = c.elastic;
+      r.normal = c.elastic - pp.adhesion_force;
+      r.fx = c.fx;
+      r.fy = c.fy;
+      r.fz = c.fz;
+      visit(r);
+    }
+  }
 }
 
 EnergyBudget System::energy() const {

@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -36,6 +37,20 @@ struct ContactSummary {
   double max_overlap_ratio = 0;         // max delta / r over all contacts
 };
 
+// One touching contact at the current state, seen from particle i (for analysis: stress, force networks).
+struct ContactRecord {
+  std::uint32_t i = 0;
+  std::int32_t j = -1;   // the other particle, or -1 for a plane
+  int wall = -1;         // the plane (Wall) for a particle-plane contact, -1 for a pair
+  double nx = 0, ny = 0, nz = 0;  // unit normal from j (or the plane) to i
+  double overlap = 0;             // delta [m]
+  double lx = 0, ly = 0, lz = 0;  // branch vector to i's centre from j's centre (minimum image) or from the
+                                  // contact point on the plane [m]
+  double elastic = 0;             // f_el = beta k_H delta^1.5 on the stored branch [N]
+  double normal = 0;              // f_el - F_ad, along n [N]
+  double fx = 0, fy = 0, fz = 0;  // total contact force on i, normal plus tangential [N] (j gets the negative)
+};
+
 struct EnergyBudget {
   double kinetic = 0;        // sum m v^2 / 2 [J]
   double elastic = 0;        // Hertz energy on the current branches [J]
@@ -53,6 +68,7 @@ class System {
   std::int64_t steps() const { return steps_; }
   double dt() const { return dt_; }
   const Particles& particles() const { return p_; }
+  const neighbor::Box& box() const { return box_; }
   const neighbor::PairList& pairs() const { return pairs_; }
   const WallHistory& wall_history(Wall w) const { return walls_[w]; }
   std::int64_t neighbor_builds() const { return builder_.builds(); }
@@ -70,6 +86,11 @@ class System {
   DtCriteria dt_criteria() const;
 
   ContactSummary contact_summary() const;
+  // Calls visit once per touching pair (with i < j) and once per particle-plane contact, in a fixed order.
+  // Const and side-effect free: the hysteresis state is the stored one (no switch) and the tangential force
+  // is -k_t xi - gamma_t v_t capped at k_fr f_el with the stored spring and the current velocities, so at rest
+  // it is the force of the last step; in motion its damping part uses full- instead of half-step velocities.
+  void for_each_contact(const std::function<void(const ContactRecord&)>& visit) const;
   EnergyBudget energy() const;
   double kinetic_energy() const;
   double max_speed() const;
@@ -81,6 +102,8 @@ class System {
   std::vector<double> external_fx, external_fy, external_fz;  // extra force per particle [N] (empty = none)
 
  private:
+  physics::PairParams make_params(double e_eff, double g8_eff, double r_eff, double m_eff, double restitution,
+                                  double friction, double adhesion) const;
   physics::PairParams pair_params(std::size_t i, std::size_t j) const;
   physics::PairParams wall_params(std::size_t i, Wall w) const;
   // Distance from particle i to plane w and its inward normal (n points from the plane to the particle).
@@ -105,6 +128,9 @@ class System {
   std::vector<double> wall_e_eff_, wall_g8_eff_, species_restitution_;
   std::vector<double> weight_factor_;  // F_g = mass * weight_factor * g_vec
   double bottom_adhesion_ = 0;         // K_ad of the floor [N/m]
+  double tangential_damping_ = 0;      // zeta_t [1]
+  std::vector<double> species_radius_;  // the radius of single-size species, 0 for size distributions
+  std::vector<physics::PairParams> pair_table_, wall_table_;  // for single-size species
   bool paper_hertz_ = false;
   physics::LawSettings law_;
 

@@ -167,12 +167,12 @@ Particles file_placement(const Scenario& s) {
     if (species[i] >= nspecies)
       errors.push_back(fmt::format("{}: species = {}: expected an index in [0, {}] ([[species]] entries)", where,
                                    species[i], nspecies - 1));
-    const bool periodic = s.lateral == "periodic";
-    const double lo = periodic ? 0.0 : placed[i].r, hi = periodic ? s.width : s.width - placed[i].r;
-    if (placed[i].x < lo || placed[i].x > hi || placed[i].y < lo || placed[i].y > hi || placed[i].z < placed[i].r)
-      errors.push_back(fmt::format("{}: particle at ({:g}, {:g}, {:g}) m with radius {:g} m: expected inside the "
-                                   "box [0, {:g}]^2 x [0, inf) m",
-                                   where, placed[i].x, placed[i].y, placed[i].z, placed[i].r, s.width));
+    // Centres must lie inside the box; touching a wall (a small overlap, as in a settled bed) is allowed.
+    const double w = s.width;
+    if (!(placed[i].x >= 0 && placed[i].x <= w && placed[i].y >= 0 && placed[i].y <= w && placed[i].z > 0))
+      errors.push_back(fmt::format("{}: particle centre at ({:g}, {:g}, {:g}) m: expected inside the box "
+                                   "[0, {:g}]^2 x (0, inf) m",
+                                   where, placed[i].x, placed[i].y, placed[i].z, w));
     if (errors.size() >= 20) break;
   }
   if (!errors.empty()) throw InputError(errors);

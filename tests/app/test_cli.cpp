@@ -1,0 +1,146 @@
+// The sedem command line end to end: outputs of `run`, refusal of bad input and of occupied directories,
+// `check`, `validate`'s exit status contract, and the README's scenario reference being current.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "scenario/loader.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result sedem(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("sedem_cli_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = std::string(SEDEM_BINARY) + " " + args + " > '" + log.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sedem_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    scenario_ = dir_ / "tiny.toml";
+    std::ofstream(scenario_) << R"(# 40 soft particles settling for a few milliseconds
+[run]
+duration = 0.01
+seed = 3
+[domain]
+width = 5e-4
+height = 1e-3
+[material]
+youngs_modulus = 1e6
+[[species]]
+radius = 5e-5
+count = 40
+[output]
+timeseries_interval = 1e-3
+snapshot_interval = 5e-3
+track = [0, 7]
+track_interval = 1e-3
+)";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_, scenario_;
+};
+
+TEST_F(Cli, RunWritesEveryOutput) {
+  const fs::path out = dir_ / "run";
+  const auto r = sedem("run " + scenario_.string() + " --output " + out.string() + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"scenario.resolved.toml", "timeseries.csv", "particles_final.csv", "tracks.csv",
+                        "summary.json", "snapshots.pvd", "snapshots/snapshot_000000.vtp"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_FALSE(name.ends_with(".tmp") || name.ends_with(".part")) << name;
+  }
+  const std::string ts = read(out / "timeseries.csv");
+  EXPECT_EQ(ts.substr(0, ts.find('\n')),
+            "time,dt,steps,kinetic_energy,max_speed,contacts,wall_contacts,mean_coordination,floor_force,"
+            "max_overlap_ratio,neighbor_builds");
+  EXPECT_GE(std::count(ts.begin(), ts.end(), '\n'), 11);  // header + t = 0, 1 ms, ..., 10 ms
+  const std::string pf = read(out / "particles_final.csv");
+  EXPECT_EQ(pf.substr(0, pf.find('\n')), "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure");
+  EXPECT_EQ(std::count(pf.begin(), pf.end(), '\n'), 41);
+  const std::string tr = read(out / "tracks.csv");
+  EXPECT_EQ(tr.substr(0, tr.find('\n')), "time,id,x,y,z,vx,vy,vz");
+  EXPECT_GE(std::count(tr.begin(), tr.end(), '\n'), 1 + 2 * 10);
+  const auto summary = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(summary["particles"].get<int>(), 40);
+  EXPECT_GE(summary["simulated_time"].get<double>(), 0.01);
+  EXPECT_GT(summary["particle_steps_per_second"].get<double>(), 0);
+  // The resolved scenario loads back to the same scenario text (below its header line, which names the source).
+  auto body = [](const std::string& t) { return t.substr(t.find('\n')); };
+  const std::string resolved = read(out / "scenario.resolved.toml");
+  EXPECT_EQ(body(sedem::to_resolved_toml(sedem::load_scenario((out / "scenario.resolved.toml").string()).scenario)),
+            body(resolved));
+  EXPECT_NE(resolved.find("output = \"" + out.string() + "\""), std::string::npos) << "records where it ran";
+  // Occupied directory: refused without --force (exit 2), replaced with it.
+  const auto again = sedem("run " + scenario_.string() + " --output " + out.string() + " --quiet");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
+  EXPECT_EQ(sedem("run " + scenario_.string() + " --output " + out.string() + " --quiet --force").status, 0);
+}
+
+TEST_F(Cli, SameSeedSameBits) {
+  ASSERT_EQ(sedem("run " + scenario_.string() + " -o " + (dir_ / "a").string() + " -q -j 1").status, 0);
+  ASSERT_EQ(sedem("run " + scenario_.string() + " -o " + (dir_ / "b").string() + " -q -j 2").status, 0);
+  EXPECT_EQ(read(dir_ / "a" / "particles_final.csv"), read(dir_ / "b" / "particles_final.csv"));
+  EXPECT_EQ(read(dir_ / "a" / "timeseries.csv"), read(dir_ / "b" / "timeseries.csv"));
+}
+
+TEST_F(Cli, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = dir_ / "never";
+  const auto r = sedem("run " + scenario_.string() + " --output " + out.string() + " --set material.poisson_ratio=0.7");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("poisson_ratio = 0.7"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[0, 0.5)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  const auto c = sedem("check " + scenario_.string() + " --set species.0.radius=-1");
+  EXPECT_EQ(c.status, 2);
+  EXPECT_NE(c.output.find("radius"), std::string::npos) << c.output;
+}
+
+TEST_F(Cli, CheckPrintsTheCharacteristicNumbers) {
+  const auto r = sedem("check " + (fs::path(SEDEM_SOURCE_DIR) / "examples" / "sedimentation.toml").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* s : {"N = 2000", "t0 = ", "1.2232 s", "v_St = 0.008175", "Hertz contact time", "dt estimate",
+                        "steps", "estimated wall time", " h "})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+}
+
+TEST(Readme, ScenarioReferenceIsCurrent) {
+  const std::string readme = read(fs::path(SEDEM_SOURCE_DIR) / "README.md");
+  EXPECT_NE(readme.find(sedem::scenario_reference_markdown()), std::string::npos)
+      << "README.md's scenario reference is stale: paste the output of `sedem help --scenario`";
+}
+
+}  // namespace
