@@ -5,7 +5,7 @@ PYTHON ?= /usr/bin/python3
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev python3-matplotlib python3-numpy
 
-.PHONY: all deps build demo test test-slow bench clean
+.PHONY: all deps build demo test test-slow bench reference clean
 
 all: build
 
@@ -35,6 +35,10 @@ test: build
 
 test-slow: build
 	cd $(BUILD) && ctest --output-on-failure -L slow -j $(JOBS)
+
+# Regenerate the scenario reference in README.md from the loader's schema.
+reference: build
+	$(PYTHON) python/update_reference.py $(BUILD)/sedem README.md
 
 clean:
 	rm -rf $(BUILD)

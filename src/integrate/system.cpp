@@ -111,6 +111,7 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
   }
   law_.switch_velocity = s.switch_band * v_settle_;
   tangential_damping_ = s.tangential_damping;
+  chatter_guard_ = s.switch_band > 0 ? s.chatter_guard : 0.0;  // switch_band = 0 is the paper's literal switch
   law_.regularized_friction = s.friction_model == "regularized";
   law_.regularization_velocity = s.regularization_velocity;
   skin_ = s.skin;
@@ -181,7 +182,8 @@ physics::PairParams System::make_params(double e_eff, double g8_eff, double r_ef
           2 * tangential_damping_ * std::sqrt(m_eff * k_shear),
           restitution,
           friction,
-          adhesion * physics::adhesion_radius(r_eff)};
+          adhesion * physics::adhesion_radius(r_eff),
+          chatter_guard_ * (1 - restitution) / m_eff};
 }
 
 physics::PairParams System::pair_params(std::size_t i, std::size_t j) const {

@@ -129,6 +129,7 @@ class System {
   std::vector<double> weight_factor_;  // F_g = mass * weight_factor * g_vec
   double bottom_adhesion_ = 0;         // K_ad of the floor [N/m]
   double tangential_damping_ = 0;      // zeta_t [1]
+  double chatter_guard_ = 0;           // dead band >= guard x (1 - B) f_el dt / m*
   std::vector<double> species_radius_;  // the radius of single-size species, 0 for size distributions
   std::vector<physics::PairParams> pair_table_, wall_table_;  // for single-size species
   bool paper_hertz_ = false;

@@ -386,6 +386,8 @@ Schema make_schema() {
       {"contact",
        {{choice("hertz", &S::hertz, {"standard", "paper"}, "Hertz stiffness; \"paper\" is sqrt(2) stiffer (E1)"),
          field("switch_band", &S::switch_band, "1", non_negative, "loading/unloading dead band v_h/v_t; 0 = literal"),
+         field("chatter_guard", &S::chatter_guard, "1", non_negative,
+               "dead band at least this times the kick (1-B) f_el dt/m* of one switch (5 brings softened beds to rest); 0 = off"),
          field("tangential_damping", &S::tangential_damping, "1", non_negative, "tangential damping ratio zeta_t"),
          choice("friction_model", &S::friction_model, {"spring", "regularized"}, "friction law (PHYSICS §6)"),
          field("regularization_velocity", &S::regularization_velocity, "m/s", positive,

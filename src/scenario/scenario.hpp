@@ -90,7 +90,8 @@ struct Scenario {
 
   // [contact]
   std::string hertz = "standard";         // | "paper" (k_H x sqrt 2)
-  double switch_band = 1e-4;              // v_h / v_t [1]; 0 = literal switch
+  double switch_band = 1e-4;              // v_h / v_t [1]; 0 = literal switch (no chatter guard either)
+  double chatter_guard = 0.0;             // dead band >= guard (1-B) f_el dt/m* [1]; 0 = off (PHYSICS §4)
   double tangential_damping = 0.1;        // zeta_t [1]
   std::string friction_model = "spring";  // | "regularized" (research option, PHYSICS §6)
   double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"

@@ -64,7 +64,7 @@ TEST(Kernels, FluidAndPermeability) {
 
 // The law from j's side is the exact negative of i's side (every operation is odd in n, v and xi).
 TEST(Kernels, ContactForceIsOddBitForBit) {
-  const PairParams p{3.47e8, 1e7, 2e-3, 0.9, 0.1, 5e-3};
+  const PairParams p{3.47e8, 1e7, 2e-3, 0.9, 0.1, 5e-3, 0.0};
   LawSettings s;
   s.switch_velocity = 1e-7;
   double a[3] = {1e-9, -2e-9, 3e-10}, b[3] = {-1e-9, 2e-9, -3e-10};
@@ -82,7 +82,7 @@ TEST(Kernels, ContactForceIsOddBitForBit) {
 
 // Hysteresis: loading uses k_H, unloading B k_H; the switch needs |overlap rate| > v_h.
 TEST(Kernels, HysteresisBranchesAndDeadBand) {
-  const PairParams p{1e8, 0, 0, 0.5, 0.0, 0.0};
+  const PairParams p{1e8, 0, 0, 0.5, 0.0, 0.0, 0.0};
   LawSettings s;
   s.switch_velocity = 1e-4;
   double x = 0, y = 0, z = 0;
@@ -99,15 +99,31 @@ TEST(Kernels, HysteresisBranchesAndDeadBand) {
   // At rest it keeps U.
   EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 0, 0, p, s, {x, y, z, state}).fz, 0.5 * f_load);
   // Adhesion pulls i towards j: F_n = f_el - F_ad.
-  const PairParams q{1e8, 0, 0, 1.0, 0.0, 1e-3};
+  const PairParams q{1e8, 0, 0, 1.0, 0.0, 1e-3, 0.0};
   std::uint8_t s2 = 0;
   EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 0, 0, q, s, {x, y, z, s2}).fz, f_load - 1e-3);
+}
+
+// Chatter guard: the dead band widens to switch_kick * f_el * dt, so a slow separation inside it keeps state L.
+TEST(Kernels, ChatterGuardWidensTheBand) {
+  LawSettings s;
+  s.switch_velocity = 1e-6;
+  const double delta = 1e-8, f_load = 1e8 * delta * std::sqrt(delta), dt = 1e-7;
+  const PairParams guarded{1e8, 0, 0, 0.9, 0.0, 0.0, 5 * 0.1 / 1e-9};  // band = 5 (1-B) f dt/m*
+  const double band = 5 * 0.1 / 1e-9 * f_load * dt;
+  ASSERT_GT(band, 10 * s.switch_velocity);
+  double x = 0, y = 0, z = 0;
+  std::uint8_t state = 0;
+  contact_force(0, 0, 1, delta, 0, 0, 0.5 * band, dt, guarded, s, {x, y, z, state});
+  EXPECT_EQ(state, 0) << "inside the widened band";
+  contact_force(0, 0, 1, delta, 0, 0, 1.5 * band, dt, guarded, s, {x, y, z, state});
+  EXPECT_EQ(state, 1) << "beyond the widened band";
 }
 
 // Coulomb cap: sliding friction has magnitude k_fr f_el and opposes the tangential velocity.
 TEST(Kernels, FrictionCapOpposesSliding) {
   const double k_shear = 1e9;
-  const PairParams p{1e8, k_shear, 0.0, 1.0, 0.1, 0.0};
+  const PairParams p{1e8, k_shear, 0.0, 1.0, 0.1, 0.0, 0.0};
   LawSettings s;
   double x = 0, y = 0, z = 0;
   std::uint8_t state = 0;

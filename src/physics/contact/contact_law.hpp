@@ -6,6 +6,7 @@
 // The law is a pure function of geometry, parameters and history: every operation is odd in (n, v, xi),
 // so the force computed from j's side is bitwise the negative of i's (Newton's third law exactly).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -19,6 +20,7 @@ struct PairParams {
   double restitution;     // B [1]: the unloading branch is B k_H delta^1.5
   double friction;        // k_fr [1]
   double adhesion_force;  // F_ad = K_ad R_ad, R_ad = 2 R* [N]
+  double switch_kick;     // chatter guard g (1 - B)/m* [1/kg]: the dead band is at least switch_kick f_el dt
 };
 
 // Settings shared by every contact of a run.
@@ -47,15 +49,19 @@ inline ContactForce contact_force(double nx, double ny, double nz, double delta,
                                   double vz, double dt, const PairParams& p, const LawSettings& s,
                                   History h) noexcept {
   const double vn = vx * nx + vy * ny + vz * nz;  // overlap rate is -vn
-  // State switch with dead band (§4): L -> U when separating faster than v_h, U -> L when approaching.
+  const double sqrt_delta = std::sqrt(delta);
+  const double f_load = p.k_hertz * delta * sqrt_delta;
+  // State switch with dead band (§4): L -> U when separating faster than the band, U -> L when approaching.
+  // The band is v_h, widened to the velocity kick (1 - B) f_el dt/m* that one switch itself gives (times the
+  // guard factor): a narrower band lets each switch trigger the next, and a loaded contact never comes to rest.
+  const double band = std::max(s.switch_velocity, p.switch_kick * f_load * dt);
   if (h.unloading == 0) {
-    if (vn > s.switch_velocity) h.unloading = 1;
-  } else if (vn < -s.switch_velocity) {
+    if (vn > band) h.unloading = 1;
+  } else if (vn < -band) {
     h.unloading = 0;
   }
   const double beta = h.unloading ? p.restitution : 1.0;
-  const double sqrt_delta = std::sqrt(delta);
-  const double f_el = beta * p.k_hertz * delta * sqrt_delta;
+  const double f_el = beta * f_load;
   const double f_n = f_el - p.adhesion_force;
   double stiffness = 1.5 * p.k_hertz * sqrt_delta;  // k_n = (3/2) k_H delta^1/2
   ContactForce out{f_n * nx, f_n * ny, f_n * nz, f_el, stiffness};

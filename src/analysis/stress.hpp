@@ -1,0 +1,17 @@
+// Slab-averaged stress from the contact forces (Love–Weber), PHYSICS.md §10: sigma_zz(z) = V_slab^-1 sum F_z l_z.
+#pragma once
+#include <vector>
+
+#include "integrate/system.hpp"
+
+namespace sedem::analysis {
+
+// sigma_zz in horizontal slabs [k h, (k+1) h), k = 0 .. ceil(z_max / h) - 1, over the full width W^2 [Pa].
+// Each contact contributes F_z l_z, F the contact force on i and l the branch vector to i's centre (from j's
+// centre, or from the contact point on a plane), shared among the slabs in proportion to the part of l inside
+// each, so that the sum over slabs is exact; parts above z_max are dropped. Compression is positive.
+// In a static packing under gravity with frictionless side walls the slab value is the mean over the slab of
+// (buoyant weight of the particles with centres above z) / W^2. Forces are those of System::for_each_contact.
+std::vector<double> slab_stress_zz(const System& system, double slab_thickness, double z_max);
+
+}  // namespace sedem::analysis
