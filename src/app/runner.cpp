@@ -309,11 +309,12 @@ void print_check(const Scenario& s) {
     fmt::print("  fixed dt = {:.4g} s ({:.1f} steps per pair contact time)\n", dt, tc > 0 ? tc / dt : 0.0);
   }
   const double steps = s.duration / dt;
-  // Throughput assumed for the estimate: measured by `make bench` on a 2-core machine (settled bed, 2 threads).
-  constexpr double kBedRate = 1.0e7, kSuspensionRate = 4.0e7;
+  // Throughput of one thread measured on the project's 2-core machine (README, Performance): a settling
+  // suspension (examples/demo.toml, first 0.1 s) and the settled bed of bench/scenarios/settled_bed.toml.
+  constexpr double kBedRate = 4.5e6, kSuspensionRate = 2.0e7;
   const double ps = steps * static_cast<double>(total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
-  fmt::print("  estimated wall time: {} (suspension, {:.0e} particle-steps/s) to {} (settled bed, {:.0e} "
+  fmt::print("  estimated wall time on 1 thread: {} (suspension, {:.2g} particle-steps/s) to {} (settled bed, {:.2g} "
              "particle-steps/s)\n",
              format_duration(ps / kSuspensionRate), kSuspensionRate, format_duration(ps / kBedRate), kBedRate);
   if (m.dlvo) fmt::print("{}\n", physics::dlvo_report(*m.dlvo));
