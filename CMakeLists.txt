@@ -11,6 +11,8 @@ endif()
 option(SEDEM_TESTS "Build the test suite" ON)
 option(SEDEM_BENCH "Build the benchmarks" OFF)
 option(SEDEM_NATIVE "Tune for this CPU (-march=native)" OFF)
+option(SEDEM_SANITIZE "Build everything with AddressSanitizer + UBSan at -O1 -g (make test-asan, build-asan/)" OFF)
+option(SEDEM_FUZZ "Build only the library and the libFuzzer targets of tests/fuzz (make fuzz, build-fuzz/; clang)" OFF)
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
@@ -23,6 +25,19 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
 if(SEDEM_NATIVE)
   add_compile_options(-march=native)
+endif()
+# Sanitized builds: any UBSan finding aborts (-fno-sanitize-recover) so that it fails the test or the fuzz run.
+# -O1 comes after the build type's flags and wins; use CMAKE_BUILD_TYPE=Debug to keep assert() on.
+if(SEDEM_SANITIZE OR SEDEM_FUZZ)
+  set(SEDEM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_compile_options(-O1 -g ${SEDEM_SANITIZER_FLAGS})
+  add_link_options(${SEDEM_SANITIZER_FLAGS})
+endif()
+if(SEDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SEDEM_FUZZ=ON needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage instrumentation of the library; the targets link libFuzzer
 endif()
 
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -39,6 +54,11 @@ target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" S
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 tomlplusplus::tomlplusplus
                                       nlohmann_json::nlohmann_json)
+
+if(SEDEM_FUZZ)  # the library and the fuzz targets only
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_executable(sedem src/app/main.cpp)
 target_link_libraries(sedem PRIVATE sedem_lib)

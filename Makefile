@@ -2,21 +2,33 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 PYTHON ?= /usr/bin/python3
+# OpenMP threads sleep instead of spinning while they wait: on a shared 2-core machine a spinning thread steals
+# the core of the one doing the work (measured here: 2 threads 20x slower than 1 with ACTIVE, equal with PASSIVE).
+export OMP_WAIT_POLICY ?= PASSIVE
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev python3-matplotlib python3-numpy
+# Only for `make fuzz` (clang 14 with libFuzzer and compiler-rt, libomp for OpenMP under clang).
+FUZZ_DEB_PACKAGES := clang libclang-rt-14-dev libomp-dev
 
-.PHONY: all deps build demo test test-slow bench reference clean
+.PHONY: all deps fuzz-deps build demo test test-slow test-asan fuzz bench reference clean
 
 all: build
 
-# Install the Debian packages that are missing (needs root and the Debian archive).
-deps:
-	@missing=""; for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+# $(call apt_install,PACKAGES): install those of the Debian packages that are missing (root or sudo, Debian archive).
+define apt_install
+	@missing=""; for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then \
 	  echo "sedem: installing Debian packages:$$missing"; \
 	  if [ "$$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
+endef
+
+deps:
+	$(call apt_install,$(DEB_PACKAGES))
+
+fuzz-deps:
+	$(call apt_install,$(FUZZ_DEB_PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
@@ -36,9 +48,44 @@ test: build
 test-slow: build
 	cd $(BUILD) && ctest --output-on-failure -L slow -j $(JOBS)
 
+# The default suite built with AddressSanitizer + UBSan (SEDEM_SANITIZE=ON, -O1 -g, asserts on) in build-asan/.
+# Any finding fails its test: UBSan does not recover, ASan halts, leaks count. Not part of `make test` or .ci/run.
+ASAN_BUILD ?= build-asan
+SANITIZER_ENV := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1 \
+                 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+$(ASAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSEDEM_SANITIZE=ON
+
+test-asan: deps $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -LE slow -j $(JOBS)
+
+# libFuzzer targets of tests/fuzz/ (SEDEM_FUZZ=ON, clang, address+undefined) in build-fuzz/, each run for
+# FUZZ_SECONDS. Seeds: tests/bad_input/ and examples/ (scenario), tests/fuzz/corpus_csv/ (CSV); inputs found are kept
+# in build-fuzz/corpus/<target>/, crashes, leaks and timeouts are written to build-fuzz/artifacts/<target>-*.
+# Reproduce one with `build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE`. A finding becomes a corpus test once
+# fixed: a new tests/bad_input/NN_name.toml (with its `# expect:` line) or a loader/CSV unit test in tests/.
+# Not part of `make test` or .ci/run.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_FLAGS ?= -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+FUZZ_ENV := ASAN_OPTIONS=detect_leaks=1:print_stacktrace=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+$(FUZZ_BUILD)/CMakeCache.txt:
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSEDEM_FUZZ=ON
+
+fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	mkdir -p $(FUZZ_BUILD)/artifacts $(FUZZ_BUILD)/corpus/scenario $(FUZZ_BUILD)/corpus/particle_csv
+	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_scenario -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
+	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_scenario- $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples
+	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
+	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
+
 # Regenerate the scenario reference in README.md from the loader's schema.
 reference: build
 	$(PYTHON) python/update_reference.py $(BUILD)/sedem README.md
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

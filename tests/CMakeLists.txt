@@ -1,10 +1,11 @@
-# Test suite. Every tests/**/*.cpp except tests/slow/ goes into sedem_tests (labels unit/validation);
-# tests/slow/*.cpp goes into sedem_slow_tests (label slow, run by `make test-slow`).
+# Test suite. Every tests/**/*.cpp except tests/slow/ and tests/fuzz/ goes into sedem_tests (labels unit/validation);
+# tests/slow/*.cpp goes into sedem_slow_tests (label slow, run by `make test-slow`); tests/fuzz/ holds the libFuzzer
+# targets (own main, built only with SEDEM_FUZZ=ON by `make fuzz`).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB_RECURSE SEDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER SEDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/slow/.*")
+list(FILTER SEDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/(slow|fuzz)/.*")
 file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 add_executable(sedem_tests ${SEDEM_TEST_SOURCES})

@@ -411,35 +411,22 @@ ContactSummary System::contact_summary() const {
   ContactSummary out;
   out.contacts.assign(n, 0);
   out.elastic_sum.assign(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.neighbors[k];
-      const double dx = neighbor::wrap_delta(p_.x[i] - p_.x[j], box_), dy = neighbor::wrap_delta(p_.y[i] - p_.y[j], box_),
-                   dz = p_.z[i] - p_.z[j];
-      const double touch = p_.radius[i] + p_.radius[j], dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (dist >= touch) continue;
-      const auto pp = pair_params(i, j);
-      const double delta = touch - dist, beta = pairs_.unloading[k] ? pp.restitution : 1.0;
-      ++out.contacts[i];
-      out.elastic_sum[i] += beta * pp.k_hertz * delta * std::sqrt(delta);
-      if (j > i) ++out.pair_contacts;
-      out.max_overlap_ratio = std::max(out.max_overlap_ratio, delta / std::min(p_.radius[i], p_.radius[j]));
-    }
-    for (int w = 0; w < kWallCount; ++w) {
-      if (!wall_active_[w]) continue;
-      double dist, nx, ny, nz;
-      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
-      if (dist >= p_.radius[i]) continue;
-      const auto pp = wall_params(i, static_cast<Wall>(w));
-      const double delta = p_.radius[i] - dist, beta = walls_[w].unloading[i] ? pp.restitution : 1.0;
-      const double f_el = beta * pp.k_hertz * delta * std::sqrt(delta);
-      ++out.contacts[i];
+  for_each_contact([&](const ContactRecord& c) {
+    ++out.contacts[c.i];
+    out.elastic_sum[c.i] += c.elastic;
+    double r_min = p_.radius[c.i];
+    if (c.j >= 0) {
+      const auto j = static_cast<std::size_t>(c.j);
+      ++out.contacts[j];
+      out.elastic_sum[j] += c.elastic;
+      ++out.pair_contacts;
+      r_min = std::min(r_min, p_.radius[j]);
+    } else {
       ++out.wall_contacts;
-      out.elastic_sum[i] += f_el;
-      if (w == kBottom) out.floor_force += f_el - pp.adhesion_force;
-      out.max_overlap_ratio = std::max(out.max_overlap_ratio, delta / p_.radius[i]);
+      if (c.wall == kBottom) out.floor_force += c.normal;
     }
-  }
+    out.max_overlap_ratio = std::max(out.max_overlap_ratio, c.overlap / r_min);
+  });
   return out;
 }
 
@@ -514,31 +501,13 @@ void System::for_each_contact(const std::function<void(const ContactRecord&)>& v
 
 EnergyBudget System::energy() const {
   EnergyBudget e;
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
     e.kinetic += 0.5 * p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
     const double weight = p_.mass[i] * weight_factor_[p_.species[i]];
     e.gravitational -= weight * (gx_ * p_.x[i] + gy_ * p_.y[i] + gz_ * p_.z[i]);
-    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.neighbors[k];
-      if (j < i) continue;
-      const double dx = neighbor::wrap_delta(p_.x[i] - p_.x[j], box_), dy = neighbor::wrap_delta(p_.y[i] - p_.y[j], box_),
-                   dz = p_.z[i] - p_.z[j];
-      const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (delta <= 0) continue;
-      const auto pp = pair_params(i, j);
-      e.elastic += physics::elastic_energy(delta, pp.k_hertz, pairs_.unloading[k] ? pp.restitution : 1.0);
-    }
-    for (int w = 0; w < kWallCount; ++w) {
-      if (!wall_active_[w]) continue;
-      double dist, nx, ny, nz;
-      plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
-      const double delta = p_.radius[i] - dist;
-      if (delta <= 0) continue;
-      const auto pp = wall_params(i, static_cast<Wall>(w));
-      e.elastic += physics::elastic_energy(delta, pp.k_hertz, walls_[w].unloading[i] ? pp.restitution : 1.0);
-    }
   }
+  // Hertz energy on the current branch: (2/5) beta k_H delta^2.5 = (2/5) delta f_el.
+  for_each_contact([&](const ContactRecord& c) { e.elastic += 0.4 * c.overlap * c.elastic; });
   return e;
 }
 

@@ -18,30 +18,28 @@ namespace {
 
 constexpr double kPi = units::pi;
 
+}  // namespace
+
 double volume(double r) { return (4.0 / 3.0) * kPi * r * r * r; }
-
-// Buoyant weight of a seed particle [N].
-double buoyant_weight(const Scenario& s, double r) {
-  return (s.material.density - s.fluid_density) * volume(r) * s.g;
+double buoyant_weight(const Scenario& s, double r) { return (s.material.density - s.fluid_density) * volume(r) * s.g; }
+double relaxation_time(const Scenario& s, double r, double mu) {
+  return s.material.density * volume(r) / physics::stokes_coefficient(mu, r);
 }
-
+double same_material_e_eff(const Scenario& s) {
+  const Material& m = s.material;
+  return physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
+}
 double pair_k_hertz(const Scenario& s, double r) {
-  const Material& m = s.material;
-  return physics::hertz_stiffness(physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio),
-                                  physics::effective_radius(r, r), false);
+  return physics::hertz_stiffness(same_material_e_eff(s), physics::effective_radius(r, r), false);
 }
-double wall_k_hertz(const Scenario& s, double r) {
-  const Material& m = s.material;
-  return physics::hertz_stiffness(physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio),
-                                  r, false);
-}
-
-// Sets the material everywhere (global and species 0) after a test changed s.material.
+double wall_k_hertz(const Scenario& s, double r) { return physics::hertz_stiffness(same_material_e_eff(s), r, false); }
 void sync_material(Scenario& s) {
   for (auto& sp : s.species) sp.material = s.material;
   s.bottom_friction = s.material.friction;
   s.bottom_adhesion = s.material.adhesion;
 }
+
+namespace {
 
 // Frictionless, non-adhesive, no gravity and no fluid: the setting of the contact checks.
 Scenario contact_scenario(double restitution, double youngs_modulus) {

@@ -20,6 +20,16 @@ struct CheckResult {
   double error() const;
 };
 
+// Reference quantities of a sphere of radius r in scenario s (its global material), for checks and tests.
+double volume(double r);                                           // [m^3]
+double buoyant_weight(const Scenario& s, double r);                // (rho_p - rho_f) V g [N]
+double relaxation_time(const Scenario& s, double r, double mu);    // tau = m / (6 pi mu r) [s]
+double same_material_e_eff(const Scenario& s);                     // E* of two bodies of the material [Pa]
+double pair_k_hertz(const Scenario& s, double r);                  // k_H of two equal spheres [N/m^1.5]
+double wall_k_hertz(const Scenario& s, double r);                  // k_H sphere-plane [N/m^1.5]
+// Copies s.material to every species and to the floor's friction and adhesion (after a check changed it).
+void sync_material(Scenario& s);
+
 // Seed-paper parameter set (PHYSICS §1) with every automatic field resolved, one species of radius r.
 Scenario base_scenario(double radius = 5e-5);
 // Particles at the given positions with the scenario's species 0 radius.

@@ -21,29 +21,12 @@ namespace {
 constexpr double kPi = units::pi;
 constexpr double kR = 5e-5;  // seed radius [m]
 
-double volume(double r) { return (4.0 / 3.0) * kPi * r * r * r; }
 double mass(const Scenario& s, double r) { return s.material.density * volume(r); }
-double buoyant_weight(const Scenario& s, double r) { return (s.material.density - s.fluid_density) * volume(r) * s.g; }
 // Stokes terminal speed 2 r^2 (rho_p - rho_f) g / (9 mu) and relaxation time m / (6 pi mu r), from the inputs.
 double stokes_speed(const Scenario& s, double r, double mu) {
   return 2 * r * r * (s.material.density - s.fluid_density) * s.g / (9 * mu);
 }
-double relaxation_time(const Scenario& s, double r, double mu) { return mass(s, r) / (6 * kPi * mu * r); }
-double e_star(const Scenario& s) {
-  const Material& m = s.material;
-  return physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
-}
-double wall_k_hertz(const Scenario& s, double r) { return physics::hertz_stiffness(e_star(s), r, false); }
-double pair_k_hertz(const Scenario& s, double r) {
-  return physics::hertz_stiffness(e_star(s), physics::effective_radius(r, r), false);
-}
 
-// The global material everywhere (species 0, floor friction and adhesion), as checks.cpp does.
-void sync_material(Scenario& s) {
-  for (auto& sp : s.species) sp.material = s.material;
-  s.bottom_friction = s.material.friction;
-  s.bottom_adhesion = s.material.adhesion;
-}
 
 Scenario scenario(double restitution, double friction, double adhesion, double youngs_modulus) {
   Scenario s = base_scenario(kR);

@@ -21,25 +21,7 @@ namespace {
 constexpr double kPi = units::pi;
 constexpr double kR = 5e-5;  // seed radius [m]
 
-double volume(double r) { return (4.0 / 3.0) * kPi * r * r * r; }
-double buoyant_weight(const Scenario& s, double r) { return (s.material.density - s.fluid_density) * volume(r) * s.g; }
-double relaxation_time(const Scenario& s, double r, double mu) {
-  return s.material.density * volume(r) / (6 * kPi * mu * r);
-}
-double e_star(const Scenario& s) {
-  const Material& m = s.material;
-  return physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
-}
-double wall_k_hertz(const Scenario& s, double r) { return physics::hertz_stiffness(e_star(s), r, false); }
-double pair_k_hertz(const Scenario& s, double r) {
-  return physics::hertz_stiffness(e_star(s), physics::effective_radius(r, r), false);
-}
 
-void sync_material(Scenario& s) {
-  for (auto& sp : s.species) sp.material = s.material;
-  s.bottom_friction = s.material.friction;
-  s.bottom_adhesion = s.material.adhesion;
-}
 
 // ---------------------------------------------------------------------------------------------------------------
 // V4 with B = 0.9: the S1 column (as check_static_column) relaxed under drag. Contact k (k = 1 the floor) carries

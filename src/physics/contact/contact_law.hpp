@@ -113,9 +113,5 @@ inline ContactForce contact_force(double nx, double ny, double nz, double delta,
   return out;
 }
 
-// Hertz elastic energy of a contact on its current branch, (2/5) beta k_H delta^2.5 [J] (diagnostics).
-inline double elastic_energy(double delta, double k_hertz, double beta) noexcept {
-  return 0.4 * beta * k_hertz * delta * delta * std::sqrt(delta);
-}
 
 }  // namespace sedem::physics

@@ -1,0 +1,69 @@
+// libFuzzer target: the input bytes are an insertion CSV for io::read_particle_csv (which takes a path, so each input
+// is written to a per-process temporary file). Reading must return or throw InputError; any other exception, a crash
+// or a sanitizer report is a finding, and so is a returned result that breaks the documented contract (csv.hpp):
+// at least one row, equal column lengths, finite coordinates, radius > 0, species >= 0 (all 0 without the column).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "io/csv.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path& temp_path() {
+  static const fs::path p = [] {
+    fs::path path = fs::temp_directory_path() / ("sedem_fuzz_csv_" + std::to_string(::getpid()) + ".csv");
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove(temp_path(), ec);
+    });
+    return path;
+  }();
+  return p;
+}
+
+[[noreturn]] void finding(const std::string& what) {
+  std::fprintf(stderr, "fuzz_particle_csv: %s\n", what.c_str());
+  std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  {
+    std::ofstream out(temp_path(), std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    if (!out) finding("cannot write " + temp_path().string());
+  }
+  sedem::io::ParticleCsv csv;
+  try {
+    csv = sedem::io::read_particle_csv(temp_path());
+  } catch (const sedem::InputError&) {
+    return 0;  // the expected way to reject input
+  } catch (const std::exception& e) {
+    finding(std::string("read_particle_csv threw an exception other than InputError: ") + e.what());
+  }
+  const std::size_t n = csv.size();
+  if (n == 0) finding("returned no rows");
+  if (csv.y.size() != n || csv.z.size() != n || csv.radius.size() != n || csv.species.size() != n)
+    finding("columns of different lengths");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(csv.x[i]) || !std::isfinite(csv.y[i]) || !std::isfinite(csv.z[i]))
+      finding("non-finite coordinate in row " + std::to_string(i));
+    if (!(csv.radius[i] > 0) || !std::isfinite(csv.radius[i])) finding("bad radius in row " + std::to_string(i));
+    if (csv.species[i] < 0 || (!csv.has_species && csv.species[i] != 0))
+      finding("bad species in row " + std::to_string(i));
+  }
+  return 0;
+}
