@@ -148,25 +148,30 @@ CheckResult check_kernels() {
   return {"V1 Hertz k_H pair (seed)", "k_H [N/m^1.5]", 3.4722e8, pair_k_hertz(s, 5e-5), 2e-5};
 }
 
-std::vector<CheckResult> check_settling(double fixed_concentration) {
+std::vector<CheckResult> check_settling(double fixed_concentration, bool buoyancy, bool exact_drag) {
   Scenario s = base_scenario();
   s.fixed_concentration = fixed_concentration;
+  s.buoyancy = buoyancy;
+  s.exact_drag = exact_drag;
   const double r = 5e-5;
   System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, 0.5 * s.height}}}, r));
   const double mu = sys.viscosity();
-  const double m = s.material.density * volume(r);
-  const double tau = m / physics::stokes_coefficient(mu, r);
-  const double v_t = physics::stokes_velocity(r, s.material.density - s.fluid_density, s.g, mu);
+  const double tau = relaxation_time(s, r, mu);
+  const double drho = buoyancy ? s.material.density - s.fluid_density : s.material.density;
+  const double v_t = physics::stokes_velocity(r, drho, s.g, mu);
   sys.set_fixed_dt(tau / 200);
   std::vector<CheckResult> out;
-  const double reference_v_t = fixed_concentration > 0 ? 6.2189e-3 : 8.1750e-3;  // §12
-  out.push_back({fmt::format("V2 settling C_KD={} terminal speed", fixed_concentration), "v_t [m/s]", reference_v_t,
-                 v_t, 1e-4});
+  const std::string label = fmt::format("V2 settling C_KD={}{}{}", fixed_concentration, buoyancy ? "" : " rho g",
+                                        exact_drag ? " exact drag" : "");
+  // §12: 8.1750e-3 m/s, 6.2189e-3 m/s with KD at C = 0.1, 1.3625e-2 m/s without buoyancy (literal eq. 2).
+  const double reference_v_t = !buoyancy ? 1.3625e-2 : (fixed_concentration > 0 ? 6.2189e-3 : 8.1750e-3);
+  if (buoyancy || fixed_concentration == 0)
+    out.push_back({label + " terminal speed", "v_t [m/s]", reference_v_t, v_t, 1e-4});
   for (double t_over_tau : {10.0, 20.0}) {
     while (sys.time() < t_over_tau * tau - 1e-12 * tau) sys.step();
     const double expected = -v_t * (1 - std::exp(-sys.time() / tau));
-    out.push_back({fmt::format("V2 settling C_KD={} v(t={}tau)", fixed_concentration, t_over_tau), "v_z [m/s]",
-                   expected, sys.particles().vz[0], 1e-4});
+    out.push_back({fmt::format("{} v(t={}tau)", label, t_over_tau), "v_z [m/s]", expected, sys.particles().vz[0],
+                   1e-4});
   }
   return out;
 }

@@ -36,7 +36,8 @@ Scenario base_scenario(double radius = 5e-5);
 Particles make_particles(const std::vector<std::array<double, 3>>& positions, double radius);
 
 CheckResult check_kernels();                                     // V1: k_H pair and wall
-std::vector<CheckResult> check_settling(double fixed_concentration);  // V2
+std::vector<CheckResult> check_settling(double fixed_concentration, bool buoyancy = true,
+                                        bool exact_drag = false);  // V2
 std::vector<CheckResult> check_static_column(double youngs_modulus);  // V4
 CheckResult check_restitution(bool wall, double restitution, double speed, double youngs_modulus);  // V5
 std::vector<CheckResult> check_contact_time(bool wall, double speed, double youngs_modulus);        // V5 t_c

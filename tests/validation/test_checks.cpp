@@ -18,6 +18,12 @@ TEST(Validation, V2SettlingWithoutAndWithKriegerDougherty) {
     for (const auto& r : check_settling(c)) expect_pass(r);
 }
 
+TEST(Validation, V2SettlingLiteralGravityAndExactDrag) {
+  for (const auto& r : check_settling(0.0, false, false)) expect_pass(r);  // rho g: v_t = 1.3625e-2 m/s
+  for (double c : {0.0, 0.1})
+    for (const auto& r : check_settling(c, true, true)) expect_pass(r);
+}
+
 TEST(Validation, V4StaticColumnStiff) {
   for (const auto& r : check_static_column(1e11)) expect_pass(r);
 }
