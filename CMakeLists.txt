@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(sedem VERSION 0.1.0 LANGUAGES CXX)
+project(sedem VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +19,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 # Release: fast, but keep IEEE semantics (no -ffast-math): results must be reproducible bit for bit.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
@@ -39,6 +40,21 @@ if(SEDEM_FUZZ)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage instrumentation of the library; the targets link libFuzzer
 endif()
+# toml++: the Debian shared library, except in sanitized builds, which compile it header-only into the loader so that
+# the parser is instrumented too (ASan checks, libFuzzer coverage).
+if(SEDEM_SANITIZE OR SEDEM_FUZZ)
+  get_target_property(SEDEM_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  add_library(sedem_toml_header_only INTERFACE)
+  if(SEDEM_FUZZ)  # with two known parser bugs patched, see the file
+    include(tests/fuzz/toml_patch.cmake)
+    set(SEDEM_TOML_INCLUDE ${SEDEM_TOML_PATCHED_INCLUDE})
+  endif()
+  target_include_directories(sedem_toml_header_only SYSTEM INTERFACE ${SEDEM_TOML_INCLUDE})
+  target_compile_definitions(sedem_toml_header_only INTERFACE TOML_HEADER_ONLY=1)
+  set(SEDEM_TOML sedem_toml_header_only)
+else()
+  set(SEDEM_TOML tomlplusplus::tomlplusplus)
+endif()
 
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE SEDEM_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -52,10 +68,14 @@ add_library(sedem_lib STATIC ${SEDEM_LIB_SOURCES})
 target_include_directories(sedem_lib PUBLIC src)
 target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
-target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 tomlplusplus::tomlplusplus
-                                      nlohmann_json::nlohmann_json)
+target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
+                                      nlohmann_json::nlohmann_json HDF5::HDF5)
 
 if(SEDEM_FUZZ)  # the library and the fuzz targets only
+  # The fuzz targets are single-threaded. clang (<= 16 at least) rejects lambdas that capture structured bindings
+  # when OpenMP is on ("not yet supported in OpenMP"; loader.cpp has them), so the library is compiled without
+  # OpenMP here; it still links libomp for omp_set_num_threads and friends.
+  set_source_files_properties(${SEDEM_LIB_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-openmp;-Wno-source-uses-openmp")
   add_subdirectory(tests/fuzz)
   return()
 endif()

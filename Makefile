@@ -6,9 +6,11 @@ PYTHON ?= /usr/bin/python3
 # the core of the one doing the work (measured here: 2 threads 20x slower than 1 with ACTIVE, equal with PASSIVE).
 export OMP_WAIT_POLICY ?= PASSIVE
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
-                nlohmann-json3-dev python3-matplotlib python3-numpy
-# Only for `make fuzz` (clang 14 with libFuzzer and compiler-rt, libomp for OpenMP under clang).
-FUZZ_DEB_PACKAGES := clang libclang-rt-14-dev libomp-dev
+                nlohmann-json3-dev libhdf5-dev hdf5-tools python3-matplotlib python3-numpy
+# Only for `make fuzz`: clang with libFuzzer (compiler-rt) and libomp for OpenMP. Debian 12's default clang 14 cannot
+# compile src/ (lambdas capturing structured bindings need clang >= 16), so clang 16 from the Debian 12 archive.
+FUZZ_CLANG_VERSION ?= 16
+FUZZ_DEB_PACKAGES := clang-$(FUZZ_CLANG_VERSION) libclang-rt-$(FUZZ_CLANG_VERSION)-dev libomp-$(FUZZ_CLANG_VERSION)-dev
 
 .PHONY: all deps fuzz-deps build demo test test-slow test-asan fuzz bench reference clean
 
@@ -62,10 +64,12 @@ test-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -LE slow -j $(JOBS)
 
 # libFuzzer targets of tests/fuzz/ (SEDEM_FUZZ=ON, clang, address+undefined) in build-fuzz/, each run for
-# FUZZ_SECONDS. Seeds: tests/bad_input/ and examples/ (scenario), tests/fuzz/corpus_csv/ (CSV); inputs found are kept
-# in build-fuzz/corpus/<target>/, crashes, leaks and timeouts are written to build-fuzz/artifacts/<target>-*.
-# Reproduce one with `build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE`. A finding becomes a corpus test once
-# fixed: a new tests/bad_input/NN_name.toml (with its `# expect:` line) or a loader/CSV unit test in tests/.
+# FUZZ_SECONDS: fuzz_scenario (load_scenario_string; seeds tests/bad_input/, examples/, dictionary
+# tests/fuzz/scenario.dict) and fuzz_particle_csv (read_particle_csv; seeds tests/fuzz/corpus_csv/). Inputs found are
+# kept in build-fuzz/corpus/<target>/; crashes, leaks and timeouts go to build-fuzz/artifacts/<target>-*, and the
+# run fails. Reproduce one with `build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE`.
+# A finding becomes a corpus test when it is fixed: a new tests/bad_input/NN_name.toml (with its `# expect:` line)
+# for input that must be rejected, or a loader/CSV unit test in tests/scenario/ or tests/io/ otherwise.
 # Not part of `make test` or .ci/run.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
@@ -73,13 +77,15 @@ FUZZ_FLAGS ?= -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
 FUZZ_ENV := ASAN_OPTIONS=detect_leaks=1:print_stacktrace=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 $(FUZZ_BUILD)/CMakeCache.txt:
-	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSEDEM_FUZZ=ON
+	CC=clang-$(FUZZ_CLANG_VERSION) CXX=clang++-$(FUZZ_CLANG_VERSION) \
+	  cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=Debug -DSEDEM_FUZZ=ON
 
 fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	mkdir -p $(FUZZ_BUILD)/artifacts $(FUZZ_BUILD)/corpus/scenario $(FUZZ_BUILD)/corpus/particle_csv
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_scenario -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
-	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_scenario- $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples
+	  -dict=tests/fuzz/scenario.dict -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_scenario- \
+	  $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
 

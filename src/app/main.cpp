@@ -1,4 +1,5 @@
-// sedem command line: run, check, validate, plot, help. Input errors exit with status 2, faults with 1.
+// sedem command line: run, resume, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
+// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -55,6 +56,14 @@ int main(int argc, char** argv) {
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
 
+  std::string resume_dir;
+  double until = -1;
+  auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint (or extend a finished one)");
+  resume->add_option("dir", resume_dir, "run directory holding checkpoint.h5")->required();
+  resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
+  resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  resume->add_flag("--quiet,-q", quiet, "no progress line");
+
   auto* check = app.add_subcommand("check", "validate a scenario and print its characteristic numbers");
   check->add_option("file", file, "scenario file (TOML)")->required();
   check->add_option("--set", sets, "override a key (repeatable)");
@@ -83,8 +92,11 @@ int main(int argc, char** argv) {
     }
     if (*run) {
       sedem::app::RunOptions options{output, threads, force, quiet};
-      sedem::app::run_scenario(load(file, sets), options);
-      return 0;
+      return sedem::app::run_scenario(load(file, sets), options);
+    }
+    if (*resume) {
+      sedem::app::RunOptions options{resume_dir, threads, false, quiet};
+      return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
     }
     if (*check) {
       sedem::app::print_check(load(file, sets));

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <limits>
 
@@ -17,6 +18,7 @@
 #include "core/random.hpp"
 #include "integrate/system.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/csv.hpp"
 #include "io/vtk.hpp"
 #include "physics/body/drag.hpp"
@@ -84,7 +86,7 @@ void write_particles_csv(const fs::path& path, const System& sys, const ContactS
   io::write_file_atomic(path, text);
 }
 
-void write_snapshot(const fs::path& dir, int index, const System& sys, const ContactSummary& c, io::PvdSeries& pvd) {
+void write_snapshot(const fs::path& path, const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
   io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, {}};
   contacts.values.reserve(p.size());
@@ -93,15 +95,284 @@ void write_snapshot(const fs::path& dir, int index, const System& sys, const Con
     contacts.values.push_back(c.contacts[i]);
     pressure.values.push_back(c.elastic_sum[i] / (4 * units::pi * p.radius[i] * p.radius[i]));
   }
-  const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", index);
-  io::write_vtp(dir / name, p, {contacts, pressure});
-  pvd.add(sys.time(), name);
-  pvd.write();
+  io::write_vtp(path, p, {contacts, pressure});
 }
 
 }  // namespace
 
-void run_scenario(const Scenario& scenario, const RunOptions& options) {
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Fault checks at each output interval (§ faults): non-finite state, overlaps beyond a fraction of r, kinetic
+// energy beyond anything gravity and adhesion could have supplied. Throws RuntimeError naming step, time, ids.
+class FaultMonitor {
+ public:
+  FaultMonitor(const Scenario& s, const System& sys) : max_overlap_(s.max_overlap), has_input_(s.fluid_velocity_z != 0) {
+    const Particles& p = sys.particles();
+    double r_max = 0, f_ad = 0;
+    for (const auto& sp : s.species) f_ad = std::max(f_ad, sp.material.adhesion);
+    const EnergyBudget e = sys.energy();
+    for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
+    // Energy scale: the potential energy of gravity above the floor plus the kinetic energy and a generous bound
+    // on the adhesive binding energy (6 contacts per particle, overlaps of 1 % r).
+    double potential = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) potential += std::abs(p.fz[i]) * std::max(p.z[i], 0.0);
+    energy_bound_ = 10 * (std::abs(e.gravitational) + potential + e.kinetic + 6.0 * static_cast<double>(p.size()) *
+                                                                               f_ad * 2 * r_max * 0.01 * r_max) +
+                    1e-30;
+  }
+
+  void check(const System& sys, const ContactSummary& c) const {
+    const Particles& p = sys.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double v[9] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.fx[i], p.fy[i], p.fz[i]};
+      for (double x : v)
+        if (!std::isfinite(x))
+          fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", p.id[i]),
+               "the time step is too large for the contact stiffness, or the input is inconsistent");
+    }
+    if (c.max_overlap_ratio > max_overlap_) {
+      std::int64_t a = -1, b = -1;
+      double worst = 0;
+      sys.for_each_contact([&](const ContactRecord& r) {
+        const double ratio = r.overlap / (r.j >= 0 ? std::min(p.radius[r.i], p.radius[r.j]) : p.radius[r.i]);
+        if (ratio > worst) {
+          worst = ratio;
+          a = p.id[r.i];
+          b = r.j >= 0 ? p.id[r.j] : -1;
+        }
+      });
+      fail(sys,
+           fmt::format("overlap {:.3g} of the radius between particle id {} and {} (limit [output] max_overlap = {:g})",
+                       worst, a, b >= 0 ? fmt::format("particle id {}", b) : std::string("a wall"), max_overlap_),
+           "E too soft for the loads (adhesion, piston): raise youngs_modulus within PHYSICS §9's bound, or the time "
+           "step is too large");
+    }
+    if (!has_input_) {
+      const double ke = sys.kinetic_energy();
+      if (ke > energy_bound_)
+        fail(sys, fmt::format("kinetic energy {:.3g} J exceeds 10x what gravity and adhesion can supply ({:.3g} J)", ke,
+                              energy_bound_ / 10),
+             "numerical instability: the time step is too large (lower collision_fraction or stiffness_fraction)");
+    }
+  }
+
+ private:
+  [[noreturn]] static void fail(const System& sys, const std::string& what, const std::string& cause) {
+    throw RuntimeError(fmt::format("numerical fault at step {}, t = {:.6g} s: {}; likely cause: {}. The last good "
+                                   "checkpoint is kept: fix the scenario and start again, or resume it",
+                                   sys.steps(), sys.time(), what, cause));
+  }
+  double max_overlap_, energy_bound_ = 0;
+  bool has_input_;
+};
+
+// The run loop and its outputs, for a fresh run and for a resumed one.
+class RunLoop {
+ public:
+  RunLoop(const Scenario& scenario, fs::path dir, const RunOptions& options, System system,
+          const io::RunProgress* resume_from)
+      : s_(scenario),
+        dir_(std::move(dir)),
+        options_(options),
+        sys_(std::move(system)),
+        timeseries_(resume_from ? io::AtomicStream(dir_ / "timeseries.csv", resume_from->timeseries_bytes)
+                                : io::AtomicStream(dir_ / "timeseries.csv")),
+        tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes)
+                            : io::AtomicStream(dir_ / "tracks.csv")),
+        pvd_(dir_ / "snapshots.pvd"),
+        faults_(scenario, sys_) {
+    const auto& ids = sys_.particles().id;
+    for (std::int64_t id : s_.track) {
+      const auto it = std::find(ids.begin(), ids.end(), id);
+      if (it == ids.end())
+        throw InputError(fmt::format("{}: [output] track = {}: no particle has this id (ids are 0..{})", s_.source_file,
+                                     id, ids.empty() ? 0 : ids.size() - 1));
+      tracked_.push_back(static_cast<std::size_t>(it - ids.begin()));
+    }
+    if (resume_from) {
+      progress_ = *resume_from;
+      for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
+      pvd_.write();
+    } else {
+      timeseries_.write(io::csv_header(kTimeseriesColumns));
+      tracks_.write("time,id,x,y,z,vx,vy,vz\n");
+      emit(false);
+      if (s_.snapshot_interval <= 0) snapshot(sys_.contact_summary());  // the first snapshot is at t = 0
+    }
+  }
+
+  // Runs to the scenario's duration. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM.
+  int run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double wall_before = progress_.wall_seconds;
+    auto wall_now = [&] {
+      return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    };
+    g_stop_signal = 0;
+    auto old_int = std::signal(SIGINT, on_stop_signal);
+    auto old_term = std::signal(SIGTERM, on_stop_signal);
+    const std::size_t n = sys_.particles().size();
+    const std::int64_t steps_before = sys_.steps();
+    auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
+    std::int64_t last_steps = sys_.steps();
+    double last_time = sys_.time();
+    int status = 0;
+    while (sys_.time() < s_.duration) {
+      sys_.step();
+      if (!std::isfinite(sys_.dt()) || sys_.dt() <= 0)
+        throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
+                                       sys_.steps(), sys_.time(), sys_.dt()));
+      if (sys_.time() >= progress_.next_series || sys_.time() >= progress_.next_track ||
+          (s_.snapshot_interval > 0 && sys_.time() >= progress_.next_snapshot))
+        emit(false);
+      const auto now = std::chrono::steady_clock::now();
+      if (g_stop_signal != 0) {
+        checkpoint(wall_now());
+        fmt::print(stderr, "sedem: {} at t = {:.6g} s (step {}): checkpoint written; continue with `sedem resume {}`\n",
+                   g_stop_signal == SIGINT ? "interrupted" : "terminated", sys_.time(), sys_.steps(), dir_.string());
+        status = kInterruptedStatus;
+        break;
+      }
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) {
+        checkpoint(wall_now());
+        last_checkpoint = now;
+      }
+      const double since = std::chrono::duration<double>(now - last_progress).count();
+      if (!options_.quiet && since >= s_.progress_interval) {
+        const double steps_per_s = static_cast<double>(sys_.steps() - last_steps) / since;
+        const double sim_rate = (sys_.time() - last_time) / since;
+        const double eta = sim_rate > 0 ? (s_.duration - sys_.time()) / sim_rate : std::numeric_limits<double>::infinity();
+        fmt::print(stderr,
+                   "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
+                   "ETA {}\n",
+                   sys_.time(), s_.duration, 100 * sys_.time() / s_.duration, sys_.dt(), steps_per_s,
+                   steps_per_s * static_cast<double>(n), format_duration(eta));
+        last_progress = now;
+        last_steps = sys_.steps();
+        last_time = sys_.time();
+      }
+    }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    if (status != 0) return status;
+    // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
+    // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten).
+    checkpoint(wall_now());
+    finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
+    return 0;
+  }
+
+ private:
+  void snapshot(const ContactSummary& c) {
+    const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", progress_.snapshot_index++);
+    write_snapshot(dir_ / name, sys_, c);
+    pvd_.add(sys_.time(), name);
+    progress_.pvd_times.push_back(sys_.time());
+    progress_.pvd_files.push_back(name);
+    pvd_.write();
+  }
+
+  void emit(bool final) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double t = sys_.time();
+    const bool series_due = (final && t > progress_.last_series_time) || t >= progress_.next_series;
+    const bool snapshot_due = final || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
+    if (series_due || snapshot_due) {
+      const ContactSummary c = sys_.contact_summary();
+      faults_.check(sys_, c);
+      if (series_due) {
+        timeseries_.write(io::csv_row(timeseries_row(sys_, c)));
+        progress_.last_series_time = t;
+        while (progress_.next_series <= t) progress_.next_series += s_.timeseries_interval;
+      }
+      if (snapshot_due) {
+        snapshot(c);
+        if (s_.snapshot_interval > 0)
+          while (progress_.next_snapshot <= t) progress_.next_snapshot += s_.snapshot_interval;
+      }
+    }
+    if (!tracked_.empty() && t >= progress_.next_track) {
+      const Particles& p = sys_.particles();
+      for (std::size_t i : tracked_)
+        tracks_.write(io::csv_row(std::vector<double>{t, static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i],
+                                                      p.vy[i], p.vz[i]}));
+      while (progress_.next_track <= t) progress_.next_track += s_.track_interval;
+    }
+    progress_.output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  void checkpoint(double wall_seconds) {
+    timeseries_.sync();
+    tracks_.sync();
+    progress_.timeseries_bytes = timeseries_.size();
+    progress_.tracks_bytes = tracks_.size();
+    progress_.wall_seconds = wall_seconds;
+    Scenario resolved = s_;
+    resolved.output = dir_.string();
+    io::write_checkpoint(dir_ / "checkpoint.h5", {to_resolved_toml(resolved), progress_, sys_.state()});
+  }
+
+  // wall: of the whole run, resumed sessions included; the throughput is that of this session.
+  void finish(double wall, std::int64_t session_steps, double session_wall) {
+    emit(true);
+    const ContactSummary final_contacts = sys_.contact_summary();
+    write_particles_csv(dir_ / "particles_final.csv", sys_, final_contacts);
+    timeseries_.commit();
+    tracks_.commit();
+    const std::size_t n = sys_.particles().size();
+    const PhaseTimes& t = sys_.phase_times();
+    const auto final_row = timeseries_row(sys_, final_contacts);
+    nlohmann::ordered_json j;
+    j["sedem_version"] = SEDEM_VERSION;
+    j["commit"] = SEDEM_COMMIT;
+    j["compiler"] = SEDEM_COMPILER;
+    j["scenario"] = s_.source_file;
+    j["particles"] = n;
+    j["threads"] = omp_get_max_threads();
+    j["steps"] = sys_.steps();
+    j["simulated_time"] = sys_.time();
+    j["mean_dt"] = sys_.steps() > 0 ? sys_.time() / static_cast<double>(sys_.steps()) : 0.0;
+    j["wall_seconds"] = wall;
+    j["session_steps"] = session_steps;
+    j["session_wall_seconds"] = session_wall;
+    j["particle_steps_per_second"] =
+        session_wall > 0 ? static_cast<double>(session_steps) * static_cast<double>(n) / session_wall : 0.0;
+    j["neighbor_builds"] = sys_.neighbor_builds();
+    j["phase_seconds"] = {{"neighbors", t.neighbors},
+                          {"forces", t.forces},
+                          {"integration", t.integration},
+                          {"output", progress_.output_seconds}};
+    nlohmann::ordered_json fin;
+    for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) fin[kTimeseriesColumns[k]] = final_row[k];
+    j["final"] = fin;
+    j["concentration"] = sys_.concentration();
+    j["viscosity"] = sys_.viscosity();
+    io::write_file_atomic(dir_ / "summary.json", j.dump(2) + "\n");
+    if (!options_.quiet)
+      fmt::print(stderr,
+                 "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
+                 "{} threads); results in {}\n",
+                 n, sys_.steps(), sys_.time(), wall, j["particle_steps_per_second"].get<double>(), omp_get_max_threads(),
+                 dir_.string());
+  }
+
+  Scenario s_;
+  fs::path dir_;
+  RunOptions options_;
+  System sys_;
+  io::AtomicStream timeseries_, tracks_;
+  io::PvdSeries pvd_;
+  FaultMonitor faults_;
+  io::RunProgress progress_;
+  std::vector<std::size_t> tracked_;
+};
+
+}  // namespace
+
+int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
   prepare_output(dir, options.force);
   if (options.threads > 0) omp_set_num_threads(options.threads);
@@ -111,126 +382,45 @@ void run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
   Scenario resolved = scenario;
   resolved.output = dir.string();  // where this run actually went
-  io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));
+  io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));  // also proves it is writable
+  RunLoop loop(scenario, dir, options, System(scenario, std::move(initial)), nullptr);
+  return loop.run();
+}
 
-  const auto wall_start = std::chrono::steady_clock::now();
-  System sys(scenario, std::move(initial));
-  const std::size_t n = sys.particles().size();
-  const int threads = omp_get_max_threads();
-
-  io::AtomicStream timeseries(dir / "timeseries.csv");
-  timeseries.write(io::csv_header(kTimeseriesColumns));
-  io::AtomicStream tracks(dir / "tracks.csv");
-  tracks.write("time,id,x,y,z,vx,vy,vz\n");
-  std::vector<std::size_t> tracked;  // slots of the tracked ids
-  for (std::int64_t id : scenario.track) {
-    const auto& ids = sys.particles().id;
-    const auto it = std::find(ids.begin(), ids.end(), id);
-    if (it == ids.end())
-      throw InputError(fmt::format("{}: [output] track = {}: no particle has this id (ids are 0..{})",
-                                   scenario.source_file, id, n == 0 ? 0 : n - 1));
-    tracked.push_back(static_cast<std::size_t>(it - ids.begin()));
+int resume_run(const fs::path& dir, std::optional<double> until, const RunOptions& options) {
+  const fs::path file = dir / "checkpoint.h5";
+  if (!fs::exists(file))
+    throw InputError(fmt::format("{}: no checkpoint.h5 here; `sedem resume` continues a run that `sedem run` started",
+                                 dir.string()));
+  const io::Checkpoint c = io::read_checkpoint(file);
+  Scenario scenario = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
+  if (until) {
+    if (*until <= c.system.time)
+      throw InputError(fmt::format("--until {:g}: expected a time after the checkpoint's t = {:.6g} s", *until,
+                                   c.system.time));
+    scenario.duration = *until;
+  } else if (c.system.time >= scenario.duration) {
+    throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it", dir.string(),
+                                 c.system.time));
   }
-  io::PvdSeries pvd(dir / "snapshots.pvd");
-  int snapshot_index = 0;
-
-  auto write_tracks = [&] {
-    const Particles& p = sys.particles();
-    for (std::size_t i : tracked)
-      tracks.write(io::csv_row(std::vector<double>{sys.time(), static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i],
-                                                   p.vx[i], p.vy[i], p.vz[i]}));
-  };
-  double next_series = 0, next_track = 0, next_snapshot = 0, last_series_time = -1;
-  double output_seconds = 0;
-  auto emit = [&](bool final) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool series_due = (final && sys.time() > last_series_time) || sys.time() >= next_series;
-    const bool snapshot_due = final || (scenario.snapshot_interval > 0 && sys.time() >= next_snapshot);
-    if (series_due || snapshot_due) {
-      const ContactSummary c = sys.contact_summary();
-      if (series_due) {
-        timeseries.write(io::csv_row(timeseries_row(sys, c)));
-        last_series_time = sys.time();
-        while (next_series <= sys.time()) next_series += scenario.timeseries_interval;
-      }
-      if (snapshot_due) {
-        write_snapshot(dir, snapshot_index++, sys, c, pvd);
-        if (scenario.snapshot_interval > 0)
-          while (next_snapshot <= sys.time()) next_snapshot += scenario.snapshot_interval;
-      }
-    }
-    if (!tracked.empty() && sys.time() >= next_track) {
-      write_tracks();
-      while (next_track <= sys.time()) next_track += scenario.track_interval;
-    }
-    output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-
-  // The first snapshot is at t = 0 even when snapshot_interval is 0.
-  emit(false);
-  if (scenario.snapshot_interval <= 0) {
-    write_snapshot(dir, snapshot_index++, sys, sys.contact_summary(), pvd);
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  Particles p;
+  p.resize(c.system.particles.size());
+  p.x = c.system.particles.x;
+  p.y = c.system.particles.y;
+  p.z = c.system.particles.z;
+  p.radius = c.system.particles.radius;
+  p.id = c.system.particles.id;
+  p.species = c.system.particles.species;
+  System sys(scenario, std::move(p));
+  sys.restore(c.system);
+  if (until) {  // the resolved scenario records the new duration
+    Scenario resolved = scenario;
+    resolved.output = dir.string();
+    io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));
   }
-
-  auto last_progress = std::chrono::steady_clock::now();
-  std::int64_t last_steps = 0;
-  double last_time = 0;
-  while (sys.time() < scenario.duration) {
-    sys.step();
-    if (!std::isfinite(sys.dt()) || sys.dt() <= 0)
-      throw RuntimeError(fmt::format("step {}, t = {:g} s: time step became {:g} s; the run is numerically unstable",
-                                     sys.steps(), sys.time(), sys.dt()));
-    if (sys.time() >= next_series || sys.time() >= next_track ||
-        (scenario.snapshot_interval > 0 && sys.time() >= next_snapshot))
-      emit(false);
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_progress).count();
-    if (!options.quiet && since >= scenario.progress_interval) {
-      const double steps_per_s = static_cast<double>(sys.steps() - last_steps) / since;
-      const double sim_rate = (sys.time() - last_time) / since;
-      const double eta = sim_rate > 0 ? (scenario.duration - sys.time()) / sim_rate : std::numeric_limits<double>::infinity();
-      fmt::print(stderr, "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  ETA {}\n",
-                 sys.time(), scenario.duration, 100 * sys.time() / scenario.duration, sys.dt(), steps_per_s,
-                 steps_per_s * static_cast<double>(n), format_duration(eta));
-      last_progress = now;
-      last_steps = sys.steps();
-      last_time = sys.time();
-    }
-  }
-  emit(true);
-  const ContactSummary final_contacts = sys.contact_summary();
-  write_particles_csv(dir / "particles_final.csv", sys, final_contacts);
-  timeseries.commit();
-  tracks.commit();
-
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const PhaseTimes& t = sys.phase_times();
-  const auto final_row = timeseries_row(sys, final_contacts);
-  nlohmann::ordered_json j;
-  j["sedem_version"] = SEDEM_VERSION;
-  j["commit"] = SEDEM_COMMIT;
-  j["compiler"] = SEDEM_COMPILER;
-  j["scenario"] = scenario.source_file;
-  j["particles"] = n;
-  j["threads"] = threads;
-  j["steps"] = sys.steps();
-  j["simulated_time"] = sys.time();
-  j["mean_dt"] = sys.steps() > 0 ? sys.time() / static_cast<double>(sys.steps()) : 0.0;
-  j["wall_seconds"] = wall;
-  j["particle_steps_per_second"] = wall > 0 ? static_cast<double>(sys.steps()) * static_cast<double>(n) / wall : 0.0;
-  j["neighbor_builds"] = sys.neighbor_builds();
-  j["phase_seconds"] = {{"neighbors", t.neighbors}, {"forces", t.forces}, {"integration", t.integration},
-                        {"output", output_seconds}};
-  nlohmann::ordered_json fin;
-  for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) fin[kTimeseriesColumns[k]] = final_row[k];
-  j["final"] = fin;
-  j["concentration"] = sys.concentration();
-  j["viscosity"] = sys.viscosity();
-  io::write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
-  if (!options.quiet)
-    fmt::print(stderr, "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
-                       "{} threads); results in {}\n",
-               n, sys.steps(), sys.time(), wall, j["particle_steps_per_second"].get<double>(), threads, dir.string());
+  RunLoop loop(scenario, dir, options, std::move(sys), &c.progress);
+  return loop.run();
 }
 
 void print_check(const Scenario& s) {

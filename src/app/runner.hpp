@@ -1,6 +1,7 @@
 // The main job: run a scenario to its end, writing the time series, tracks, snapshots, final state and summary.
 #pragma once
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "scenario/scenario.hpp"
@@ -14,9 +15,17 @@ struct RunOptions {
   bool quiet = false;                // no progress line
 };
 
-// Runs the scenario. Throws InputError for a refused output directory or unplaceable particles (nothing is
-// written then), RuntimeError for faults during the run.
-void run_scenario(const Scenario& scenario, const RunOptions& options);
+// Exit status of a run stopped by SIGINT/SIGTERM after writing its checkpoint.
+inline constexpr int kInterruptedStatus = 3;
+
+// Runs the scenario; returns 0 when finished or kInterruptedStatus. Throws InputError for a refused output
+// directory or unplaceable particles (nothing is written then), RuntimeError for faults during the run (the last
+// good checkpoint is kept).
+int run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// Continues the run in `dir` from its checkpoint.h5, to the scenario's duration or to `until` (extending a
+// finished run). Bitwise identical to an uninterrupted run; the time series and snapshots continue seamlessly.
+int resume_run(const std::filesystem::path& dir, std::optional<double> until, const RunOptions& options);
 
 // Prints the quantities of `sedem check`: N per species, C, t0, v_St, contact time, dt estimate, steps, wall time.
 void print_check(const Scenario& scenario);

@@ -7,6 +7,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
 #include "physics/body/drag.hpp"
 #include "parallel/for_each.hpp"
 #include "physics/contact/effective.hpp"
@@ -404,6 +408,55 @@ void System::refresh() {
   rebuild();
   compute_forces(0.0);
   update_motion_bounds();
+}
+
+SystemState System::state() const {
+  SystemState s;
+  s.particles = p_;
+  s.pairs = pairs_;
+  s.walls = walls_;
+  s.x_built = x_built_;
+  s.y_built = y_built_;
+  s.z_built = z_built_;
+  s.dt = dt_;
+  s.time = time_;
+  s.steps = steps_;
+  s.neighbor_builds = builder_.builds();
+  s.step_vmax = step_vmax_;
+  s.step_amax = step_amax_;
+  s.step_ratio_min = step_ratio_min_;
+  return s;
+}
+
+void System::restore(const SystemState& s) {
+  const std::size_t n = p_.size();
+  const bool pairs_ok = s.pairs.offsets.size() == n + 1 && s.pairs.neighbors.size() == s.pairs.offsets.back() &&
+                        s.pairs.xi_x.size() == s.pairs.entries() && s.pairs.xi_y.size() == s.pairs.entries() &&
+                        s.pairs.xi_z.size() == s.pairs.entries() && s.pairs.unloading.size() == s.pairs.entries();
+  bool walls_ok = true;
+  for (int w = 0; w < kWallCount; ++w) {
+    walls_ok = walls_ok && s.walls[w].unloading.size() == walls_[w].unloading.size() &&
+               s.walls[w].xi_x.size() == walls_[w].xi_x.size();
+  }
+  if (s.particles.size() != n || !pairs_ok || !walls_ok || s.x_built.size() != n)
+    throw RuntimeError(fmt::format("checkpoint state does not match the scenario ({} particles saved, {} built)",
+                                   s.particles.size(), n));
+  using Field = std::vector<double> Particles::*;
+  for (Field v : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
+                  &Particles::fx, &Particles::fy, &Particles::fz})
+    p_.*v = s.particles.*v;
+  pairs_ = s.pairs;
+  walls_ = s.walls;
+  x_built_ = s.x_built;
+  y_built_ = s.y_built;
+  z_built_ = s.z_built;
+  dt_ = s.dt;
+  time_ = s.time;
+  steps_ = s.steps;
+  builder_.set_builds(s.neighbor_builds);
+  step_vmax_ = s.step_vmax;
+  step_amax_ = s.step_amax;
+  step_ratio_min_ = s.step_ratio_min;
 }
 
 ContactSummary System::contact_summary() const {

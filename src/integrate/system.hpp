@@ -57,6 +57,18 @@ struct EnergyBudget {
   double gravitational = 0;  // -F_g . x summed [J]
 };
 
+// Everything of a System that evolves during a run. A System built from the same scenario and particles and then
+// given this state continues the run bit for bit (checkpoint and resume).
+struct SystemState {
+  Particles particles;  // positions, velocities, forces, radius, id, species (masses follow from the scenario)
+  neighbor::PairList pairs;
+  std::array<WallHistory, kWallCount> walls;
+  std::vector<double> x_built, y_built, z_built;
+  double dt = 0, time = 0;
+  std::int64_t steps = 0, neighbor_builds = 0;
+  double step_vmax = 0, step_amax = 0, step_ratio_min = 0;  // the dt controller's inputs from the last step
+};
+
 class System {
  public:
   System(const Scenario& scenario, Particles particles);
@@ -84,6 +96,10 @@ class System {
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   struct DtCriteria { double collision, stiffness, drag, motion; };
   DtCriteria dt_criteria() const;
+
+  SystemState state() const;
+  // Restores a state saved from a System of the same scenario and particle count; throws RuntimeError otherwise.
+  void restore(const SystemState& state);
 
   ContactSummary contact_summary() const;
   // Calls visit once per touching pair (with i < j) and once per particle-plane contact, in a fixed order.

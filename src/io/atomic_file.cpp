@@ -2,6 +2,7 @@
 #include "io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -96,6 +97,24 @@ AtomicStream::AtomicStream(std::filesystem::path path)
   buffer_.reserve(stream_buffer_bytes);
 }
 
+AtomicStream::AtomicStream(std::filesystem::path path, std::uint64_t resume_bytes)
+    : path_(std::move(path)), part_path_(with_suffix(path_, ".part")) {
+  std::error_code ec;
+  if (!std::filesystem::exists(part_path_) && std::filesystem::exists(path_)) std::filesystem::rename(path_, part_path_, ec);
+  if (ec) throw_errno("reopen", path_, ec.value());
+  fd_ = ::open(part_path_.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) throw_errno("reopen", part_path_, errno);
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw_errno("stat", part_path_, errno);
+  if (static_cast<std::uint64_t>(st.st_size) < resume_bytes)
+    throw RuntimeError(fmt::format("cannot resume {}: it holds {} bytes, the checkpoint expects {}", part_path_.string(),
+                                   st.st_size, resume_bytes));
+  if (::ftruncate(fd_, static_cast<off_t>(resume_bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
+    throw_errno("truncate", part_path_, errno);
+  written_ = resume_bytes;
+  buffer_.reserve(stream_buffer_bytes);
+}
+
 AtomicStream::~AtomicStream() { close_quietly(); }
 
 AtomicStream::AtomicStream(AtomicStream&& other) noexcept
@@ -103,6 +122,7 @@ AtomicStream::AtomicStream(AtomicStream&& other) noexcept
       part_path_(std::move(other.part_path_)),
       buffer_(std::move(other.buffer_)),
       fd_(std::exchange(other.fd_, -1)),
+      written_(other.written_),
       is_committed_(other.is_committed_) {}
 
 AtomicStream& AtomicStream::operator=(AtomicStream&& other) noexcept {
@@ -112,6 +132,7 @@ AtomicStream& AtomicStream::operator=(AtomicStream&& other) noexcept {
     part_path_ = std::move(other.part_path_);
     buffer_ = std::move(other.buffer_);
     fd_ = std::exchange(other.fd_, -1);
+    written_ = other.written_;
     is_committed_ = other.is_committed_;
   }
   return *this;
@@ -126,7 +147,13 @@ void AtomicStream::write(std::string_view text) {
 void AtomicStream::flush() {
   if (fd_ < 0) throw RuntimeError(fmt::format("cannot write {}: stream is closed", part_path_.string()));
   if (int err = write_all(fd_, buffer_); err != 0) throw_errno("write", part_path_, err);
+  written_ += buffer_.size();
   buffer_.clear();
+}
+
+void AtomicStream::sync() {
+  flush();
+  if (::fsync(fd_) != 0) throw_errno("fsync", part_path_, errno);
 }
 
 void AtomicStream::commit() {

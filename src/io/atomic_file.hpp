@@ -1,6 +1,7 @@
 // Atomic output: each file is written beside its target under a temporary name, fsynced and renamed,
 // so a result is never half-written under its final name.
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -17,6 +18,9 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 class AtomicStream {
  public:
   explicit AtomicStream(std::filesystem::path path);
+  // Continues a stream after `resume_bytes` bytes (a resumed run): opens path.part, or renames a committed path back
+  // to .part, and cuts it to that length. Throws RuntimeError if neither exists or it is shorter.
+  AtomicStream(std::filesystem::path path, std::uint64_t resume_bytes);
   ~AtomicStream();
   AtomicStream(AtomicStream&& other) noexcept;
   AtomicStream& operator=(AtomicStream&& other) noexcept;
@@ -25,7 +29,9 @@ class AtomicStream {
 
   void write(std::string_view text);  // buffered; reaches the .part file on flush() or when the buffer fills
   void flush();                       // hands the buffer to the OS (readable in .part), without fsync
+  void sync();                        // flush and fsync (before a checkpoint records size())
   void commit();                      // flush, fsync, close, rename onto path(); no write after it
+  std::uint64_t size() const { return written_ + buffer_.size(); }  // bytes in the stream so far
 
   const std::filesystem::path& path() const { return path_; }
   const std::filesystem::path& part_path() const { return part_path_; }
@@ -37,6 +43,7 @@ class AtomicStream {
   std::filesystem::path path_, part_path_;
   std::string buffer_;
   int fd_ = -1;
+  std::uint64_t written_ = 0;  // bytes handed to the OS
   bool is_committed_ = false;
 };
 

@@ -37,6 +37,7 @@ class PairListBuilder {
   void build(const Particles& p, const Box& box, double skin, double max_radius, PairList& list);
 
   std::int64_t builds() const { return builds_; }
+  void set_builds(std::int64_t builds) { builds_ = builds; }  // when a run is resumed
 
  private:
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_;

@@ -415,7 +415,11 @@ Schema make_schema() {
          field("track", &S::track, "1", non_negative, "ids of particles whose trajectories are written"),
          field("track_interval", &S::track_interval, "s", positive, "trajectory sampling interval"),
          field("progress_interval", &S::progress_interval, "s", positive,
-               "wall-clock seconds between progress lines")}}},
+               "wall-clock seconds between progress lines"),
+         field("checkpoint_interval", &S::checkpoint_interval, "s", positive,
+               "wall-clock seconds between checkpoints (also written at the end and on SIGINT/SIGTERM)"),
+         field("max_overlap", &S::max_overlap, "1", positive,
+               "fault: stop when an overlap exceeds this fraction of the smaller radius")}}},
   };
   sc.material = {
       {field("density", &Material::density, "kg/m^3", positive, "particle density rho_p"),

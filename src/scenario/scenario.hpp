@@ -119,6 +119,8 @@ struct Scenario {
   std::vector<std::int64_t> track;        // particle ids
   double track_interval = 1e-3;           // [s]
   double progress_interval = 2.0;         // wall seconds between progress lines
+  double checkpoint_interval = 600.0;     // wall seconds between checkpoints
+  double max_overlap = 0.05;              // fault when an overlap exceeds this fraction of the smaller radius
 };
 
 }  // namespace sedem

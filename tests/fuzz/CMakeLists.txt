@@ -7,4 +7,5 @@ foreach(target fuzz_scenario fuzz_particle_csv)
   target_compile_definitions(${target} PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})  # build-fuzz/fuzz_*
 endforeach()

@@ -1,0 +1,40 @@
+// Checkpoints in HDF5 (self-describing; `h5dump checkpoint.h5` shows them): the engine's whole evolving state,
+// the run loop's progress and the resolved scenario, enough to continue a run bit for bit.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "integrate/system.hpp"
+
+namespace sedem::io {
+
+inline constexpr std::int64_t kCheckpointFormat = 1;
+
+// Where the run loop stands: next output times, what the streamed files held, the snapshot series.
+struct RunProgress {
+  double next_series = 0, next_track = 0, next_snapshot = 0;  // next output times [s]
+  double last_series_time = -1;                              // time of the last time-series row [s]
+  std::int64_t snapshot_index = 0;                           // number of the next snapshot file
+  std::uint64_t timeseries_bytes = 0, tracks_bytes = 0;      // length of timeseries.csv / tracks.csv so far
+  std::vector<double> pvd_times;                             // snapshots written so far [s]
+  std::vector<std::string> pvd_files;
+  double wall_seconds = 0, output_seconds = 0;               // spent so far [s]
+};
+
+struct Checkpoint {
+  std::string scenario_toml;  // the resolved scenario
+  RunProgress progress;
+  SystemState system;
+};
+
+// Writes the checkpoint atomically (file image in memory, then tmp + fsync + rename): the previous checkpoint
+// stays until the new one is complete. Every dataset carries HDF5's Fletcher-32 checksum.
+void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+
+// Reads a checkpoint; throws RuntimeError naming the file and the dataset when it is missing, of another format
+// version, or fails its checksum.
+Checkpoint read_checkpoint(const std::filesystem::path& path);
+
+}  // namespace sedem::io
