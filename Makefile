@@ -64,8 +64,8 @@ test-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -LE slow -j $(JOBS)
 
 # libFuzzer targets of tests/fuzz/ (SEDEM_FUZZ=ON, clang, address+undefined) in build-fuzz/, each run for
-# FUZZ_SECONDS: fuzz_scenario (load_scenario_string; seeds tests/bad_input/, examples/, dictionary
-# tests/fuzz/scenario.dict) and fuzz_particle_csv (read_particle_csv; seeds tests/fuzz/corpus_csv/). Inputs found are
+# FUZZ_SECONDS: fuzz_scenario (load_scenario_string; seeds tests/bad_input/, examples/, tests/fuzz/corpus_scenario/,
+# dictionary tests/fuzz/scenario.dict) and fuzz_particle_csv (read_particle_csv; seeds tests/fuzz/corpus_csv/). Inputs found are
 # kept in build-fuzz/corpus/<target>/; crashes, leaks and timeouts go to build-fuzz/artifacts/<target>-*, and the
 # run fails. Reproduce one with `build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE`.
 # A finding becomes a corpus test when it is fixed: a new tests/bad_input/NN_name.toml (with its `# expect:` line)
@@ -85,7 +85,7 @@ fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	mkdir -p $(FUZZ_BUILD)/artifacts $(FUZZ_BUILD)/corpus/scenario $(FUZZ_BUILD)/corpus/particle_csv
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_scenario -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -dict=tests/fuzz/scenario.dict -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_scenario- \
-	  $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples
+	  $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples tests/fuzz/corpus_scenario
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
 

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -38,6 +39,8 @@ sedem::Scenario load(const std::string& file, const std::vector<std::string>& se
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (or a full quota) must surface as a write error that stops the run cleanly, not as a kill.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"sedem: discrete element simulation of suspension sedimentation and filter-cake consolidation"};
   app.set_version_flag("--version", fmt::format("sedem {} ({}, {})", SEDEM_VERSION, SEDEM_COMMIT, SEDEM_COMPILER));
   app.require_subcommand(1);

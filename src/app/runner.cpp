@@ -102,6 +102,19 @@ void write_snapshot(const fs::path& path, const System& sys, const ContactSummar
 
 namespace {
 
+// Slots of the particles named by [output] track; InputError if an id does not exist.
+std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p) {
+  std::vector<std::size_t> slots;
+  for (std::int64_t id : s.track) {
+    const auto it = std::find(p.id.begin(), p.id.end(), id);
+    if (it == p.id.end())
+      throw InputError(fmt::format("{}: [output] track = {}: no particle has this id (ids are 0..{})", s.source_file,
+                                   id, p.id.empty() ? 0 : p.id.size() - 1));
+    slots.push_back(static_cast<std::size_t>(it - p.id.begin()));
+  }
+  return slots;
+}
+
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
@@ -184,14 +197,7 @@ class RunLoop {
                             : io::AtomicStream(dir_ / "tracks.csv")),
         pvd_(dir_ / "snapshots.pvd"),
         faults_(scenario, sys_) {
-    const auto& ids = sys_.particles().id;
-    for (std::int64_t id : s_.track) {
-      const auto it = std::find(ids.begin(), ids.end(), id);
-      if (it == ids.end())
-        throw InputError(fmt::format("{}: [output] track = {}: no particle has this id (ids are 0..{})", s_.source_file,
-                                     id, ids.empty() ? 0 : ids.size() - 1));
-      tracked_.push_back(static_cast<std::size_t>(it - ids.begin()));
-    }
+    tracked_ = tracked_slots(s_, sys_.particles());
     if (resume_from) {
       progress_ = *resume_from;
       for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
@@ -377,6 +383,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   prepare_output(dir, options.force);
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Particles initial = build_particles(scenario);  // may throw InputError: nothing written yet
+  tracked_slots(scenario, initial);                // likewise
   std::error_code ec;
   fs::create_directories(dir / "snapshots", ec);
   if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
@@ -424,37 +431,31 @@ int resume_run(const fs::path& dir, std::optional<double> until, const RunOption
 }
 
 void print_check(const Scenario& s) {
-  Rng rng(s.seed);
-  std::size_t total = 0;
-  double solid_volume = 0, r_ref = 0, r_min = std::numeric_limits<double>::infinity();
-  const Material* ref_material = &s.material;
+  // Place the particles exactly as `run` would, so that check and run agree on validity (a random placement that
+  // cannot fit fails here too).
+  const Particles p = build_particles(s);
+  tracked_slots(s, p);
   fmt::print("scenario: {}\n", s.source_file);
-  if (s.insertion_mode == "random") {
-    for (std::size_t k = 0; k < s.species.size(); ++k) {
-      const auto radii = species_radii(s, k, rng);
-      double v = 0;
-      for (double r : radii) {
-        v += (4.0 / 3.0) * units::pi * r * r * r;
-        if (r > r_ref) ref_material = &s.species[k].material;
-        r_ref = std::max(r_ref, r);
-        r_min = std::min(r_min, r);
-      }
-      fmt::print("  species {} '{}': N = {} ({}), volume fraction {:.4g}\n", k, s.species[k].name, radii.size(),
-                 s.species[k].distribution.kind, v / (s.width * s.width * s.height));
-      total += radii.size();
-      solid_volume += v;
-    }
-  } else {
-    const Particles p = build_particles(s);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      solid_volume += (4.0 / 3.0) * units::pi * std::pow(p.radius[i], 3);
-      r_ref = std::max(r_ref, p.radius[i]);
-      r_min = std::min(r_min, p.radius[i]);
-    }
-    total = p.size();
-    if (!s.species.empty()) ref_material = &s.species.front().material;
-    fmt::print("  {} insertion: N = {}\n", s.insertion_mode, total);
+  const std::size_t total = p.size();
+  const std::size_t nspecies = std::max<std::size_t>(1, s.species.size());
+  std::vector<std::size_t> count(nspecies, 0);
+  std::vector<double> volume(nspecies, 0.0);
+  double solid_volume = 0, r_ref = 0, r_min = std::numeric_limits<double>::infinity();
+  const Material* ref_material = s.species.empty() ? &s.material : &s.species.front().material;
+  for (std::size_t i = 0; i < total; ++i) {
+    const double r = p.radius[i], v = (4.0 / 3.0) * units::pi * r * r * r;
+    const auto k = static_cast<std::size_t>(p.species[i]);
+    ++count[k];
+    volume[k] += v;
+    solid_volume += v;
+    if (r > r_ref && !s.species.empty()) ref_material = &s.species[k].material;
+    r_ref = std::max(r_ref, r);
+    r_min = std::min(r_min, r);
   }
+  for (std::size_t k = 0; k < s.species.size(); ++k)
+    fmt::print("  species {} '{}': N = {} ({}), volume fraction {:.4g}\n", k, s.species[k].name, count[k],
+               s.species[k].distribution.kind, volume[k] / (s.width * s.width * s.height));
+  if (s.insertion_mode != "random") fmt::print("  {} insertion: N = {}\n", s.insertion_mode, total);
   const Material& m = *ref_material;
   const double c_domain = solid_volume / (s.width * s.width * s.height);
   const double c = s.fixed_concentration ? *s.fixed_concentration : c_domain;

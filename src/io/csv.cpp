@@ -120,6 +120,7 @@ class RowParser {
     out_.z.push_back(v[2]);
     out_.radius.push_back(v[3]);
     out_.species.push_back(species);
+    out_.line.push_back(line_);
   }
 
   void fail(const std::string& what, const std::string& expected) {

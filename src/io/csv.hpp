@@ -19,6 +19,7 @@ std::string csv_header(std::span<const std::string> names);
 struct ParticleCsv {
   std::vector<double> x, y, z, radius;  // [m]
   std::vector<std::int32_t> species;
+  std::vector<std::size_t> line;  // line of each row in the file (1 = header)
   bool has_species = false;
   std::size_t size() const { return x.size(); }
 };

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "parallel/for_each.hpp"
@@ -14,8 +15,18 @@ namespace {
 struct Grid {
   int nx = 1, ny = 1, nz = 1;
   double cx = 1, cy = 1, cz = 1, z0 = 0;
-  int clamp(int c, int n) const { return c < 0 ? 0 : (c >= n ? n - 1 : c); }
-  int cell_x(double x) const { return static_cast<int>(std::floor(x / cx)); }
+  // Cell index of coordinate v (relative to the grid origin) with cell size c, clamped to [0, n); NaN goes to 0.
+  static int clamp(double v, double c, int n) {
+    const double k = std::floor(v / c);
+    return k >= 0 ? (k < n ? static_cast<int>(k) : n - 1) : 0;
+  }
+  // Periodic index: wrapped into [0, n).
+  static int wrap(double v, double c, int n) {
+    const double k = std::floor(v / c);
+    if (!std::isfinite(k)) return 0;
+    const double m = k - n * std::floor(k / n);
+    return std::min(n - 1, std::max(0, static_cast<int>(m)));
+  }
 };
 
 }  // namespace
@@ -27,31 +38,30 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
 
   // Grid: cells at least as wide as the largest cutoff, so the 27 surrounding cells hold every candidate.
   const double cell = 2 * max_radius + skin;
-  double zmin = 0, zmax = 0;
-  if (n > 0) {
-    const auto [lo, hi] = std::minmax_element(p.z.begin(), p.z.end());
-    zmin = *lo;
-    zmax = *hi;
-  }
+  // Non-finite coordinates (a blown-up run, caught by the fault monitor at the next output) are ignored here.
+  double zmin = std::numeric_limits<double>::infinity(), zmax = -zmin;
+  for (double z : p.z)
+    if (std::isfinite(z)) {
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+    }
+  if (zmin > zmax) zmin = zmax = 0;
   Grid g;
   g.nx = std::max(1, static_cast<int>(std::floor(box.width / cell)));
   g.ny = g.nx;
   g.cx = g.cy = box.width / g.nx;
   g.z0 = zmin;
-  g.nz = std::max(1, static_cast<int>(std::floor((zmax - zmin) / cell)) + 1);
+  // At most ~4 cells per particle in z: particles above the grid are clamped into its top cell, which keeps the
+  // search exact (clamping preserves the order in z) and the memory bounded when a few particles fly away.
+  const double layers = std::min((zmax - zmin) / cell, 4.0 * static_cast<double>(n) + 16.0);
+  g.nz = std::max(1, static_cast<int>(layers) + 1);
   g.cz = cell;
   const std::size_t ncells = static_cast<std::size_t>(g.nx) * g.ny * g.nz;
 
   auto cell_index = [&](std::size_t i) {
-    int ix, iy;
-    if (box.periodic) {
-      ix = ((g.cell_x(p.x[i]) % g.nx) + g.nx) % g.nx;
-      iy = ((static_cast<int>(std::floor(p.y[i] / g.cy)) % g.ny) + g.ny) % g.ny;
-    } else {
-      ix = g.clamp(g.cell_x(p.x[i]), g.nx);
-      iy = g.clamp(static_cast<int>(std::floor(p.y[i] / g.cy)), g.ny);
-    }
-    const int iz = g.clamp(static_cast<int>(std::floor((p.z[i] - g.z0) / g.cz)), g.nz);
+    const int ix = box.periodic ? Grid::wrap(p.x[i], g.cx, g.nx) : Grid::clamp(p.x[i], g.cx, g.nx);
+    const int iy = box.periodic ? Grid::wrap(p.y[i], g.cy, g.ny) : Grid::clamp(p.y[i], g.cy, g.ny);
+    const int iz = Grid::clamp(p.z[i] - g.z0, g.cz, g.nz);
     return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * g.ny + iy) * g.nx + ix);
   };
 

@@ -163,10 +163,14 @@ Particles file_placement(const Scenario& s) {
   for (std::size_t i = 0; i < n; ++i) {
     placed[i] = {rows.x[i], rows.y[i], rows.z[i], rows.radius[i]};
     if (!rows.species.empty()) species[i] = static_cast<std::int32_t>(rows.species[i]);
-    const std::string where = fmt::format("{}:{}", s.insertion_file, i + 2);
+    const std::string where = fmt::format("{}:{}", s.insertion_file, rows.line[i]);
     if (species[i] >= nspecies)
       errors.push_back(fmt::format("{}: species = {}: expected an index in [0, {}] ([[species]] entries)", where,
                                    species[i], nspecies - 1));
+    if (!(2 * placed[i].r < s.width))
+      errors.push_back(fmt::format("{}: radius = {:g} m: particle diameter {:g} m does not fit in the box; expected a "
+                                   "diameter below [domain] width = {:g} m",
+                                   where, placed[i].r, 2 * placed[i].r, s.width));
     // Centres must lie inside the box; touching a wall (a small overlap, as in a settled bed) is allowed.
     const double w = s.width;
     if (!(placed[i].x >= 0 && placed[i].x <= w && placed[i].y >= 0 && placed[i].y <= w && placed[i].z > 0))

@@ -621,11 +621,17 @@ double mean_volume(const SizeDistribution& d) {
   return moment / weight;
 }
 
-// Radii (4th column) of the rows of an insertion CSV that parse; malformed rows are the CSV reader's to report.
-std::vector<double> csv_radii(const fs::path& path) {
+// Radii (4th column) of the rows of an insertion CSV that parse, and in `rows` the number of non-blank lines after
+// the header; malformed rows are the CSV reader's to report (with their line numbers).
+std::vector<double> csv_radii(const fs::path& path, std::size_t& rows) {
   std::ifstream in(path);
   std::vector<double> radii;
+  rows = 0;
+  bool header = true;
   for (std::string line; std::getline(in, line);) {
+    if (std::exchange(header, false)) continue;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    ++rows;
     std::vector<std::string> cells;
     std::stringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
@@ -654,8 +660,9 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(at, fmt::format("[insertion] file = {}: no such file ({})", show(*at), p.string()));
     } else if (!s.insertion_file.empty()) {
       s.insertion_file = p.string();
-      radii = csv_radii(p);
-      if (radii.empty())
+      std::size_t rows = 0;
+      radii = csv_radii(p, rows);
+      if (rows == 0)
         is.error(at, fmt::format("[insertion] file = {}: no particle rows x,y,z,radius[,species]", show(*at)));
     }
   } else if (s.species.empty()) {
