@@ -43,11 +43,12 @@ std::string format_duration(double seconds) {
   return fmt::format("{:.1f} days", seconds / 86400);
 }
 
-// Refuses a directory that holds something other than a sedem run, or a run unless --force.
-void prepare_output(const fs::path& dir, bool force) {
-  if (!fs::exists(dir)) return;
+// Refuses a directory that holds something other than a sedem run, or a run unless --force. Returns whether an
+// old run must be removed (done only once the new input has been fully validated).
+bool check_output(const fs::path& dir, bool force) {
+  if (!fs::exists(dir)) return false;
   if (!fs::is_directory(dir)) throw InputError(fmt::format("--output {}: exists and is not a directory", dir.string()));
-  if (fs::is_empty(dir)) return;
+  if (fs::is_empty(dir)) return false;
   const bool is_run = fs::exists(dir / "scenario.resolved.toml");
   if (!is_run)
     throw InputError(fmt::format("--output {}: directory is not empty and holds no sedem run; choose another "
@@ -56,7 +57,7 @@ void prepare_output(const fs::path& dir, bool force) {
   if (!force)
     throw InputError(fmt::format("--output {}: holds a finished or partial run; pass --force to replace it",
                                  dir.string()));
-  fs::remove_all(dir);
+  return true;
 }
 
 std::vector<double> timeseries_row(const System& sys, const ContactSummary& c) {
@@ -380,10 +381,11 @@ class RunLoop {
 
 int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
-  prepare_output(dir, options.force);
+  const bool replace = check_output(dir, options.force);
   if (options.threads > 0) omp_set_num_threads(options.threads);
-  Particles initial = build_particles(scenario);  // may throw InputError: nothing written yet
+  Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                // likewise
+  if (replace) fs::remove_all(dir);
   std::error_code ec;
   fs::create_directories(dir / "snapshots", ec);
   if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
