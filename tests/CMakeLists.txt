@@ -1,4 +1,4 @@
-# Test suite. Every tests/**/*.cpp except tests/slow/ and tests/fuzz/ goes into sedem_tests (labels unit/validation);
+# Test suite. Every tests/**/*.cpp except tests/slow/ and tests/fuzz/ goes into sedem_tests (labels unit, validation, app);
 # tests/slow/*.cpp goes into sedem_slow_tests (label slow, run by `make test-slow`); tests/fuzz/ holds the libFuzzer
 # targets (own main, built only with SEDEM_FUZZ=ON by `make fuzz`).
 find_package(GTest REQUIRED)
@@ -13,7 +13,14 @@ target_link_libraries(sedem_tests PRIVATE sedem_lib GTest::gtest GTest::gtest_ma
 target_compile_definitions(sedem_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                SEDEM_BINARY="$<TARGET_FILE:sedem>")
 add_dependencies(sedem_tests sedem)
-gtest_discover_tests(sedem_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+# Labels by suite: validation (PHYSICS.md §14 checks), app (the sedem binary end to end), unit (the rest).
+set(SEDEM_VALIDATION_SUITES "Validation.*:Dynamics.*:Static.*")
+set(SEDEM_APP_SUITES "Cli.*:Resume.*:Faults.*:BadInputCli.*:Readme.*")
+gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_VALIDATION_SUITES}" PROPERTIES LABELS "validation"
+                     DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_APP_SUITES}" PROPERTIES LABELS "app" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(sedem_tests TEST_FILTER "-${SEDEM_VALIDATION_SUITES}:${SEDEM_APP_SUITES}" PROPERTIES LABELS "unit"
+                     DISCOVERY_TIMEOUT 60)
 
 if(SEDEM_SLOW_SOURCES)
   add_executable(sedem_slow_tests ${SEDEM_SLOW_SOURCES})
