@@ -41,15 +41,12 @@ if(SEDEM_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage instrumentation of the library; the targets link libFuzzer
 endif()
 # toml++: the Debian shared library, except in sanitized builds, which compile it header-only into the loader so that
-# the parser is instrumented too (ASan checks, libFuzzer coverage).
+# the parser is instrumented too (ASan checks, libFuzzer coverage), from a copy with known parser bugs patched.
 if(SEDEM_SANITIZE OR SEDEM_FUZZ)
   get_target_property(SEDEM_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+  include(cmake/toml_patched.cmake)  # sets SEDEM_TOML_PATCHED_INCLUDE
   add_library(sedem_toml_header_only INTERFACE)
-  if(SEDEM_FUZZ)  # with two known parser bugs patched, see the file
-    include(tests/fuzz/toml_patch.cmake)
-    set(SEDEM_TOML_INCLUDE ${SEDEM_TOML_PATCHED_INCLUDE})
-  endif()
-  target_include_directories(sedem_toml_header_only SYSTEM INTERFACE ${SEDEM_TOML_INCLUDE})
+  target_include_directories(sedem_toml_header_only SYSTEM INTERFACE ${SEDEM_TOML_PATCHED_INCLUDE})
   target_compile_definitions(sedem_toml_header_only INTERFACE TOML_HEADER_ONLY=1)
   set(SEDEM_TOML sedem_toml_header_only)
 else()

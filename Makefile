@@ -50,10 +50,12 @@ test: build
 test-slow: build
 	cd $(BUILD) && ctest --output-on-failure -L slow -j $(JOBS)
 
-# The default suite built with AddressSanitizer + UBSan (SEDEM_SANITIZE=ON, -O1 -g, asserts on) in build-asan/.
+# The default suite built with AddressSanitizer + UBSan (SEDEM_SANITIZE=ON, -O1 -g, assert() on) in build-asan/.
 # Any finding fails its test: UBSan does not recover, ASan halts, leaks count. Not part of `make test` or .ci/run.
 ASAN_BUILD ?= build-asan
-SANITIZER_ENV := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1 \
+ASAN_OPTIONS_TEST := halt_on_error=1:detect_leaks=1:print_stacktrace=1:strict_string_checks=1 \
+                     check_initialization_order=1:detect_stack_use_after_return=1
+SANITIZER_ENV := ASAN_OPTIONS=$(subst $() ,:,$(strip $(ASAN_OPTIONS_TEST))) \
                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 $(ASAN_BUILD)/CMakeCache.txt:
@@ -65,9 +67,9 @@ test-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 
 # libFuzzer targets of tests/fuzz/ (SEDEM_FUZZ=ON, clang, address+undefined) in build-fuzz/, each run for
 # FUZZ_SECONDS: fuzz_scenario (load_scenario_string; seeds tests/bad_input/, examples/, tests/fuzz/corpus_scenario/,
-# dictionary tests/fuzz/scenario.dict) and fuzz_particle_csv (read_particle_csv; seeds tests/fuzz/corpus_csv/). Inputs found are
-# kept in build-fuzz/corpus/<target>/; crashes, leaks and timeouts go to build-fuzz/artifacts/<target>-*, and the
-# run fails. Reproduce one with `build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE`.
+# dictionary tests/fuzz/scenario.dict) and fuzz_particle_csv (read_particle_csv; seeds tests/fuzz/corpus_csv/).
+# Inputs found are kept in build-fuzz/corpus/<target>/; crashes, leaks and timeouts go to
+# build-fuzz/artifacts/<target>-*, and the run fails. Reproduce one: build-fuzz/fuzz_scenario build-fuzz/artifacts/FILE
 # A finding becomes a corpus test when it is fixed: a new tests/bad_input/NN_name.toml (with its `# expect:` line)
 # for input that must be rejected, or a loader/CSV unit test in tests/scenario/ or tests/io/ otherwise.
 # Not part of `make test` or .ci/run.
@@ -88,6 +90,10 @@ fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	  $(FUZZ_BUILD)/corpus/scenario tests/bad_input examples tests/fuzz/corpus_scenario
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
+
+# Whole-step benchmarks (bench/scenarios/, 3 repeats, 1 and 2 threads) -> bench/results.csv.
+bench: build
+	$(PYTHON) bench/run_bench.py $(BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv
 
 # Regenerate the scenario reference in README.md from the loader's schema.
 reference: build

@@ -25,7 +25,7 @@ struct Placed {
 class PlacementGrid {
  public:
   PlacementGrid(double width, double height, double cell, bool periodic)
-      : width_(width), periodic_(periodic), cell_(cell) {
+      : width_(width), periodic_(periodic) {
     nx_ = std::max(1, static_cast<int>(width / cell));
     nz_ = std::max(1, static_cast<int>(height / cell));
     cell_x_ = width / nx_;
@@ -83,7 +83,7 @@ class PlacementGrid {
 
   double width_;
   bool periodic_;
-  double cell_, cell_x_ = 1, cell_z_ = 1, max_r_ = 0;
+  double cell_x_ = 1, cell_z_ = 1, max_r_ = 0;
   int nx_ = 1, nz_ = 1;
   std::vector<std::vector<Placed>> cells_;
 };

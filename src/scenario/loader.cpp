@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double packing_limit = 0.64;       // random close packing: a larger solids fraction cannot be inserted [1]
+constexpr double max_particles = 1e8;        // per species on one machine (24 GiB at ~200 B/particle)
 constexpr double insertion_warning = 0.35;   // above this random sequential insertion may stall [1]
 constexpr double fraction_tolerance = 1e-9;  // discrete fractions must sum to 1 within this [1]
 
@@ -188,7 +189,7 @@ std::string toml_text(const M& v) {
     std::string t = "\"";
     for (const unsigned char c : v)
       t += c == '"' || c == '\\' ? fmt::format("\\{}", char(c))
-           : c < 0x20            ? fmt::format("\\u{:04x}", c)
+           : c < 0x20 || c == 0x7f ? fmt::format("\\u{:04x}", c)
                                  : std::string(1, char(c));
     return t + "\"";
   } else if constexpr (std::is_floating_point_v<M>) {
@@ -381,7 +382,7 @@ Schema make_schema() {
              .default_note("none"),
          field("gap", &S::gap, "m", positive, "random: minimum surface gap g_min; column: gap g0")
              .default_note("auto: 1e-3 r_min (random, file), 1e-3 m (column)"),
-         field("count", &S::column_count, "1", in(1, inf, "[)"), "column: number of particles"),
+         field("count", &S::column_count, "1", in(1, 1e6, "[]"), "column: number of particles"),
          field("max_attempts", &S::max_attempts, "1", in(1, inf, "[)"), "random: total rejection attempts")}}},
       {"contact",
        {{choice("hertz", &S::hertz, {"standard", "paper"}, "Hertz stiffness; \"paper\" is sqrt(2) stiffer (E1)"),
@@ -618,7 +619,7 @@ double mean_volume(const SizeDistribution& d) {
     weight += w;
     moment += w * volume(d.median * std::exp(x));
   }
-  return moment / weight;
+  return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
 }
 
 // Radii (4th column) of the rows of an insertion CSV that parse, and in `rows` the number of non-blank lines after
@@ -696,9 +697,14 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(&t, fmt::format("[{}] volume_fraction: missing; give volume_fraction or count", label));
       continue;
     }
-    total +=
-        sp.count > 0 ? sp.count * mean_volume(sp.distribution) / (s.width * s.width * s.height) : sp.volume_fraction;
+    const double box = s.width * s.width * s.height, mean = mean_volume(sp.distribution);
+    total += sp.count > 0 ? sp.count * mean / box : sp.volume_fraction;
     total_at = t.get(sp.count > 0 ? "count" : "volume_fraction");
+    const double expected = sp.count > 0 ? static_cast<double>(sp.count) : sp.volume_fraction * box / mean;
+    if (!(expected <= max_particles))
+      is.error(total_at, fmt::format("[{}] {}: gives {:.3g} particles; expected at most {:.0e} particles per species "
+                                     "(a larger system needs MPI)",
+                                     label, sp.count > 0 ? "count" : "volume_fraction", expected, max_particles));
   }
   if (total >= packing_limit)
     is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box cannot fit; "

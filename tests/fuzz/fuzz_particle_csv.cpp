@@ -1,7 +1,9 @@
-// libFuzzer target: the input bytes are an insertion CSV for io::read_particle_csv (which takes a path, so each input
-// is written to a per-process temporary file). Reading must return or throw InputError; any other exception, a crash
-// or a sanitizer report is a finding, and so is a returned result that breaks the documented contract (csv.hpp):
-// at least one row, equal column lengths, finite coordinates, radius > 0, species >= 0 (all 0 without the column).
+// libFuzzer target: the input bytes are an insertion CSV for io::read_particle_csv. It takes a path, so each input is
+// written to this process's temporary file, unlinked as soon as it is created (nothing is left behind by a crash) and
+// read through /proc/self/fd/N. Reading must return or throw InputError; any other exception, a crash or a sanitizer
+// report is a finding, and so is a result that breaks the documented contract (csv.hpp): at least one row, equal
+// column lengths, finite coordinates, radius > 0, species >= 0 (all 0 without the column).
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "core/error.hpp"
@@ -21,34 +22,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path& temp_path() {
-  static const fs::path p = [] {
-    fs::path path = fs::temp_directory_path() / ("sedem_fuzz_csv_" + std::to_string(::getpid()) + ".csv");
-    std::atexit([] {
-      std::error_code ec;
-      fs::remove(temp_path(), ec);
-    });
-    return path;
-  }();
-  return p;
-}
-
 [[noreturn]] void finding(const std::string& what) {
   std::fprintf(stderr, "fuzz_particle_csv: %s\n", what.c_str());
   std::abort();
 }
 
+int temp_fd() {
+  static const int fd = [] {
+    std::string name = (fs::temp_directory_path() / "sedem_fuzz_csv_XXXXXX").string();
+    const int f = ::mkstemp(name.data());
+    if (f < 0 || ::unlink(name.c_str()) != 0) finding("cannot create a temporary file in " + name);
+    return f;
+  }();
+  return fd;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  {
-    std::ofstream out(temp_path(), std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-    if (!out) finding("cannot write " + temp_path().string());
-  }
+  const int fd = temp_fd();
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, data, size, 0) != static_cast<ssize_t>(size))
+    finding("cannot write the temporary file");
+  static const fs::path path = "/proc/self/fd/" + std::to_string(fd);
   sedem::io::ParticleCsv csv;
   try {
-    csv = sedem::io::read_particle_csv(temp_path());
+    csv = sedem::io::read_particle_csv(path);
   } catch (const sedem::InputError&) {
     return 0;  // the expected way to reject input
   } catch (const std::exception& e) {

@@ -293,6 +293,37 @@ TEST(Loader, ResolvedTomlRoundTripsEveryField) {
   }
 }
 
+// Found by the fuzzer: control characters, DEL included, must be escaped so the resolved file loads back.
+TEST(Loader, ResolvedTomlEscapesControlCharactersInNames) {
+  const Scenario first = load(minimal, {"species.0.name=\"a\\u007fb\\u0001c\""}).scenario;
+  ASSERT_EQ(first.species[0].name, std::string("a\x7f" "b\x01" "c"));
+  const std::string resolved = to_resolved_toml(first);
+  EXPECT_EQ(load(resolved).scenario.species[0].name, first.species[0].name) << resolved;
+}
+
+// A lognormal so narrow that its weights underflow is effectively mono: its mean volume must stay finite, so that
+// the "cannot fit" check still applies (it used to be NaN, and `sedem check` then hung placing 1e9 particles).
+TEST(Loader, NarrowLognormalStillChecksTheFit) {
+  const std::string e = error_of(R"([[species]]
+distribution = { kind = "lognormal", median = 5e-5, sigma_ln = 1e-5 }
+count = 1000000000
+)");
+  EXPECT_NE(e.find("cannot fit"), std::string::npos) << e;
+}
+
+// Particle counts are bounded: a tiny radius at a normal volume fraction is refused before any allocation.
+TEST(Loader, TooManyParticlesAreRefused) {
+  const std::string e = error_of(R"([[species]]
+radius = 1e-9
+volume_fraction = 0.1
+)");
+  EXPECT_NE(e.find("particles per species"), std::string::npos) << e;
+  EXPECT_NE(error_of(R"([[species]]
+radius = 1e-110
+volume_fraction = 0.1
+)").find("particles per species"), std::string::npos);
+}
+
 TEST(Loader, RichScenarioValuesArrive) {
   const Scenario s = load(rich).scenario;
   EXPECT_EQ(s.output, "out dir/\"quoted\"");
