@@ -503,22 +503,9 @@ void System::for_each_contact(const std::function<void(const ContactRecord&)>& v
       const auto c = physics::contact_force(dx * inv, dy * inv, dz * inv, touch - dist, p_.vx[i] - p_.vx[j],
                                             p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j], 0.0, pp, frozen,
                                             {xi_x, xi_y, xi_z, unloading});
-      ContactRecord r;
-      r.i = static_cast<std::uint32_t>(i);
-      r.j = static_cast<std::int32_t>(j);
-      r.nx = dx * inv;
-      r.ny = dy * inv;
-      r.nz = dz * inv;
-      r.overlap = touch - dist;
-      r.lx = dx;
-      r.ly = dy;
-      r.lz = dz;
-      r.elastic = c.elastic;
-      r.normal = c.elastic - pp.adhesion_force;
-      r.fx = c.fx;
-      r.fy = c.fy;
-      r.fz = c.fz;
-      visit(r);
+      visit({.i = static_cast<std::uint32_t>(i), .j = static_cast<std::int32_t>(j), .wall = -1, .nx = dx * inv,
+             .ny = dy * inv, .nz = dz * inv, .overlap = touch - dist, .lx = dx, .ly = dy, .lz = dz,
+             .elastic = c.elastic, .normal = c.elastic - pp.adhesion_force, .fx = c.fx, .fy = c.fy, .fz = c.fz});
     }
     for (int w = 0; w < kWallCount; ++w) {
       if (!wall_active_[w]) continue;
@@ -532,22 +519,9 @@ void System::for_each_contact(const std::function<void(const ContactRecord&)>& v
       const auto pp = wall_params(i, static_cast<Wall>(w));
       const auto c = physics::contact_force(nx, ny, nz, p_.radius[i] - dist, p_.vx[i], p_.vy[i], p_.vz[i], 0.0, pp,
                                             frozen, {xi_x, xi_y, xi_z, unloading});
-      ContactRecord r;
-      r.i = static_cast<std::uint32_t>(i);
-      r.wall = w;
-      r.nx = nx;
-      r.ny = ny;
-      r.nz = nz;
-      r.overlap = p_.radius[i] - dist;
-      r.lx = dist * nx;
-      r.ly = dist * ny;
-      r.lz = dist * nz;
-      r.elastic = c.elastic;
-      r.normal = c.elastic - pp.adhesion_force;
-      r.fx = c.fx;
-      r.fy = c.fy;
-      r.fz = c.fz;
-      visit(r);
+      visit({.i = static_cast<std::uint32_t>(i), .j = -1, .wall = w, .nx = nx, .ny = ny, .nz = nz,
+             .overlap = p_.radius[i] - dist, .lx = dist * nx, .ly = dist * ny, .lz = dist * nz,
+             .elastic = c.elastic, .normal = c.elastic - pp.adhesion_force, .fx = c.fx, .fy = c.fy, .fz = c.fz});
     }
   }
 }

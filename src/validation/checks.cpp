@@ -249,12 +249,7 @@ CheckResult check_friction_slide(double tilt_deg) {
 }
 
 CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus) {
-  Scenario s = base_scenario();
-  s.g = 0;
-  s.viscosity = 0;
-  s.material.restitution_energy = restitution;
-  s.material.youngs_modulus = youngs_modulus;
-  s.material.friction = 0;
+  Scenario s = contact_scenario(restitution, youngs_modulus);
   s.material.adhesion = 100;
   sync_material(s);
   const double r = 5e-5;
