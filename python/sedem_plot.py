@@ -64,7 +64,10 @@ def plot_packing_side(particles):
     """Side view x–z with every particle drawn to scale, coloured by height."""
     order = np.argsort(-particles["y"], kind="stable")  # seen from -y: nearest particles drawn last, on top
     x, z, r = (particles[c][order] * MM_PER_M for c in ("x", "z", "radius"))
-    fig, ax = plt.subplots(figsize=(5, 7))
+    x_span = (particles["x"] + particles["radius"]).max() - (particles["x"] - particles["radius"]).min()
+    z_span = (particles["z"] + particles["radius"]).max() - (particles["z"] - particles["radius"]).min()
+    aspect = min(3.0, max(0.3, z_span / x_span)) if x_span > 0 else 1.0
+    fig, ax = plt.subplots(figsize=(6.2, 0.6 + 5 * aspect), layout="constrained")  # figure shaped like the packing
     circles = EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=np.column_stack([x, z]),
                                 offset_transform=ax.transData, cmap="viridis", linewidths=0)
     circles.set_array(z)
@@ -77,7 +80,7 @@ def plot_packing_side(particles):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("z [mm]")
     ax.set_title(f"Packing, side view ({len(r)} particles)")
-    fig.colorbar(circles, ax=ax, label="height z [mm]")
+    fig.colorbar(circles, ax=ax, label="height z [mm]", shrink=0.9)
     return fig
 
 
