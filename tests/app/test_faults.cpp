@@ -101,19 +101,19 @@ TEST_F(Faults, UnwritableOutputDirectoryIsRefusedBeforeTheRun) {
 
 TEST_F(Faults, FullDiskStopsCleanlyAndKeepsTheCheckpoint) {
   const fs::path out = dir_ / "run";
-  // Files may not grow beyond 150 kB: the first checkpoint (~ 90 kB) fits, a later snapshot or checkpoint does not.
+  // Files may not grow beyond 300 kB: every checkpoint (~150 kB for these 191 particles) fits, but the time series,
+  // sampled every 1e-5 s (~5000 rows of ~115 bytes, 575 kB), outgrows the limit during the run.
   const int status = sedem({"run", demo_, "-o", out.string(), "-q", "--set", "run.duration=0.05", "--set",
-                            "output.checkpoint_interval=0.01", "--set", "output.snapshot_interval=0.002", "--set",
+                            "output.checkpoint_interval=0.01", "--set", "output.timeseries_interval=1e-5", "--set",
                             "domain.height=1e-3", "--set", "output.track=[0]"},
-                           log_, 150000);
+                           log_, 300000);
   const std::string msg = read(log_);
   EXPECT_EQ(status, 1) << msg;
   EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;
   expect_nothing_half_written(out);
-  if (fs::exists(out / "checkpoint.h5")) {  // the last complete checkpoint still resumes
-    EXPECT_EQ(sedem({"resume", out.string(), "-q"}, log_), 0) << read(log_);
-    EXPECT_TRUE(fs::exists(out / "summary.json"));
-  }
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5")) << "the last good checkpoint is kept";
+  EXPECT_EQ(sedem({"resume", out.string(), "-q"}, log_), 0) << read(log_);  // and resumes once there is room
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
 }
 
 }  // namespace
