@@ -2,6 +2,8 @@
 // `check`, `validate`'s exit status contract, and the README's scenario reference being current.
 #include <gtest/gtest.h>
 
+#include "read_file.hpp"
+
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -33,12 +35,7 @@ Result sedem(const std::string& args) {
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using sedem::test::read;
 
 class Cli : public ::testing::Test {
  protected:

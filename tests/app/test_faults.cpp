@@ -2,6 +2,8 @@
 // and a full disk stop it cleanly; in every case no output file is left half-written under its final name.
 #include <gtest/gtest.h>
 
+#include "read_file.hpp"
+
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,12 +17,7 @@
 namespace {
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using sedem::test::read;
 
 // Runs sedem with the given arguments, output captured in `log`, optionally under a file-size limit [bytes].
 int sedem(const std::vector<std::string>& args, const fs::path& log, rlim_t file_size_limit = RLIM_INFINITY) {

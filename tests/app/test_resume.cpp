@@ -2,6 +2,8 @@
 // resume. Every resumed run must end bitwise identical to an uninterrupted one.
 #include <gtest/gtest.h>
 
+#include "read_file.hpp"
+
 #include <fcntl.h>
 #include <hdf5.h>
 #include <signal.h>
@@ -24,12 +26,7 @@ extern char** environ;
 namespace {
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using sedem::test::read;
 
 // Starts `sedem args...` with its output in `log`; returns the pid.
 pid_t start(const std::vector<std::string>& args, const fs::path& log) {
