@@ -91,9 +91,15 @@ fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
 
-# Whole-step benchmarks (bench/scenarios/, 3 repeats, 1 and 2 threads) -> bench/results.csv.
-bench: build
-	$(PYTHON) bench/run_bench.py $(BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv
+# Benchmarks: Google Benchmark kernels (bench/micro/ -> bench/micro_results.json), then the whole-run scenarios of
+# bench/scenarios/ (3 repeats, 1 and 2 threads) -> bench/results.csv.
+BENCH_BUILD ?= build-bench
+bench: deps
+	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_BENCH=ON -DSEDEM_TESTS=OFF
+	cmake --build $(BENCH_BUILD) -j $(JOBS)
+	$(BENCH_BUILD)/bench/sedem_micro_bench --benchmark_min_time=0.5 --benchmark_out=bench/micro_results.json \
+	  --benchmark_out_format=json
+	$(PYTHON) bench/run_bench.py $(BENCH_BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv
 
 # Regenerate the scenario reference in README.md from the loader's schema.
 reference: build

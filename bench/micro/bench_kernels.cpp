@@ -1,0 +1,96 @@
+// Micro-benchmarks: the contact law, the pair-list build and whole steps of a settled bed and a suspension.
+// Throughput is reported as items (contacts, particles, particle-steps) per second.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "integrate/system.hpp"
+#include "io/csv.hpp"
+#include "physics/contact/contact_law.hpp"
+#include "scenario/insertion.hpp"
+#include "validation/checks.hpp"
+
+namespace sedem {
+namespace {
+
+// The anchors' settled bed (../shared/anchors/settled_2000.csv) at E = 1e11, k_fr = 0.1, B = 0.9, fixed dt 2e-8 s.
+System settled_bed() {
+  Scenario s = validation::base_scenario();
+  s.fixed_concentration = 0.1;
+  s.skin = 2e-5;
+  const auto file = std::filesystem::path(SEDEM_SOURCE_DIR) / ".." / "shared" / "anchors" / "settled_2000.csv";
+  const io::ParticleCsv rows = io::read_particle_csv(file);
+  Particles p;
+  p.resize(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    p.x[i] = rows.x[i];
+    p.y[i] = rows.y[i];
+    p.z[i] = rows.z[i];
+    p.radius[i] = rows.radius[i];
+    p.id[i] = static_cast<std::int64_t>(i);
+  }
+  System sys(s, std::move(p));
+  sys.set_fixed_dt(2e-8);
+  return sys;
+}
+
+// A random suspension at C = 0.105 in a box of base 1 mm x sqrt(N/2000), 10 mm tall (as the anchors' suspensions).
+System suspension(std::int64_t n) {
+  Scenario s = validation::base_scenario();
+  s.width = 1e-3 * std::sqrt(static_cast<double>(n) / 2000.0);
+  s.height = 1e-2;
+  s.species[0].count = n;
+  s.fixed_concentration = 0.1;
+  s.skin = 2e-5;
+  System sys(s, build_particles(s));
+  sys.set_fixed_dt(2e-8);
+  return sys;
+}
+
+void BM_ContactForce(benchmark::State& state) {
+  const physics::PairParams p{3.47e8, 1e7, 2e-3, 0.9, 0.1, 0.0, 0.0};
+  const physics::LawSettings s{};
+  double x = 1e-12, y = 0, z = 0;
+  std::uint8_t u = 0;
+  double delta = 3e-11;
+  for (auto _ : state) {
+    auto c = physics::contact_force(0.6, 0.0, 0.8, delta, 1e-6, -2e-6, 5e-7, 2e-8, p, s, {x, y, z, u});
+    benchmark::DoNotOptimize(c);
+    delta += 1e-25;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ContactForce);
+
+void BM_PairListBuild(benchmark::State& state) {
+  System sys = settled_bed();
+  neighbor::PairListBuilder builder;
+  neighbor::PairList list;
+  for (auto _ : state) {
+    builder.build(sys.particles(), {1e-3, false}, 2e-5, 5e-5, list);
+    benchmark::DoNotOptimize(list.neighbors.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.particles().size()));
+  state.counters["entries_per_particle"] =
+      static_cast<double>(list.entries()) / static_cast<double>(sys.particles().size());
+}
+BENCHMARK(BM_PairListBuild)->Unit(benchmark::kMicrosecond);
+
+void BM_StepSettledBed(benchmark::State& state) {
+  System sys = settled_bed();
+  for (auto _ : state) sys.step();
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.particles().size()));
+}
+BENCHMARK(BM_StepSettledBed)->Unit(benchmark::kMicrosecond);
+
+void BM_StepSuspension(benchmark::State& state) {
+  System sys = suspension(state.range(0));
+  for (auto _ : state) sys.step();
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.particles().size()));
+}
+BENCHMARK(BM_StepSuspension)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace sedem
+
+BENCHMARK_MAIN();
