@@ -15,7 +15,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
-#include "core/random.hpp"
 #include "integrate/system.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
