@@ -14,8 +14,8 @@ target_compile_definitions(sedem_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURC
                                                SEDEM_BINARY="$<TARGET_FILE:sedem>")
 add_dependencies(sedem_tests sedem)
 # Labels by suite: validation (PHYSICS.md §14 checks), app (the sedem binary end to end), unit (the rest).
-set(SEDEM_VALIDATION_SUITES "Validation.*:Dynamics.*:Static.*")
-set(SEDEM_APP_SUITES "Cli.*:Resume.*:Faults.*:BadInputCli.*:Readme.*")
+set(SEDEM_VALIDATION_SUITES "Validation.*:Dynamics.*:Static.*:Piston.*:Studies.*")
+set(SEDEM_APP_SUITES "Cli.*:Resume.*:Faults.*:BadInputCli.*:Readme.*:Sweep.*")
 gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_VALIDATION_SUITES}" PROPERTIES LABELS "validation"
                      DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_APP_SUITES}" PROPERTIES LABELS "app" DISCOVERY_TIMEOUT 60)

@@ -1,4 +1,4 @@
-// sedem command line: run, resume, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
+// sedem command line: run, resume, sweep, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
 // 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "app/runner.hpp"
+#include "app/sweep.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
@@ -67,6 +68,23 @@ int main(int argc, char** argv) {
   resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   resume->add_flag("--quiet,-q", quiet, "no progress line");
 
+  sedem::app::SweepOptions sweep_options;
+  auto* sweep = app.add_subcommand("sweep", "run a scenario over --set value lists x seeds and aggregate the results");
+  sweep->add_option("file", sweep_options.scenario_file, "scenario file (TOML)")->required();
+  sweep->add_option("--set", sweep_options.sets, "swept key and values, e.g. --set material.adhesion=0,100")
+      ->allow_extra_args(false);
+  auto* seeds = sweep->add_option("--seeds", sweep_options.seeds, "run seeds 1..N of every point")
+                    ->check(CLI::PositiveNumber);
+  sweep->add_option("--seed-list", sweep_options.seed_list, "run these seeds instead, e.g. 3,7,9")
+      ->delimiter(',')
+      ->excludes(seeds);
+  sweep->add_option("--jobs", sweep_options.jobs, "members run at once (default 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("--threads-per-job", sweep_options.threads_per_job,
+                    "OpenMP threads per member (default: cores / jobs)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--output,-o", sweep_options.output_dir, "sweep directory")->required();
+  sweep->add_flag("--force", sweep_options.force, "replace a sweep of another definition; use a non-empty directory");
+
   auto* check = app.add_subcommand("check", "validate a scenario and print its characteristic numbers");
   check->add_option("file", file, "scenario file (TOML)")->required();
   check->add_option("--set", sets, "override a key (repeatable)");
@@ -100,6 +118,10 @@ int main(int argc, char** argv) {
     if (*resume) {
       sedem::app::RunOptions options{resume_dir, threads, false, quiet};
       return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
+    }
+    if (*sweep) {
+      sweep_options.executable = sedem::app::self_executable(argv[0]);
+      return sedem::app::run_sweep(sweep_options);
     }
     if (*check) {
       sedem::app::print_check(load(file, sets));

@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "analysis/diagnostics.hpp"
+#include "analysis/stress.hpp"
 #include "core/error.hpp"
 #include "integrate/system.hpp"
 #include "io/atomic_file.hpp"
@@ -32,7 +34,54 @@ namespace {
 
 const std::vector<std::string> kTimeseriesColumns = {
     "time", "dt", "steps", "kinetic_energy", "max_speed", "contacts", "wall_contacts", "mean_coordination",
-    "floor_force", "max_overlap_ratio", "neighbor_builds"};
+    "floor_force", "max_overlap_ratio", "neighbor_builds",
+    // §10 diagnostics
+    "sediment_height", "paper_layer_height", "suspension_interface", "porosity_bulk", "porosity_full", "clusters",
+    "mean_cluster_size", "largest_cluster", "segregation_index", "time_over_t0", "height_over_L0"};
+const std::vector<std::string> kPistonColumns = {
+    "piston_position", "piston_velocity", "piston_contacts", "piston_particle_pressure", "pressure_drop",
+    "cake_height", "cake_porosity", "filtrate_volume"};
+
+std::vector<std::string> timeseries_columns(const Scenario& s) {
+  std::vector<std::string> columns = kTimeseriesColumns;
+  if (s.piston_mode != "none") columns.insert(columns.end(), kPistonColumns.begin(), kPistonColumns.end());
+  return columns;
+}
+
+// t0 = 9 mu0 L0 / (2 r_ref^2 drho g), r_ref the largest radius (§10); NaN without settling.
+double reference_time(const Scenario& s, const Particles& p) {
+  double r_ref = 0, density = s.material.density;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.radius[i] > r_ref) {
+      r_ref = p.radius[i];
+      if (!s.species.empty()) density = s.species[static_cast<std::size_t>(p.species[i])].material.density;
+    }
+  const double drho = s.buoyancy ? density - s.fluid_density : density;
+  const double t0 = 9 * s.viscosity * s.height / (2 * r_ref * r_ref * drho * s.g);
+  return std::isfinite(t0) && t0 > 0 ? t0 : std::numeric_limits<double>::quiet_NaN();
+}
+
+double top_of_particles(const Particles& p) {
+  double top = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
+  return top;
+}
+
+double largest_radius(const Particles& p) {
+  double r = 0;
+  for (double x : p.radius) r = std::max(r, x);
+  return r;
+}
+
+analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  const analysis::DiagnosticSettings settings{.width = sys.box().width,
+                                              .periodic = sys.box().periodic,
+                                              .diameter = 2 * largest_radius(p),
+                                              .c_star = 0.3,
+                                              .z_max = top_of_particles(p) + 2 * largest_radius(p)};  // a slab above the top
+  return analysis::compute_diagnostics(p, c.contacts, c.pairs, settings);
+}
 
 std::string format_duration(double seconds) {
   if (!std::isfinite(seconds)) return "unknown";
@@ -59,9 +108,10 @@ bool check_output(const fs::path& dir, bool force) {
   return true;
 }
 
-std::vector<double> timeseries_row(const System& sys, const ContactSummary& c) {
+std::vector<double> timeseries_row(const Scenario& s, double t0, const System& sys, const ContactSummary& c) {
   const double n = static_cast<double>(std::max<std::size_t>(1, sys.particles().size()));
-  return {sys.time(),
+  const analysis::Diagnostics d = diagnostics(sys, c);
+  std::vector<double> row = {sys.time(),
           sys.dt(),
           static_cast<double>(sys.steps()),
           sys.kinetic_energy(),
@@ -71,7 +121,61 @@ std::vector<double> timeseries_row(const System& sys, const ContactSummary& c) {
           (2.0 * static_cast<double>(c.pair_contacts) + static_cast<double>(c.wall_contacts)) / n,
           c.floor_force,
           c.max_overlap_ratio,
-          static_cast<double>(sys.neighbor_builds())};
+          static_cast<double>(sys.neighbor_builds()),
+          d.sediment_height,
+          d.paper_layer_height,
+          d.suspension_interface,
+          d.porosity_bulk,
+          d.porosity_full,
+          static_cast<double>(d.clusters.count),
+          d.clusters.mean_size,
+          static_cast<double>(d.clusters.largest),
+          d.segregation_index,
+          sys.time() / t0,
+          d.sediment_height / s.height};
+  if (sys.has_piston()) {
+    const PistonState& ps = sys.piston();
+    const double p_part = ps.particle_force / sys.piston_area();
+    row.insert(row.end(), {ps.position, ps.velocity, static_cast<double>(ps.contacts), p_part,
+                           s.piston_pressure - s.outlet_pressure - p_part, ps.cake_height, ps.cake_porosity,
+                           s.piston_start - ps.position});
+  }
+  return row;
+}
+
+// profiles/profile_<t>.csv: per slab of the packing's height, the concentration (all and per species), the paper's
+// layer pressure averaged over the particles with centres in the slab, and the slab stress sigma_zz (§10).
+void write_profile(const fs::path& dir, const Scenario& s, const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  const double top = sys.has_piston() ? std::min(sys.piston().position, top_of_particles(p)) : top_of_particles(p);
+  const auto bins = static_cast<std::size_t>(s.profile_bins);
+  const double bin = top > 0 ? top / static_cast<double>(bins) : 1.0;
+  const int ns = static_cast<int>(std::max<std::size_t>(1, s.species.size()));
+  const analysis::Profile profile = analysis::concentration_profile(p, sys.box().width, bin, bins, ns);
+  const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);
+  std::vector<double> pressure_sum(bins, 0.0), members(bins, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.z[i] < 0 || p.z[i] >= top) continue;
+    const auto k = std::min(bins - 1, static_cast<std::size_t>(p.z[i] / bin));
+    pressure_sum[k] += pressure[i];
+    members[k] += 1;
+  }
+  const std::vector<double> sigma = analysis::slab_stress_zz(sys, bin, top);
+  std::vector<std::string> header = {"z", "concentration"};
+  for (int k = 0; k < ns; ++k)
+    header.push_back("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name));
+  header.insert(header.end(), {"pressure", "sigma_zz"});
+  std::string text = io::csv_header(header);
+  for (std::size_t k = 0; k < bins; ++k) {
+    std::vector<double> row = {profile.z[k], profile.concentration[k]};
+    for (int a = 0; a < ns; ++a) row.push_back(profile.by_species[a][k]);
+    row.push_back(members[k] > 0 ? pressure_sum[k] / members[k] : 0.0);
+    row.push_back(k < sigma.size() ? sigma[k] : 0.0);
+    text += io::csv_row(row);
+  }
+  std::error_code ec;
+  fs::create_directories(dir / "profiles", ec);
+  io::write_file_atomic(dir / "profiles" / fmt::format("profile_{:.6f}.csv", sys.time()), text);
 }
 
 void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
@@ -122,7 +226,8 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 // energy beyond anything gravity and adhesion could have supplied. Throws RuntimeError naming step, time, ids.
 class FaultMonitor {
  public:
-  FaultMonitor(const Scenario& s, const System& sys) : max_overlap_(s.max_overlap), has_input_(s.fluid_velocity_z != 0) {
+  FaultMonitor(const Scenario& s, const System& sys)
+      : max_overlap_(s.max_overlap), has_input_(s.fluid_velocity_z != 0 || s.piston_mode != "none") {
     const Particles& p = sys.particles();
     double r_max = 0, f_ad = 0;
     for (const auto& sp : s.species) f_ad = std::max(f_ad, sp.material.adhesion);
@@ -196,14 +301,18 @@ class RunLoop {
         tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes)
                             : io::AtomicStream(dir_ / "tracks.csv")),
         pvd_(dir_ / "snapshots.pvd"),
-        faults_(scenario, sys_) {
+        faults_(scenario, sys_),
+        columns_(timeseries_columns(scenario)),
+        t0_(reference_time(scenario, sys_.particles())) {
     tracked_ = tracked_slots(s_, sys_.particles());
+    // Profiles at times already passed were written before the checkpoint.
+    while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
     if (resume_from) {
       progress_ = *resume_from;
       for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
       pvd_.write();
     } else {
-      timeseries_.write(io::csv_header(kTimeseriesColumns));
+      timeseries_.write(io::csv_header(columns_));
       tracks_.write("time,id,x,y,z,vx,vy,vz\n");
       emit(false);
       if (s_.snapshot_interval <= 0) snapshot(sys_.contact_summary());  // the first snapshot is at t = 0
@@ -232,7 +341,7 @@ class RunLoop {
         throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
                                        sys_.steps(), sys_.time(), sys_.dt()));
       if (sys_.time() >= progress_.next_series || sys_.time() >= progress_.next_track ||
-          (s_.snapshot_interval > 0 && sys_.time() >= progress_.next_snapshot))
+          (s_.snapshot_interval > 0 && sys_.time() >= progress_.next_snapshot) || profile_due())
         emit(false);
       const auto now = std::chrono::steady_clock::now();
       if (g_stop_signal != 0) {
@@ -253,9 +362,12 @@ class RunLoop {
         const double eta = sim_rate > 0 ? (s_.duration - sys_.time()) / sim_rate : std::numeric_limits<double>::infinity();
         fmt::print(stderr,
                    "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
-                   "ETA {}\n",
+                   "ETA {}{}\n",
                    sys_.time(), s_.duration, 100 * sys_.time() / s_.duration, sys_.dt(), steps_per_s,
-                   steps_per_s * static_cast<double>(n), format_duration(eta));
+                   steps_per_s * static_cast<double>(n), format_duration(eta),
+                   sys_.has_piston() ? fmt::format("  piston z = {:.4g} mm, {} contacts", 1e3 * sys_.piston().position,
+                                                   sys_.piston().contacts)
+                                     : std::string());
         last_progress = now;
         last_steps = sys_.steps();
         last_time = sys_.time();
@@ -286,11 +398,16 @@ class RunLoop {
     const double t = sys_.time();
     const bool series_due = (final && t > progress_.last_series_time) || t >= progress_.next_series;
     const bool snapshot_due = final || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
-    if (series_due || snapshot_due) {
+    const bool profile_now = final || profile_due();
+    if (series_due || snapshot_due || profile_now) {
       const ContactSummary c = sys_.contact_summary();
       faults_.check(sys_, c);
+      if (profile_now) {
+        write_profile(dir_, s_, sys_, c);
+        while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= t) ++next_profile_;
+      }
       if (series_due) {
-        timeseries_.write(io::csv_row(timeseries_row(sys_, c)));
+        timeseries_.write(io::csv_row(timeseries_row(s_, t0_, sys_, c)));
         progress_.last_series_time = t;
         while (progress_.next_series <= t) progress_.next_series += s_.timeseries_interval;
       }
@@ -330,7 +447,7 @@ class RunLoop {
     tracks_.commit();
     const std::size_t n = sys_.particles().size();
     const PhaseTimes& t = sys_.phase_times();
-    const auto final_row = timeseries_row(sys_, final_contacts);
+    const auto final_row = timeseries_row(s_, t0_, sys_, final_contacts);
     nlohmann::ordered_json j;
     j["sedem_version"] = SEDEM_VERSION;
     j["commit"] = SEDEM_COMMIT;
@@ -352,7 +469,7 @@ class RunLoop {
                           {"integration", t.integration},
                           {"output", progress_.output_seconds}};
     nlohmann::ordered_json fin;
-    for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) fin[kTimeseriesColumns[k]] = final_row[k];
+    for (std::size_t k = 0; k < columns_.size(); ++k) fin[columns_[k]] = final_row[k];
     j["final"] = fin;
     j["concentration"] = sys_.concentration();
     j["viscosity"] = sys_.viscosity();
@@ -374,6 +491,13 @@ class RunLoop {
   FaultMonitor faults_;
   io::RunProgress progress_;
   std::vector<std::size_t> tracked_;
+  std::vector<std::string> columns_;
+  double t0_;
+  std::size_t next_profile_ = 0;
+
+  bool profile_due() const {
+    return next_profile_ < s_.profile_times.size() && sys_.time() >= s_.profile_times[next_profile_];
+  }
 };
 
 }  // namespace
@@ -384,6 +508,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                // likewise
+  System system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
   if (replace) fs::remove_all(dir);
   std::error_code ec;
   fs::create_directories(dir / "snapshots", ec);
@@ -391,7 +516,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   Scenario resolved = scenario;
   resolved.output = dir.string();  // where this run actually went
   io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));  // also proves it is writable
-  RunLoop loop(scenario, dir, options, System(scenario, std::move(initial)), nullptr);
+  RunLoop loop(scenario, dir, options, std::move(system), nullptr);
   return loop.run();
 }
 
@@ -510,6 +635,15 @@ void print_check(const Scenario& s) {
              "particle-steps/s)\n",
              format_duration(ps / kSuspensionRate), kSuspensionRate, format_duration(ps / kBedRate), kBedRate);
   if (m.dlvo) fmt::print("{}\n", physics::dlvo_report(*m.dlvo));
+  if (s.piston_mode != "none") {
+    // Before the piston meets the cake only R_m resists: v_p = -(P_press - P0) / (mu0 R_m) (§8).
+    const double v_free = s.filter_resistance > 0 ? (s.piston_pressure - s.outlet_pressure) / (s.viscosity * s.filter_resistance)
+                                                  : std::numeric_limits<double>::infinity();
+    fmt::print("  piston ({}): P_press = {:.4g} Pa, R_m = {:.4g} 1/m, free speed {:.4g} m/s: from z = {:.4g} mm to the "
+               "sediment's final height takes about {:.3g} s\n",
+               s.piston_mode, s.piston_pressure, s.filter_resistance, v_free, 1e3 * s.piston_start,
+               (s.piston_start - solid_volume / (s.width * s.width * 0.6)) / v_free);
+  }
   // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
   const double f_max = m.adhesion * r_ref + 10 * drho * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3) * s.g;
   const double e_min = 0.75 * f_max / (std::sqrt(0.5 * r_ref) * std::pow(0.01 * r_ref, 1.5));

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/diagnostics.hpp"
 #include "core/error.hpp"
 
 #include "physics/body/drag.hpp"
@@ -73,9 +74,10 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
   }
   paper_hertz_ = s.hertz == "paper";
   bottom_adhesion_ = s.bottom_adhesion;
-  wall_active_ = {true, !box_.periodic, !box_.periodic, !box_.periodic, !box_.periodic};
+  const bool piston = s.piston_mode != "none";
+  wall_active_ = {true, !box_.periodic, !box_.periodic, !box_.periodic, !box_.periodic, piston};
   wall_friction_ = {s.bottom_friction, s.side_wall_friction, s.side_wall_friction, s.side_wall_friction,
-                    s.side_wall_friction};
+                    s.side_wall_friction, std::max(0.0, s.piston_friction)};
   for (int w = 0; w < kWallCount; ++w) {
     if (!wall_active_[w]) continue;
     walls_[w].unloading.assign(n, 0);
@@ -86,12 +88,36 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
     }
   }
 
-  // Fluid (§7): domain-average concentration unless fixed, Krieger–Dougherty viscosity.
-  double solid_volume = 0;
-  for (std::size_t i = 0; i < n; ++i) solid_volume += p_.mass[i] / material(p_.species[i]).density;
-  concentration_ = s.fixed_concentration ? *s.fixed_concentration : solid_volume / (s.width * s.width * s.height);
-  viscosity_ = s.viscosity_model == "constant" ? s.viscosity
-                                               : physics::krieger_dougherty(s.viscosity, concentration_, s.concentration_cap);
+  // Piston (§8): starts at rest at z_p(0).
+  piston_mode_ = s.piston_mode;
+  press_ = s.piston_pressure;
+  outlet_ = s.outlet_pressure;
+  filter_resistance_ = s.filter_resistance;
+  piston_mass_ = s.piston_mass;
+  cake_interval_ = s.cake_interval;
+  piston_.position = piston ? s.piston_start : kInf;
+  if (piston) {
+    piston_force_.assign(n, 0.0);
+    piston_stiffness_.assign(n, 0.0);
+  }
+
+  // Fluid (§7): domain-average concentration (below the piston, if any) unless fixed, Krieger–Dougherty viscosity.
+  solid_volume_ = 0;
+  double r2 = 0, r3 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    solid_volume_ += p_.mass[i] / material(p_.species[i]).density;
+    r2 += p_.radius[i] * p_.radius[i];
+    r3 += p_.radius[i] * p_.radius[i] * p_.radius[i];
+  }
+  sauter_radius_ = r2 > 0 ? r3 / r2 : 0.0;  // r_s of Kozeny–Carman: r, or r32 for several sizes
+  mu0_ = s.viscosity;
+  base_viscosity_ = s.viscosity;
+  concentration_cap_ = s.concentration_cap;
+  krieger_ = s.viscosity_model != "constant";
+  domain_concentration_ = !s.fixed_concentration;
+  concentration_ = s.fixed_concentration ? *s.fixed_concentration
+                                         : solid_volume_ / (s.width * s.width * (piston ? s.piston_start : s.height));
+  viscosity_ = krieger_ ? physics::krieger_dougherty(s.viscosity, concentration_, s.concentration_cap) : s.viscosity;
   fluid_vz_ = s.fluid_velocity_z;
   exact_drag_ = s.exact_drag;
   gx_ = s.g * std::sin(s.tilt);
@@ -114,6 +140,9 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
     v_settle_ = std::max(v_settle_, physics::stokes_velocity(species_rmax[a], drho, s.g, viscosity_));
   }
   law_.switch_velocity = s.switch_band * v_settle_;
+  switch_band_on_ = s.switch_band > 0;
+  min_restitution_ = 1;
+  for (int a = 0; a < ns_; ++a) min_restitution_ = std::min(min_restitution_, species_restitution_[a]);
   tangential_damping_ = s.tangential_damping;
   chatter_guard_ = s.switch_band > 0 ? s.chatter_guard : 0.0;  // switch_band = 0 is the paper's literal switch
   law_.regularized_friction = s.friction_model == "regularized";
@@ -122,11 +151,12 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
 
   // Constants of the time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes.
   double m_min = kInf;
-  tau_min_ = kInf;
+  tau_factor_min_ = kInf;  // min m / (6 pi r): tau_min = tau_factor_min / mu(C)
   for (std::size_t i = 0; i < n; ++i) {
     m_min = std::min(m_min, p_.mass[i]);
-    if (viscosity_ > 0) tau_min_ = std::min(tau_min_, p_.mass[i] / physics::stokes_coefficient(viscosity_, p_.radius[i]));
+    tau_factor_min_ = std::min(tau_factor_min_, p_.mass[i] / physics::stokes_coefficient(1.0, p_.radius[i]));
   }
+  tau_min_ = viscosity_ > 0 ? tau_factor_min_ / viscosity_ : kInf;
   m_eff_min_ = 0.5 * m_min;
   k_hertz_max_ = 0;
   for (int a = 0; a < ns_; ++a) {
@@ -169,6 +199,14 @@ System::System(const Scenario& s, Particles particles) : p_(std::move(particles)
   rebuild();
   compute_forces(0.0);
   update_motion_bounds();
+  if (piston) {
+    update_cake();
+    if (!(piston_.resistance > 0))
+      throw InputError(fmt::format("[piston] filter_resistance = {:g}: with no cake yet (cake height {:g} m) the total "
+                                   "resistance R_tot is 0 and the piston speed is unbounded; expected R_m > 0 (1/m), "
+                                   "e.g. 4.4e11 for the paper case",
+                                   filter_resistance_, piston_.cake_height));
+  }
   if (adaptive_) {
     dt_ = 0;
     choose_dt();
@@ -213,6 +251,7 @@ void System::plane_geometry(std::size_t i, Wall w, double& dist, double& nx, dou
     case kXHigh: dist = box_.width - p_.x[i]; nx = -1; break;
     case kYLow: dist = p_.y[i]; ny = 1; break;
     case kYHigh: dist = box_.width - p_.y[i]; ny = -1; break;
+    case kPiston: dist = piston_.position - p_.z[i]; nz = -1; break;
     default: dist = kInf;
   }
 }
@@ -230,6 +269,9 @@ void System::compute_forces(double dt) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = p_.size();
   const bool has_external = !external_fx.empty();
+  const bool piston = wall_active_[kPiston];
+  physics::LawSettings piston_law = law_;
+  piston_law.switch_velocity = std::max(law_.switch_velocity, piston_band_);
   const double drag_mu = exact_drag_ ? 0.0 : viscosity_;
   // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion.
   const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
@@ -269,6 +311,7 @@ void System::compute_forces(double dt) {
       stiffness += c.stiffness;
     }
 
+    if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
     for (int w = 0; w < kWallCount; ++w) {
       if (!wall_active_[w]) continue;
       double dist, nx, ny, nz;
@@ -281,14 +324,19 @@ void System::compute_forces(double dt) {
       }
       double none_x = 0, none_y = 0, none_z = 0;
       const bool spring = !h.xi_x.empty();
-      const auto c = physics::contact_force(nx, ny, nz, ri - dist, vxi, vyi, vzi, dt, wall_params(i, static_cast<Wall>(w)),
-                                            law_,
+      const bool at_piston = w == kPiston;  // the piston face moves; its dead band covers its reply to a switch
+      const auto c = physics::contact_force(nx, ny, nz, ri - dist, vxi, vyi, vzi - (at_piston ? piston_.velocity : 0.0),
+                                            dt, wall_params(i, static_cast<Wall>(w)), at_piston ? piston_law : law_,
                                             {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
                                              spring ? h.xi_z[i] : none_z, h.unloading[i]});
       fx += c.fx;
       fy += c.fy;
       fz += c.fz;
       stiffness += c.stiffness;
+      if (w == kPiston) {
+        piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
+        piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
+      }
     }
 
     p_.fx[i] = fx;
@@ -297,7 +345,99 @@ void System::compute_forces(double dt) {
     acc[0] = std::max(acc[0], stiffness * p_.inv_mass[i]);
   });
   step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
+  if (piston) {  // sums in index order: the same for every thread count
+    piston_.particle_force = piston_.stiffness = 0;
+    piston_.contacts = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      piston_.particle_force += piston_force_[i];
+      piston_.stiffness += piston_stiffness_[i];
+      piston_.contacts += piston_stiffness_[i] > 0;
+    }
+  }
   times_.forces += seconds_since(t0);
+}
+
+double System::cake_permeability(double porosity) const {
+  const double phi = std::clamp(porosity, 1e-6, 1.0 - 1e-12);
+  return sauter_radius_ * sauter_radius_ * phi * phi * phi / (37.5 * (1 - phi) * (1 - phi));
+}
+
+void System::update_cake() {
+  // h_L is the sediment height of §10 (C(z) >= 0.3 on slabs of one largest diameter) below the piston.
+  const double bin = 2 * max_radius_;
+  double top = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) top = std::max(top, p_.z[i] + p_.radius[i]);
+  top = std::min(top, piston_.position);
+  double h = 0;
+  if (bin > 0 && top > 0) {
+    const auto bins = static_cast<std::size_t>(std::ceil(top / bin)) + 1;  // a slab above the top: C < C* there
+    h = analysis::sediment_height(analysis::concentration_profile(p_, box_.width, bin, std::max<std::size_t>(1, bins), ns_),
+                                  0.3);
+  }
+  piston_.cake_height = h;
+  piston_.resistance = filter_resistance_;
+  piston_.cake_porosity = 0;
+  if (h > 0 && h >= bin) {  // the cake term is omitted while h_L < 2 r_max
+    const double solids = analysis::solid_volume(p_, {0, box_.width, 0, box_.width, 0, h}, true);
+    piston_.cake_porosity = 1 - solids / (piston_area() * h);
+    piston_.resistance += h / cake_permeability(piston_.cake_porosity);
+  }
+  piston_.cake_step = steps_;
+}
+
+void System::update_fluid() {
+  if (domain_concentration_ && wall_active_[kPiston] && piston_.position > 0) {
+    concentration_ = solid_volume_ / (piston_area() * piston_.position);
+    viscosity_ = krieger_ ? physics::krieger_dougherty(base_viscosity_, concentration_, concentration_cap_) : base_viscosity_;
+    tau_min_ = viscosity_ > 0 ? tau_factor_min_ / viscosity_ : kInf;
+  }
+  if (wall_active_[kPiston]) fluid_vz_ = piston_.velocity;  // the liquid leaves through the filter at v_p
+}
+
+void System::piston_load(double& force, double& stiffness) const {
+  force = stiffness = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {  // in index order: deterministic
+    const double delta = p_.radius[i] - (piston_.position - p_.z[i]);
+    if (delta <= 0) continue;
+    const physics::PairParams pp = wall_params(i, kPiston);
+    const double beta = walls_[kPiston].unloading[i] ? pp.restitution : 1.0;
+    const double f_el = beta * pp.k_hertz * delta * std::sqrt(delta);
+    force += f_el - pp.adhesion_force;
+    stiffness += 1.5 * f_el / delta;
+  }
+}
+
+void System::move_piston(double dt) {
+  if (!(piston_.resistance > 0))
+    throw RuntimeError(fmt::format("piston at t = {:g} s: total resistance R_tot = {:g} (no cake and R_m = 0); the "
+                                   "piston speed is unbounded",
+                                   time_, piston_.resistance));
+  const double area = piston_area();
+  const double damping = mu0_ * piston_.resistance * area;  // liquid drag on the piston [N s/m]
+  if (piston_mode_ == "massive") {
+    // M dv/dt = -S (P_press - P0) + F_part - mu0 R_tot S v, damping implicit.
+    const double drive = -area * (press_ - outlet_) + piston_.particle_force;
+    piston_.velocity = (piston_.velocity + dt * drive / piston_mass_) / (1 + dt * damping / piston_mass_);
+    piston_.position += dt * piston_.velocity;
+  } else {
+    // Massless quasi-static Darcy law, semi-implicit in the contact force: unconditionally stable (§8). The contact
+    // force and stiffness are those at the particles' new positions (after the drift): with the forces of the
+    // step's start the piston would answer one step late, and that lag sustains a period-2 oscillation of the
+    // piston against the top particles.
+    piston_load(piston_.particle_force, piston_.stiffness);
+    const double dp = press_ - outlet_ - piston_.particle_force / area;
+    const double dz = -dt * area * dp / (damping + dt * piston_.stiffness);
+    piston_.position += dz;
+    piston_.velocity = dz / dt;
+  }
+  // The piston contacts switch L/U together (they share the piston's motion): that changes F_part by up to
+  // (1 - B) F_part, to which the piston replies with the speed (1 - B) F_part / (k_p dt + mu0 R_tot S). The reply
+  // reverses the overlap rate of every piston contact and switches them back: a period-2 chatter like E12's. Their
+  // dead band is therefore at least twice that speed.
+  piston_band_ = switch_band_on_ ? 2 * (1 - min_restitution_) * std::abs(piston_.particle_force) /
+                                       (dt * piston_.stiffness + damping)
+                                 : 0.0;
+  update_fluid();
 }
 
 void System::step() {
@@ -315,7 +455,7 @@ void System::step() {
 
   // Half-kick and drift; track the largest displacement since the last list build.
   const double trigger = 0.25 * skin_ * skin_;  // (skin/2)^2
-  const auto [max_shift2] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+  const auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
     if (exact_drag_) decay(i, half);
     const double a = half * p_.inv_mass[i];
     p_.vx[i] += a * p_.fx[i];
@@ -332,13 +472,17 @@ void System::step() {
                  uy = neighbor::wrap_delta(p_.y[i] - y_built_[i], box_), uz = p_.z[i] - z_built_[i];
     acc[0] = std::max(acc[0], ux * ux + uy * uy + uz * uz);
   });
+  if (wall_active_[kPiston]) {  // the piston moves with the forces at the start of the step, like the particles
+    if (steps_ - piston_.cake_step >= cake_interval_) update_cake();
+    move_piston(dt);
+  }
   times_.integration += seconds_since(t0);
 
   if (max_shift2 > trigger) rebuild();
   compute_forces(dt);
 
   t0 = std::chrono::steady_clock::now();
-  parallel::for_each(n, [&](std::size_t i) {
+  parallel::for_each(frozen_ ? 0 : n, [&](std::size_t i) {
     const double a = half * p_.inv_mass[i];
     p_.vx[i] += a * p_.fx[i];
     p_.vy[i] += a * p_.fy[i];
@@ -367,6 +511,8 @@ System::DtCriteria System::dt_criteria() const {
   DtCriteria c{kInf, kInf, kInf, kInf};
   // Stiffness: c_s sqrt(m_i / sum_c (k_n + k_t)), the smallest over particles (the bound of §9 per particle).
   if (std::isfinite(step_ratio_min_)) c.stiffness = c_stiffness_ * std::sqrt(step_ratio_min_);
+  if (piston_mode_ == "massive" && piston_.stiffness > 0)  // the massive piston on its contacts is explicit
+    c.stiffness = std::min(c.stiffness, c_stiffness_ * std::sqrt(piston_mass_ / piston_.stiffness));
   if (std::isfinite(tau_min_)) c.drag = drag_fraction_ * tau_min_;
   // Guard (not a physics criterion): no particle moves more than a tenth of the skin in one step.
   const double reach = 0.1 * skin_;
@@ -425,6 +571,7 @@ SystemState System::state() const {
   s.step_vmax = step_vmax_;
   s.step_amax = step_amax_;
   s.step_ratio_min = step_ratio_min_;
+  s.piston = piston_;
   return s;
 }
 
@@ -457,6 +604,10 @@ void System::restore(const SystemState& s) {
   step_vmax_ = s.step_vmax;
   step_amax_ = s.step_amax;
   step_ratio_min_ = s.step_ratio_min;
+  if (wall_active_[kPiston]) {
+    piston_ = s.piston;
+    update_fluid();
+  }
 }
 
 ContactSummary System::contact_summary() const {
@@ -473,6 +624,7 @@ ContactSummary System::contact_summary() const {
       ++out.contacts[j];
       out.elastic_sum[j] += c.elastic;
       ++out.pair_contacts;
+      out.pairs.emplace_back(c.i, static_cast<std::uint32_t>(j));
       r_min = std::min(r_min, p_.radius[j]);
     } else {
       ++out.wall_contacts;
@@ -517,8 +669,9 @@ void System::for_each_contact(const std::function<void(const ContactRecord&)>& v
       double xi_x = spring ? h.xi_x[i] : 0.0, xi_y = spring ? h.xi_y[i] : 0.0, xi_z = spring ? h.xi_z[i] : 0.0;
       std::uint8_t unloading = h.unloading[i];
       const auto pp = wall_params(i, static_cast<Wall>(w));
-      const auto c = physics::contact_force(nx, ny, nz, p_.radius[i] - dist, p_.vx[i], p_.vy[i], p_.vz[i], 0.0, pp,
-                                            frozen, {xi_x, xi_y, xi_z, unloading});
+      const double wall_vz = w == kPiston ? piston_.velocity : 0.0;
+      const auto c = physics::contact_force(nx, ny, nz, p_.radius[i] - dist, p_.vx[i], p_.vy[i], p_.vz[i] - wall_vz,
+                                            0.0, pp, frozen, {xi_x, xi_y, xi_z, unloading});
       visit({.i = static_cast<std::uint32_t>(i), .j = -1, .wall = w, .nx = nx, .ny = ny, .nz = nz,
              .overlap = p_.radius[i] - dist, .lx = dist * nx, .ly = dist * ny, .lz = dist * nz,
              .elastic = c.elastic, .normal = c.elastic - pp.adhesion_force, .fx = c.fx, .fy = c.fy, .fz = c.fz});

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -13,8 +15,22 @@
 
 namespace sedem {
 
-// Planes of the box. The bottom is z = 0 with normal +z; side walls are absent with periodic laterals.
-enum Wall : int { kBottom = 0, kXLow, kXHigh, kYLow, kYHigh, kWallCount };
+// Planes of the box. The bottom is z = 0 with normal +z; side walls are absent with periodic laterals; the piston
+// (PHYSICS.md §8) is the plane z = z_p(t) with normal -z, present only with [piston] mode != "none".
+enum Wall : int { kBottom = 0, kXLow, kXHigh, kYLow, kYHigh, kPiston, kWallCount };
+
+// The piston and the cake it squeezes (§8). Forces are those of the last force evaluation.
+struct PistonState {
+  double position = 0;        // z_p [m]
+  double velocity = 0;        // v_p [m/s] of the last step (the liquid velocity v_l in the drag)
+  double particle_force = 0;  // F_part = sum over piston contacts of (f_el - F_ad) [N], pushing the piston up
+  double stiffness = 0;       // k_p = sum dF/d delta over piston contacts [N/m]
+  std::int64_t contacts = 0;  // particles touching the piston
+  double cake_height = 0;     // h_L: the sediment height (§10) [m]
+  double cake_porosity = 0;   // phi_L = 1 - V_s,cake / (S h_L) [1]; 0 without a cake
+  double resistance = 0;      // R_tot = h_L / k_D(phi_L) + R_m [1/m] (cake term omitted while h_L < 2 r_max)
+  std::int64_t cake_step = -1;  // step of the last cake update
+};
 
 // Per particle and plane: hysteresis state and tangential spring (springs only on planes with friction).
 struct WallHistory {
@@ -35,6 +51,7 @@ struct ContactSummary {
   std::int64_t wall_contacts = 0;       // particle-plane contacts
   double floor_force = 0;               // total normal force on the bottom plane [N] (f_el - F_ad summed)
   double max_overlap_ratio = 0;         // max delta / r over all contacts
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // touching particle pairs (i < j), in index order
 };
 
 // One touching contact at the current state, seen from particle i (for analysis: stress, force networks).
@@ -67,6 +84,7 @@ struct SystemState {
   double dt = 0, time = 0;
   std::int64_t steps = 0, neighbor_builds = 0;
   double step_vmax = 0, step_amax = 0, step_ratio_min = 0;  // the dt controller's inputs from the last step
+  PistonState piston;
 };
 
 class System {
@@ -86,9 +104,14 @@ class System {
   std::int64_t neighbor_builds() const { return builder_.builds(); }
   const PhaseTimes& phase_times() const { return times_; }
 
-  // Model quantities fixed at setup.
+  // Model quantities: fixed at setup, except C and mu(C), which follow the piston.
   double concentration() const { return concentration_; }      // C used in mu(C)
   double viscosity() const { return viscosity_; }              // mu(C) [Pa s]
+  bool has_piston() const { return wall_active_[kPiston]; }
+  const PistonState& piston() const { return piston_; }
+  double piston_area() const { return box_.width * box_.width; }  // S = W^2 [m^2]
+  // Permeability k_D(phi) = r_s^2 phi^3 / (37.5 (1 - phi)^2) of a packing of porosity phi (Blake–Kozeny) [m^2].
+  double cake_permeability(double porosity) const;
   double switch_velocity() const { return law_.switch_velocity; }  // v_h [m/s]
   double reference_settling_velocity() const { return v_settle_; }  // v_t of the largest particle [m/s]
   double skin() const { return skin_; }
@@ -115,6 +138,7 @@ class System {
   void set_fixed_dt(double dt);
   Particles& mutable_particles() { return p_; }  // callers must call refresh() after moving particles
   void refresh();                                // rebuild the list and recompute forces at the current state
+  void set_frozen(bool frozen) { frozen_ = frozen; }  // particles keep their positions (the piston still moves)
   std::vector<double> external_fx, external_fy, external_fz;  // extra force per particle [N] (empty = none)
 
  private:
@@ -128,6 +152,10 @@ class System {
   void rebuild();
   void choose_dt();
   void update_motion_bounds();  // largest |v - v_l| and |a| for the dt criteria
+  void update_cake();           // h_L, phi_L and R_tot from the current particles
+  void move_piston(double dt);
+  void piston_load(double& force, double& stiffness) const;  // F_part and k_p at the current positions  // the semi-implicit Darcy update (or the massive piston), then C and mu(C)
+  void update_fluid();          // C from the solid volume below the piston, mu(C), tau_min
 
   Particles p_;
   neighbor::Box box_;
@@ -155,6 +183,19 @@ class System {
   double fluid_vz_ = 0;              // v_l [m/s]
   double concentration_ = 0, viscosity_ = 0, v_settle_ = 0, skin_ = 0, max_radius_ = 0;
   bool exact_drag_ = false;
+  bool frozen_ = false;
+
+  // Piston (§8).
+  PistonState piston_;
+  std::string piston_mode_;
+  double press_ = 0, outlet_ = 0, filter_resistance_ = 0, piston_mass_ = 0, mu0_ = 0, sauter_radius_ = 0;
+  double solid_volume_ = 0, base_viscosity_ = 0, concentration_cap_ = 0, tau_factor_min_ = 0;
+  bool domain_concentration_ = false, krieger_ = false;
+  std::int64_t cake_interval_ = 50;
+  double piston_band_ = 0;       // the piston contacts' L/U dead band [m/s], set each step
+  double min_restitution_ = 1;   // smallest B of the species
+  bool switch_band_on_ = true;   // false with the paper's literal switch (switch_band = 0)
+  std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
 
   // Time step.
   bool adaptive_ = true;

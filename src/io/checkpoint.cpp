@@ -179,6 +179,10 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     w.vector(g + "/xi_y", s.walls[k].xi_y);
     w.vector(g + "/xi_z", s.walls[k].xi_z);
   }
+  const PistonState& ps = s.piston;
+  w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
+                                     ps.cake_porosity, ps.resistance});
+  w.vector<std::int64_t>("system/piston_counters", {ps.contacts, ps.cake_step});
   H5Fflush(file, H5F_SCOPE_GLOBAL);
   const ssize_t size = H5Fget_file_image(file, nullptr, 0);
   if (size <= 0) throw RuntimeError("checkpoint: cannot take the HDF5 file image");
@@ -252,6 +256,12 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     s.walls[k].xi_y = r.vector<double>(g + "/xi_y");
     s.walls[k].xi_z = r.vector<double>(g + "/xi_z");
   }
+  const auto piston = r.vector<double>("system/piston");
+  const auto piston_counters = r.vector<std::int64_t>("system/piston_counters");
+  if (piston.size() != 7 || piston_counters.size() != 2)
+    throw RuntimeError(fmt::format("checkpoint {}: system/piston datasets have the wrong size", path.string()));
+  s.piston = {piston[0], piston[1], piston[2], piston[3], piston_counters[0], piston[4], piston[5], piston[6],
+              piston_counters[1]};
   for (const auto& [name, field] : kParticleFields)
     if ((s.particles.*field).size() != n)
       throw RuntimeError(fmt::format("checkpoint {}: system/{} has {} values for {} particles", path.string(), name,

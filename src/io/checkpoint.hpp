@@ -10,7 +10,7 @@
 
 namespace sedem::io {
 
-inline constexpr std::int64_t kCheckpointFormat = 1;
+inline constexpr std::int64_t kCheckpointFormat = 2;  // 2: piston plane (walls/5) and /system/piston
 
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {

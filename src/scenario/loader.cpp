@@ -349,6 +349,8 @@ Schema make_schema() {
   using S = Scenario;
   using D = SizeDistribution;
   const auto kind_is = [](std::string_view k) { return [k](const D& d) { return d.kind == k; }; };
+  const auto piston_on = [](const S& s) { return s.piston_mode != "none"; };
+  const std::string_view on_text = "mode = \"darcy\" or \"massive\"";
   Schema sc;
   sc.tables = {
       {"run",
@@ -420,7 +422,36 @@ Schema make_schema() {
          field("checkpoint_interval", &S::checkpoint_interval, "s", positive,
                "wall-clock seconds between checkpoints (also written at the end and on SIGINT/SIGTERM)"),
          field("max_overlap", &S::max_overlap, "1", positive,
-               "fault: stop when an overlap exceeds this fraction of the smaller radius")}}},
+               "fault: stop when an overlap exceeds this fraction of the smaller radius"),
+         field("profile_times", &S::profile_times, "s", non_negative,
+               "times of the profiles (profiles/profile_<t>.csv); one is also written at the end"),
+         field("profile_bins", &S::profile_bins, "1", in(1, 1e5), "slabs of a profile over the packing height")}}},
+      {"piston",
+       {{choice("mode", &S::piston_mode, {"none", "darcy", "massive"},
+                "piston at constant pressure (PHYSICS §8): none, massless Darcy law, or with mass"),
+         field("pressure", &S::piston_pressure, "Pa", non_negative, "piston pressure P_press").when(piston_on, on_text),
+         field("outlet_pressure", &S::outlet_pressure, "Pa", any_value, "pressure P0 below the filter")
+             .when(piston_on, on_text),
+         field("start_height", &S::piston_start, "m", positive, "initial piston height z_p(0)")
+             .when(piston_on, on_text)
+             .default_note("auto: [domain] height"),
+         field("filter_resistance", &S::filter_resistance, "1/m", non_negative,
+               "filter resistance R_m = h_f/k_f; excludes filter_thickness").when(piston_on, on_text),
+         field("filter_thickness", &S::filter_thickness, "m", positive,
+               "filter thickness h_f (with filter_permeability: R_m = h_f/k_f)")
+             .when([](const S& s) { return s.piston_mode != "none" && s.filter_thickness > 0; }, on_text)
+             .default_note("none"),
+         field("filter_permeability", &S::filter_permeability, "m^2", positive, "filter permeability k_f")
+             .when([](const S& s) { return s.piston_mode != "none" && s.filter_thickness > 0; }, on_text)
+             .default_note("none"),
+         field("friction", &S::piston_friction, "1", non_negative, "friction coefficient of the piston face")
+             .when(piston_on, on_text)
+             .default_note("auto: [material] friction"),
+         field("mass", &S::piston_mass, "kg", positive, "piston mass M_p")
+             .when([](const S& s) { return s.piston_mode == "massive"; }, "mode = \"massive\"", true)
+             .default_note("none"),
+         field("cake_interval", &S::cake_interval, "1", in(1, 1e9), "steps between updates of the cake in R_tot")
+             .when(piston_on, on_text)}}},
   };
   sc.material = {
       {field("density", &Material::density, "kg/m^3", positive, "particle density rho_p"),
@@ -722,6 +753,30 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   if (s.skin < 0) s.skin = 0.2 * 2 * r_max;
   if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;
   if (s.bottom_adhesion < 0) s.bottom_adhesion = s.material.adhesion;
+  if (s.piston_mode != "none") {
+    if (s.piston_start < 0) s.piston_start = s.height;
+    if (s.piston_friction < 0) s.piston_friction = s.material.friction;
+    const toml::table* pt = root.get_as<toml::table>("piston");
+    const toml::node* thickness = pt ? pt->get("filter_thickness") : nullptr;
+    const toml::node* permeability = pt ? pt->get("filter_permeability") : nullptr;
+    if (thickness && pt->contains("filter_resistance")) contradiction(is, *pt, "piston", "filter_resistance", "filter_thickness");
+    if ((thickness != nullptr) != (permeability != nullptr))
+      is.error(thickness ? thickness : permeability,
+               "[piston] filter_thickness and filter_permeability: give both (R_m = h_f/k_f) or neither");
+    else if (thickness && s.filter_permeability > 0)
+      s.filter_resistance = s.filter_thickness / s.filter_permeability;
+    s.filter_thickness = s.filter_permeability = 0;  // resolved into filter_resistance
+    if (s.piston_start <= 2 * r_max)
+      is.error(pt ? pt->get("start_height") : nullptr,
+               fmt::format("[piston] start_height = {:g}: the piston must start above the particles; expected a height "
+                           "above 2 r_max = {:g} m",
+                           s.piston_start, 2 * r_max));
+  }
+  for (std::size_t k = 0; k < s.profile_times.size(); ++k)
+    if (k > 0 && s.profile_times[k] <= s.profile_times[k - 1])
+      is.error(root.at_path("output.profile_times").node(),
+               fmt::format("[output] profile_times: expected increasing times; entry {} ({:g} s) follows {:g} s", k,
+                           s.profile_times[k], s.profile_times[k - 1]));
 }
 
 Scenario read_scenario(const toml::table& root, Issues& is) {

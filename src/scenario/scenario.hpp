@@ -121,6 +121,20 @@ struct Scenario {
   double progress_interval = 2.0;         // wall seconds between progress lines
   double checkpoint_interval = 600.0;     // wall seconds between checkpoints
   double max_overlap = 0.05;              // fault when an overlap exceeds this fraction of the smaller radius
+  std::vector<double> profile_times;      // [s] times of profiles/profile_<t>.csv (one is also written at the end)
+  std::int64_t profile_bins = 50;         // slabs of a profile over the height of the packing
+
+  // [piston] (PHYSICS.md §8): a plane at z_p with normal -z, driven by P_press through the cake and the filter
+  std::string piston_mode = "none";       // "none" | "darcy" (massless, quasi-static) | "massive"
+  double piston_pressure = 1e6;           // P_press [Pa]
+  double outlet_pressure = 0;             // P0 [Pa]
+  double piston_start = -1;               // z_p(0) [m]; resolved to L0 if < 0
+  double filter_resistance = 4.4e11;      // R_m = h_f / k_f [1/m] (inferred for the paper case, §8)
+  double filter_thickness = 0;            // h_f [m]; with filter_permeability replaces filter_resistance
+  double filter_permeability = 0;         // k_f [m^2]
+  double piston_friction = -1;            // [1]; resolved from material.friction if < 0
+  double piston_mass = 0;                 // M_p [kg] ("massive")
+  std::int64_t cake_interval = 50;        // steps between updates of the cake height and porosity in R_tot
 };
 
 }  // namespace sedem

@@ -82,7 +82,9 @@ TEST_F(Cli, RunWritesEveryOutput) {
   const std::string ts = read(out / "timeseries.csv");
   EXPECT_EQ(ts.substr(0, ts.find('\n')),
             "time,dt,steps,kinetic_energy,max_speed,contacts,wall_contacts,mean_coordination,floor_force,"
-            "max_overlap_ratio,neighbor_builds");
+            "max_overlap_ratio,neighbor_builds,sediment_height,paper_layer_height,suspension_interface,porosity_bulk,"
+            "porosity_full,clusters,mean_cluster_size,largest_cluster,segregation_index,time_over_t0,height_over_L0");
+  EXPECT_TRUE(fs::exists(out / "profiles")) << "a profile is written at the end";
   EXPECT_GE(std::count(ts.begin(), ts.end(), '\n'), 11);  // header + t = 0, 1 ms, ..., 10 ms
   const std::string pf = read(out / "particles_final.csv");
   EXPECT_EQ(pf.substr(0, pf.find('\n')), "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure");
