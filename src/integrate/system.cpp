@@ -243,19 +243,6 @@ physics::PairParams System::wall_params(std::size_t i, Wall w) const {
                      wall_friction_[w], adhesion);
 }
 
-void System::plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const {
-  nx = ny = nz = 0;
-  switch (w) {
-    case kBottom: dist = p_.z[i]; nz = 1; break;
-    case kXLow: dist = p_.x[i]; nx = 1; break;
-    case kXHigh: dist = box_.width - p_.x[i]; nx = -1; break;
-    case kYLow: dist = p_.y[i]; ny = 1; break;
-    case kYHigh: dist = box_.width - p_.y[i]; ny = -1; break;
-    case kPiston: dist = piston_.position - p_.z[i]; nz = -1; break;
-    default: dist = kInf;
-  }
-}
-
 void System::rebuild() {
   const auto t0 = std::chrono::steady_clock::now();
   builder_.build(p_, box_, skin_, max_radius_, pairs_);
@@ -273,9 +260,47 @@ void System::compute_forces(double dt) {
   physics::LawSettings piston_law = law_;
   piston_law.switch_velocity = std::max(law_.switch_velocity, piston_band_);
   const double drag_mu = exact_drag_ ? 0.0 : viscosity_;
+  // Each pair once, from its lower index; its mirror entry gets the same history (xi odd, state equal).
+  pair_fx_.resize(pairs_.entries());
+  pair_fy_.resize(pairs_.entries());
+  pair_fz_.resize(pairs_.entries());
+  pair_k_.resize(pairs_.entries());
+  parallel::for_each(n, [&](std::size_t i) {
+    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+    const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
+    for (std::uint32_t k = pairs_.upper[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = pairs_.neighbors[k];
+      const std::uint32_t m = pairs_.mirror[k];
+      const double dx = neighbor::wrap_delta(xi - p_.x[j], box_), dy = neighbor::wrap_delta(yi - p_.y[j], box_),
+                   dz = zi - p_.z[j];
+      const double d2 = dx * dx + dy * dy + dz * dz, touch = ri + p_.radius[j];
+      if (d2 >= touch * touch) {  // apart: the contact's history is reset (written only if set: most entries are)
+        pair_fx_[k] = pair_fy_[k] = pair_fz_[k] = pair_k_[k] = 0.0;
+        if (pairs_.unloading[k] || pairs_.xi_x[k] != 0 || pairs_.xi_y[k] != 0 || pairs_.xi_z[k] != 0) {
+          pairs_.xi_x[k] = pairs_.xi_y[k] = pairs_.xi_z[k] = 0.0;
+          pairs_.xi_x[m] = pairs_.xi_y[m] = pairs_.xi_z[m] = 0.0;
+          pairs_.unloading[k] = pairs_.unloading[m] = 0;
+        }
+        continue;
+      }
+      const double dist = std::sqrt(d2), inv = 1.0 / dist;
+      const auto c = physics::contact_force(
+          dx * inv, dy * inv, dz * inv, touch - dist, vxi - p_.vx[j], vyi - p_.vy[j], vzi - p_.vz[j], dt,
+          pair_params(i, j), law_, {pairs_.xi_x[k], pairs_.xi_y[k], pairs_.xi_z[k], pairs_.unloading[k]});
+      pair_fx_[k] = c.fx;
+      pair_fy_[k] = c.fy;
+      pair_fz_[k] = c.fz;
+      pair_k_[k] = c.stiffness;
+      pairs_.xi_x[m] = -pairs_.xi_x[k];
+      pairs_.xi_y[m] = -pairs_.xi_y[k];
+      pairs_.xi_z[m] = -pairs_.xi_z[k];
+      pairs_.unloading[m] = pairs_.unloading[k];
+    }
+  });
+
   // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion.
   const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+    const double ri = p_.radius[i];
     const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
     const double weight = p_.mass[i] * weight_factor_[p_.species[i]];
     const double drag = physics::stokes_coefficient(drag_mu, ri);
@@ -289,26 +314,21 @@ void System::compute_forces(double dt) {
     }
     double stiffness = 0;
 
-    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.neighbors[k];
-      const double dx = neighbor::wrap_delta(xi - p_.x[j], box_), dy = neighbor::wrap_delta(yi - p_.y[j], box_),
-                   dz = zi - p_.z[j];
-      const double d2 = dx * dx + dy * dy + dz * dz, touch = ri + p_.radius[j];
-      if (d2 >= touch * touch) {  // apart: the contact's history is reset (written only if set: most entries are)
-        if (pairs_.unloading[k] || pairs_.xi_x[k] != 0 || pairs_.xi_y[k] != 0 || pairs_.xi_z[k] != 0) {
-          pairs_.xi_x[k] = pairs_.xi_y[k] = pairs_.xi_z[k] = 0.0;
-          pairs_.unloading[k] = 0;
-        }
-        continue;
-      }
-      const double dist = std::sqrt(d2), inv = 1.0 / dist;
-      const auto c = physics::contact_force(
-          dx * inv, dy * inv, dz * inv, touch - dist, vxi - p_.vx[j], vyi - p_.vy[j], vzi - p_.vz[j], dt,
-          pair_params(i, j), law_, {pairs_.xi_x[k], pairs_.xi_y[k], pairs_.xi_z[k], pairs_.unloading[k]});
-      fx += c.fx;
-      fy += c.fy;
-      fz += c.fz;
-      stiffness += c.stiffness;
+    // Pair forces, gathered in row order: the lower index evaluated each pair, the other side takes its negative
+    // (bitwise what its own evaluation would give: the law is odd). Entries of pairs apart hold zeros.
+    const std::uint32_t split = pairs_.upper[i];
+    for (std::uint32_t k = pairs_.offsets[i]; k < split; ++k) {
+      const std::uint32_t e = pairs_.mirror[k];
+      fx -= pair_fx_[e];
+      fy -= pair_fy_[e];
+      fz -= pair_fz_[e];
+      stiffness += pair_k_[e];
+    }
+    for (std::uint32_t k = split; k < pairs_.offsets[i + 1]; ++k) {
+      fx += pair_fx_[k];
+      fy += pair_fy_[k];
+      fz += pair_fz_[k];
+      stiffness += pair_k_[k];
     }
 
     if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
@@ -317,9 +337,9 @@ void System::compute_forces(double dt) {
       double dist, nx, ny, nz;
       plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
       WallHistory& h = walls_[w];
-      if (dist >= ri) {
-        h.unloading[i] = 0;
-        if (!h.xi_x.empty()) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+      if (dist >= ri) {  // apart: reset the history (written only if set)
+        if (h.unloading[i]) h.unloading[i] = 0;
+        if (!h.xi_x.empty() && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0)) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
         continue;
       }
       double none_x = 0, none_y = 0, none_z = 0;
@@ -593,6 +613,7 @@ void System::restore(const SystemState& s) {
                   &Particles::fx, &Particles::fy, &Particles::fz})
     p_.*v = s.particles.*v;
   pairs_ = s.pairs;
+  neighbor::link_mirrors(pairs_);
   walls_ = s.walls;
   x_built_ = s.x_built;
   y_built_ = s.y_built;

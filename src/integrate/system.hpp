@@ -147,7 +147,18 @@ class System {
   physics::PairParams pair_params(std::size_t i, std::size_t j) const;
   physics::PairParams wall_params(std::size_t i, Wall w) const;
   // Distance from particle i to plane w and its inward normal (n points from the plane to the particle).
-  void plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const;
+  void plane_geometry(std::size_t i, Wall w, double& dist, double& nx, double& ny, double& nz) const {
+    nx = ny = nz = 0;
+    switch (w) {
+      case kBottom: dist = p_.z[i]; nz = 1; break;
+      case kXLow: dist = p_.x[i]; nx = 1; break;
+      case kXHigh: dist = box_.width - p_.x[i]; nx = -1; break;
+      case kYLow: dist = p_.y[i]; ny = 1; break;
+      case kYHigh: dist = box_.width - p_.y[i]; ny = -1; break;
+      case kPiston: dist = piston_.position - p_.z[i]; nz = -1; break;
+      default: dist = 1e300;
+    }
+  }
   void compute_forces(double dt);
   void rebuild();
   void choose_dt();
@@ -165,6 +176,7 @@ class System {
   std::array<bool, kWallCount> wall_active_{};
   std::array<double, kWallCount> wall_friction_{};
   std::vector<double> x_built_, y_built_, z_built_;  // positions at the last list build
+  std::vector<double> pair_fx_, pair_fy_, pair_fz_, pair_k_;  // per entry of a lower-index row: force on i, k_n + k_t
 
   // Species tables (ns x ns for pairs; ns for walls) and per-species body-force factors.
   int ns_ = 1;

@@ -153,6 +153,25 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
       }
     }
   });
+  link_mirrors(list);
+}
+
+void link_mirrors(PairList& list) {
+  const std::size_t n = list.offsets.empty() ? 0 : list.offsets.size() - 1;
+  list.mirror.resize(list.entries());
+  list.upper.resize(n);
+  parallel::for_each(n, [&](std::size_t i) {
+    const auto* row = list.neighbors.data();
+    list.upper[i] = static_cast<std::uint32_t>(
+        std::upper_bound(row + list.offsets[i], row + list.offsets[i + 1], static_cast<std::uint32_t>(i)) - row);
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const std::uint32_t j = list.neighbors[k];
+      const auto* first = list.neighbors.data() + list.offsets[j];
+      const auto* last = list.neighbors.data() + list.offsets[j + 1];
+      list.mirror[k] = static_cast<std::uint32_t>(std::lower_bound(first, last, static_cast<std::uint32_t>(i)) -
+                                                  list.neighbors.data());
+    }
+  });
 }
 
 }  // namespace sedem::neighbor

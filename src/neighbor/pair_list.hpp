@@ -1,6 +1,7 @@
 // Verlet pair list in CSR form, built from a linked-cell grid, with the contact history held beside each
-// entry. The list is "full": pair (i, j) appears in row i and in row j, so a force kernel writes only its
-// own particle and results do not depend on the thread count.
+// entry. The list is "full": pair (i, j) appears in row i and in row j, and each entry knows its mirror, so a
+// force kernel can evaluate each pair once (from its lower index) and every particle then gathers its forces in
+// its own row order: results do not depend on the thread count.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -27,8 +28,13 @@ struct PairList {
   std::vector<std::uint32_t> neighbors;  // j, ascending within each row
   std::vector<double> xi_x, xi_y, xi_z;  // tangential spring of the contact [m]
   std::vector<std::uint8_t> unloading;   // hysteresis state: 0 = L, 1 = U
+  std::vector<std::uint32_t> mirror;     // entry of the same pair in row j (derived: not part of the state)
+  std::vector<std::uint32_t> upper;      // first entry of row i with j > i (derived)
   std::size_t entries() const { return neighbors.size(); }
 };
+
+// Fills list.mirror and list.upper from offsets and neighbors (rows ascending, every pair present in both rows).
+void link_mirrors(PairList& list);
 
 // Builds the pair list of all pairs closer than r_i + r_j + skin. Keeps its grid and scratch between builds.
 class PairListBuilder {

@@ -102,9 +102,10 @@ inline ContactForce contact_force(double nx, double ny, double nz, double delta,
     ftx *= scale;
     fty *= scale;
     ftz *= scale;
-    h.xi_x = -ftx / k_t;
-    h.xi_y = -fty / k_t;
-    h.xi_z = -ftz / k_t;
+    const double inv_kt = -1.0 / k_t;  // one division for the three components (odd in ft: xi stays odd)
+    h.xi_x = ftx * inv_kt;
+    h.xi_y = fty * inv_kt;
+    h.xi_z = ftz * inv_kt;
   }
   out.fx += ftx;
   out.fy += fty;
