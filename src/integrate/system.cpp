@@ -298,15 +298,39 @@ void System::compute_forces(double dt) {
     }
   });
 
-  // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion.
+  // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion. Arrays are read through local
+  // pointers: through the members the compiler must reload them after every store (possible aliasing).
+  const double* __restrict radius = p_.radius.data();
+  const double* __restrict mass = p_.mass.data();
+  const double* __restrict inv_mass = p_.inv_mass.data();
+  const double* __restrict vx = p_.vx.data();
+  const double* __restrict vy = p_.vy.data();
+  const double* __restrict vz = p_.vz.data();
+  const std::int32_t* __restrict species = p_.species.data();
+  const double* __restrict weight_factor = weight_factor_.data();
+  const std::uint32_t* __restrict offsets = pairs_.offsets.data();
+  const std::uint32_t* __restrict upper = pairs_.upper.data();
+  const std::uint32_t* __restrict mirror = pairs_.mirror.data();
+  const double* __restrict pfx = pair_fx_.data();
+  const double* __restrict pfy = pair_fy_.data();
+  const double* __restrict pfz = pair_fz_.data();
+  const double* __restrict pk = pair_k_.data();
+  double* __restrict out_fx = p_.fx.data();
+  double* __restrict out_fy = p_.fy.data();
+  double* __restrict out_fz = p_.fz.data();
+  std::array<int, kWallCount> planes{};
+  int plane_count = 0;
+  for (int w = 0; w < kWallCount; ++w)
+    if (wall_active_[w]) planes[plane_count++] = w;
+  const double gx = gx_, gy = gy_, gz = gz_, fluid_vz = fluid_vz_;
   const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
-    const double ri = p_.radius[i];
-    const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
-    const double weight = p_.mass[i] * weight_factor_[p_.species[i]];
+    const double ri = radius[i];
+    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+    const double weight = mass[i] * weight_factor[species[i]];
     const double drag = physics::stokes_coefficient(drag_mu, ri);
-    double fx = weight * gx_ - drag * vxi;
-    double fy = weight * gy_ - drag * vyi;
-    double fz = weight * gz_ - drag * (vzi - fluid_vz_);
+    double fx = weight * gx - drag * vxi;
+    double fy = weight * gy - drag * vyi;
+    double fz = weight * gz - drag * (vzi - fluid_vz);
     if (has_external) {
       fx += external_fx[i];
       fy += external_fy[i];
@@ -316,24 +340,24 @@ void System::compute_forces(double dt) {
 
     // Pair forces, gathered in row order: the lower index evaluated each pair, the other side takes its negative
     // (bitwise what its own evaluation would give: the law is odd). Entries of pairs apart hold zeros.
-    const std::uint32_t split = pairs_.upper[i];
-    for (std::uint32_t k = pairs_.offsets[i]; k < split; ++k) {
-      const std::uint32_t e = pairs_.mirror[k];
-      fx -= pair_fx_[e];
-      fy -= pair_fy_[e];
-      fz -= pair_fz_[e];
-      stiffness += pair_k_[e];
+    const std::uint32_t split = upper[i], end = offsets[i + 1];
+    for (std::uint32_t k = offsets[i]; k < split; ++k) {
+      const std::uint32_t e = mirror[k];
+      fx -= pfx[e];
+      fy -= pfy[e];
+      fz -= pfz[e];
+      stiffness += pk[e];
     }
-    for (std::uint32_t k = split; k < pairs_.offsets[i + 1]; ++k) {
-      fx += pair_fx_[k];
-      fy += pair_fy_[k];
-      fz += pair_fz_[k];
-      stiffness += pair_k_[k];
+    for (std::uint32_t k = split; k < end; ++k) {
+      fx += pfx[k];
+      fy += pfy[k];
+      fz += pfz[k];
+      stiffness += pk[k];
     }
 
     if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
-    for (int w = 0; w < kWallCount; ++w) {
-      if (!wall_active_[w]) continue;
+    for (int q = 0; q < plane_count; ++q) {
+      const int w = planes[q];
       double dist, nx, ny, nz;
       plane_geometry(i, static_cast<Wall>(w), dist, nx, ny, nz);
       WallHistory& h = walls_[w];
@@ -359,10 +383,10 @@ void System::compute_forces(double dt) {
       }
     }
 
-    p_.fx[i] = fx;
-    p_.fy[i] = fy;
-    p_.fz[i] = fz;
-    acc[0] = std::max(acc[0], stiffness * p_.inv_mass[i]);
+    out_fx[i] = fx;
+    out_fy[i] = fy;
+    out_fz[i] = fz;
+    acc[0] = std::max(acc[0], stiffness * inv_mass[i]);
   });
   step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
   if (piston) {  // sums in index order: the same for every thread count
