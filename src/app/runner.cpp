@@ -628,7 +628,7 @@ void print_check(const Scenario& s) {
   const double steps = s.duration / dt;
   // Throughput of one thread measured on the project's 2-core machine (README, Performance): a settling
   // suspension (examples/demo.toml, first 0.1 s) and the settled bed of bench/scenarios/settled_bed.toml.
-  constexpr double kBedRate = 4.5e6, kSuspensionRate = 2.0e7;
+  constexpr double kBedRate = 6.5e6, kSuspensionRate = 2.4e7;
   const double ps = steps * static_cast<double>(total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
   fmt::print("  estimated wall time on 1 thread: {} (suspension, {:.2g} particle-steps/s) to {} (settled bed, {:.2g} "
