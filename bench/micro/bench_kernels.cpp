@@ -1,5 +1,8 @@
-// Micro-benchmarks: the contact law, the pair-list build and whole steps of a settled bed and a suspension.
-// Throughput is reported as items (contacts, particles, particle-steps) per second.
+// Micro-benchmarks: the contact law, the pair-list build, whole steps of a settled bed and a suspension, and a
+// stand-alone drag + velocity-Verlet kernel (the floor of a contact-free step).
+// Throughput is reported as items (contacts, particles, particle-steps) per second. Kernels that run OpenMP loops
+// (pair-list build, whole steps) are timed in wall-clock time (UseRealTime): the default, the benchmark thread's CPU
+// time, leaves out the other threads and the time spent waiting for them, and overstated the rates.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -74,21 +77,67 @@ void BM_PairListBuild(benchmark::State& state) {
   state.counters["entries_per_particle"] =
       static_cast<double>(list.entries()) / static_cast<double>(sys.particles().size());
 }
-BENCHMARK(BM_PairListBuild)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PairListBuild)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_StepSettledBed(benchmark::State& state) {
   System sys = settled_bed();
   for (auto _ : state) sys.step();
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.particles().size()));
 }
-BENCHMARK(BM_StepSettledBed)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepSettledBed)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 void BM_StepSuspension(benchmark::State& state) {
   System sys = suspension(state.range(0));
   for (auto _ : state) sys.step();
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sys.particles().size()));
 }
-BENCHMARK(BM_StepSuspension)->Arg(2000)->Arg(20000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StepSuspension)->Arg(2000)->Arg(20000)->Arg(200000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The per-particle work of a contact-free step written as one fused loop over the structure of arrays, without the
+// pair list, walls or the engine's separate passes: body force + Stokes drag, two half-kicks, drift, the largest
+// displacement since the list build, and the largest |v| and |a| for the dt controller. What a suspension step
+// could cost if the engine fused its loops (compare BM_StepSuspension at the same N).
+void BM_DragIntegration(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  System sys = suspension(state.range(0));
+  Particles p = sys.particles();
+  std::vector<double> x0 = p.x, y0 = p.y, z0 = p.z;
+  const double dt = 2e-8, half = 0.5 * dt, weight_factor = 0.6, gz = -9.81, mu = sys.viscosity();
+  double shift = 0, vmax = 0, amax = 0;
+  for (auto _ : state) {
+    double s2 = 0, v2 = 0, a2 = 0;
+#pragma omp simd reduction(max : s2, v2, a2)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double drag = 6 * 3.141592653589793 * mu * p.radius[i], a = half * p.inv_mass[i];
+      double vx = p.vx[i] + a * p.fx[i], vy = p.vy[i] + a * p.fy[i], vz = p.vz[i] + a * p.fz[i];
+      const double x = p.x[i] + dt * vx, y = p.y[i] + dt * vy, z = p.z[i] + dt * vz;
+      const double ux = x - x0[i], uy = y - y0[i], uz = z - z0[i];
+      s2 = std::max(s2, ux * ux + uy * uy + uz * uz);
+      const double fx = -drag * vx, fy = -drag * vy, fz = p.mass[i] * weight_factor * gz - drag * vz;
+      vx += a * fx;
+      vy += a * fy;
+      vz += a * fz;
+      p.x[i] = x;
+      p.y[i] = y;
+      p.z[i] = z;
+      p.vx[i] = vx;
+      p.vy[i] = vy;
+      p.vz[i] = vz;
+      p.fx[i] = fx;
+      p.fy[i] = fy;
+      p.fz[i] = fz;
+      v2 = std::max(v2, vx * vx + vy * vy + vz * vz);
+      a2 = std::max(a2, (fx * fx + fy * fy + fz * fz) * p.inv_mass[i] * p.inv_mass[i]);
+    }
+    shift = std::max(shift, s2);
+    vmax = std::max(vmax, v2);
+    amax = std::max(amax, a2);
+    benchmark::DoNotOptimize(p.x.data());
+  }
+  benchmark::DoNotOptimize(shift + vmax + amax);
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(n));
+}
+BENCHMARK(BM_DragIntegration)->Arg(2000)->Arg(200000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace sedem
