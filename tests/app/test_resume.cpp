@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "read_file.hpp"
+#include "spawn.hpp"
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -27,28 +28,10 @@ namespace {
 namespace fs = std::filesystem;
 
 using sedem::test::read;
+using sedem::test::wait_status;
 
-// Starts `sedem args...` with its output in `log`; returns the pid.
 pid_t start(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> all{SEDEM_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
-int wait_status(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return sedem::test::start(args, log, sedem::test::Log::kAppend);
 }
 
 int run(const std::vector<std::string>& args, const fs::path& log) { return wait_status(start(args, log)); }
