@@ -52,6 +52,7 @@ TEST(StudiesSlow, V15NoMonodisperseCoagulation) {
               r.particles.size(), r.time, static_cast<long long>(ground.samples), suspended_early, walled,
               static_cast<long long>(ground.suspended_contacts), spread / r.v_t, r.min_dt, r.max_dt,
               r.max_overlap_ratio, r.wall_seconds);
+  std::fflush(stdout);
   EXPECT_EQ(ground.suspended_contacts, 0);
   EXPECT_LE(spread, 1e-12 * r.v_t);
   EXPECT_GE(suspended_early, r.particles.size() / 4);
@@ -85,6 +86,7 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
                 friction, static_cast<unsigned long long>(seed), r.particles.size(), r.time,
                 1e3 * r.d.sediment_height, r.d.porosity_bulk, r.d.porosity_full, ratio, r.max_overlap_ratio,
                 r.wall_seconds);
+    std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << "seed " << seed << ": not at rest";
     EXPECT_NEAR(ratio, 1.0, 0.02) << "V18, seed " << seed;
     EXPECT_LT(r.max_overlap_ratio, 0.01);
@@ -94,6 +96,7 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
   const MeanSe b = mean_se(bulk), f = mean_se(full);
   std::printf("[V17 slow] k_fr = %.1f: phi_bulk = %.4f +- %.4f (se), phi_full = %.4f +- %.4f, wall excess %.4f\n",
               friction, b.mean, b.se, f.mean, f.se, f.mean - b.mean);
+  std::fflush(stdout);
   EXPECT_GE(b.mean, lo);
   EXPECT_LE(b.mean, hi);
   EXPECT_GE(f.mean - b.mean, 0.0) << "the walls and the floor loosen the full-width packing";
@@ -127,6 +130,7 @@ TEST(StudiesSlow, V19BidisperseSegregates) {
               p.size(), r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3), coarse_fraction(p, h / 3, 2 * h / 3),
               coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index, r.d.porosity_full, above, r.max_overlap_ratio,
               r.wall_seconds);
+  std::fflush(stdout);
   EXPECT_LT(r.time, o.duration) << "not at rest";
   EXPECT_LE(above, 2u);
   EXPECT_GE(bottom, 0.65);
@@ -159,6 +163,7 @@ TEST(StudiesSlow, V20AdhesiveBidisperseDoesNotSegregate) {
               p.size(), run.t_down, t_fines, suspended_end, max_mean, t_max_mean, 1e3 * h,
               1e3 * run.r.d.sediment_height, thirds[0], thirds[1], thirds[2], coarse_fraction(p, 0.75 * h, h),
               run.r.d.segregation_index, run.porosity_interior, run.max_overlap, run.r.wall_seconds);
+  std::fflush(stdout);
   EXPECT_GT(max_mean, 2.0);
   for (double c : thirds) EXPECT_NEAR(c, 0.5, 0.2);
   EXPECT_LT(run.max_overlap, 0.03);
@@ -209,6 +214,7 @@ SweepResult sweep_run(const char* name, double youngs_modulus, double adhesion, 
               name, youngs_modulus, adhesion, run.t_down, run.r.time, 1e3 * run.h_dep, 1e3 * run.r.d.sediment_height,
               out.phi, -100 * out.post_z, -100 * out.post_h, -100 * out.late_h, -100 * out.late_z, out.overlap,
               run.r.wall_seconds);
+  std::fflush(stdout);
   EXPECT_LT(std::abs(out.late_h), 5e-3) << name << ": the deposit height still changes";
   EXPECT_LT(std::abs(out.late_z), 2e-3) << name << ": the deposit still compacts";
   EXPECT_LT(out.overlap, 0.02) << name;
@@ -261,17 +267,20 @@ MeanSe porosity_over_seeds(const Variant22& v) {
                 "wall\n",
                 v.name, static_cast<unsigned long long>(seed), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk,
                 r.max_overlap_ratio, r.wall_seconds);
+    std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << v.name << " seed " << seed << ": not at rest";
     EXPECT_LT(r.max_overlap_ratio, 0.01) << v.name;
     phi.push_back(r.d.porosity_bulk);
   }
   const MeanSe m = mean_se(phi);
   std::printf("[V22 slow] %-12s phi_bulk = %.4f +- %.4f (se)\n", v.name, m.mean, m.se);
+  std::fflush(stdout);
   return m;
 }
 void expect_agree(const MeanSe& a, const MeanSe& ref, const char* name) {
   const double tol = 2 * std::sqrt(a.se * a.se + ref.se * ref.se);
   std::printf("[V22 slow] %-12s difference %+.4f, 2 se %.4f\n", name, a.mean - ref.mean, tol);
+  std::fflush(stdout);
   EXPECT_LE(std::abs(a.mean - ref.mean), tol) << name;
 }
 

@@ -64,7 +64,9 @@ TEST(Studies, V15NoMonodisperseCoagulation) {
               n, static_cast<long long>(ground.samples), 0.06, suspended_early, ground.suspended_count(),
               walled, static_cast<long long>(ground.suspended_contacts), spread / r.v_t,
               max_overlap, r.wall_seconds);
+  std::fflush(stdout);
   std::printf("[V15] resting max overlap %.3g r, t_end = %.3f s\n", r.max_overlap_ratio, r.time);
+  std::fflush(stdout);
   EXPECT_EQ(ground.suspended_contacts, 0) << "two never-grounded particles touched (coagulation in suspension)";
   EXPECT_LE(spread, 1e-12 * r.v_t) << "suspended particles do not settle identically";
   // The run exercised the claim: at 0.06 s a good part was still suspended, and at the end the sediment holds all.
@@ -115,6 +117,7 @@ TEST(Studies, V17PorosityAndV18HeightConsistency) {
                 friction[k], r.particles.size(), r.time, 1e3 * r.d.sediment_height, r.d.porosity_bulk,
                 r.d.porosity_full, h_ratio, predicted, 100 * (h_ratio / predicted - 1), r.max_overlap_ratio,
                 r.wall_seconds);
+    std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << "the bed did not come to rest";
     EXPECT_NEAR(h_ratio / predicted, 1.0, 0.035) << "V18 at k_fr = " << friction[k];
     EXPECT_LT(r.max_overlap_ratio, 0.01);
@@ -161,6 +164,7 @@ TEST(Studies, V22SofteningAndTimeStepSensitivity) {
                 "max overlap %.3g r, %.1f s wall\n",
                 v.name, r.particles.size(), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk,
                 r.d.porosity_bulk - reference, r.d.porosity_full, r.max_overlap_ratio, r.wall_seconds);
+    std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << v.name << ": the bed did not come to rest";
     EXPECT_NEAR(r.d.porosity_bulk, reference, 0.035) << v.name;
     EXPECT_LT(r.max_overlap_ratio, 0.01) << v.name;
@@ -203,6 +207,7 @@ TEST(Studies, V19BidisperseSegregates) {
               p.size(), coarse, r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3),
               coarse_fraction(p, h / 3, 2 * h / 3), coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index,
               r.d.porosity_full, above, r.max_overlap_ratio, r.wall_seconds);
+  std::fflush(stdout);
   EXPECT_LT(r.time, o.duration) << "the bed did not come to rest";
   EXPECT_LE(above, 2u) << "fines still in suspension";
   EXPECT_GE(bottom, 0.55);
@@ -256,6 +261,7 @@ TEST(Studies, V20AdhesiveBidisperseDoesNotSegregate) {
               k_ad, p.size(), run.t_down, t_fines, mean_at_01, 100 * in_flakes_01, max_mean, t_max_mean, 1e3 * h,
               1e3 * run.r.d.sediment_height, thirds[0], thirds[1], thirds[2], top, run.r.d.segregation_index,
               run.porosity_interior, run.max_overlap, run.r.wall_seconds);
+  std::fflush(stdout);
   ASSERT_GT(run.t_down, 0) << "not every particle landed before L0/v_fine";
   EXPECT_GT(max_mean, 2.0);
   for (double c : thirds) EXPECT_NEAR(c, 0.5, 0.2);
@@ -302,6 +308,7 @@ TEST(Studies, V21AdhesionSweepQualitative) {
                 q.youngs_modulus, q.adhesion, run.r.particles.size(), run.t_down, run.r.time, 1e3 * run.h_dep,
                 1e3 * run.h_down, 1e3 * run.h_peak, 1e3 * run.zcm_end, -100 * post_z, -100 * post_h,
                 1e3 * run.r.d.sediment_height, phi[k], run.r.d.porosity_bulk, run.max_overlap, run.r.wall_seconds);
+    std::fflush(stdout);
     EXPECT_LT(run.max_overlap, 0.02);
   }
   EXPECT_NEAR(phi[0], 0.395, 0.025 + 0.02) << "phi(0): the V17 band 0.37–0.42, widened as in V17";
