@@ -62,14 +62,16 @@ TEST(StudiesSlow, V15NoMonodisperseCoagulation) {
 
 // ---------------------------------------------------------------------------------------------------------------
 // V17 + V18 on S2's box: W = 1 mm with side walls, N = 1910 (C = 0.1 of 1 x 1 x 10 mm^3, §12), H_sed ≈ 1.7 mm as in
-// S2, 5 seeds, §14 bands (bulk: frictionless 0.36 +- 0.015, k_fr = 0.1: 0.37–0.42; full width ≈ 0.01–0.03 higher)
-// and V18 within 2 % (phi_full over [0, H_sed], see the fast test for why).
+// S2, 5 seeds, §14 bands (bulk: frictionless 0.36 +- 0.015, k_fr = 0.1: 0.37–0.42; "full width adds ≈ 0.01–0.03
+// from the walls": checked on the full-width porosity of the bulk's height range [3 d, H_sed - 3 d], which differs
+// from the bulk only by the 2 d wall margins; phi_full over [0, H_sed] also holds the floor and top layers and is
+// printed) and V18 within 2 % (phi_full over [0, H_sed], see the fast test for why).
 // Reduced: the particles are inserted at C = 0.3 in L0 = 3.33 mm (not 0.1 in 10 mm; drag still C_KD = 0.1): the
 // fall is 5x shorter and, without hydrodynamic interaction, the packing does not depend on the arrival rate (the
 // fast runs at C = 0.1 and 0.3 agree within seed scatter); E = 1e6 Pa (overlap ≈ 0.4 % r).
 void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) {
   const double width = 1e-3, height = 1e-2 / 3;
-  std::vector<double> bulk, full;
+  std::vector<double> bulk, full, width_full;
   for (std::uint64_t seed = seed0; seed < seed0 + 5; ++seed) {
     Scenario s = mono_scenario(width, height, 0.3, {.youngs_modulus = 1e6, .friction = friction}, seed);
     s.species[0].volume_fraction = 0;
@@ -81,10 +83,13 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
     const Outcome r = run_study(s, o);
     const double c_actual = r.solid_volume / (width * width * height);
     const double ratio = (r.d.sediment_height / height) / (c_actual / (1 - r.d.porosity_full));
+    // Full width over the bulk's height range (interior_porosity without lateral margins).
+    const double phi_width = interior_porosity(r.particles, width, /*periodic=*/true, r.d.sediment_height);
     std::printf("[V17/V18 slow] k_fr = %.1f seed %llu: N = %zu, t = %.3f s, H_sed = %.4g mm, phi_bulk = %.4f, "
-                "phi_full = %.4f, H_sed/L0 over C/(1-phi_full) = %.4f, max overlap %.3g r, %.0f s wall\n",
+                "phi_full = %.4f, full width over [3d, H_sed-3d] = %.4f, H_sed/L0 over C/(1-phi_full) = %.4f, max overlap "
+                "%.3g r, %.0f s wall\n",
                 friction, static_cast<unsigned long long>(seed), r.particles.size(), r.time,
-                1e3 * r.d.sediment_height, r.d.porosity_bulk, r.d.porosity_full, ratio, r.max_overlap_ratio,
+                1e3 * r.d.sediment_height, r.d.porosity_bulk, r.d.porosity_full, phi_width, ratio, r.max_overlap_ratio,
                 r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << "seed " << seed << ": not at rest";
@@ -92,15 +97,17 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
     EXPECT_LT(r.max_overlap_ratio, 0.01);
     bulk.push_back(r.d.porosity_bulk);
     full.push_back(r.d.porosity_full);
+    width_full.push_back(phi_width);
   }
-  const MeanSe b = mean_se(bulk), f = mean_se(full);
-  std::printf("[V17 slow] k_fr = %.1f: phi_bulk = %.4f +- %.4f (se), phi_full = %.4f +- %.4f, wall excess %.4f\n",
-              friction, b.mean, b.se, f.mean, f.se, f.mean - b.mean);
+  const MeanSe b = mean_se(bulk), f = mean_se(full), w = mean_se(width_full);
+  std::printf("[V17 slow] k_fr = %.1f: phi_bulk = %.4f +- %.4f (se), full width over the bulk's heights %.4f +- %.4f "
+              "(wall excess %.4f), phi_full over [0, H_sed] %.4f +- %.4f (excess %.4f)\n",
+              friction, b.mean, b.se, w.mean, w.se, w.mean - b.mean, f.mean, f.se, f.mean - b.mean);
   std::fflush(stdout);
   EXPECT_GE(b.mean, lo);
   EXPECT_LE(b.mean, hi);
-  EXPECT_GE(f.mean - b.mean, 0.0) << "the walls and the floor loosen the full-width packing";
-  EXPECT_LE(f.mean - b.mean, 0.04);
+  EXPECT_GE(w.mean - b.mean, 0.01) << "full width adds ≈ 0.01–0.03 from the walls";
+  EXPECT_LE(w.mean - b.mean, 0.03) << "full width adds ≈ 0.01–0.03 from the walls";
 }
 
 TEST(StudiesSlow, V17V18FrictionlessPorosity) { porosity_study(0.0, 0.36 - 0.015, 0.36 + 0.015, 1701); }

@@ -177,12 +177,12 @@ TEST(Studies, V22SofteningAndTimeStepSensitivity) {
 // Reduced: periodic sides W = 0.3 mm (6 coarse d) instead of walls at 1 mm; C1 = C2 = 0.1 instead of 0.025 in
 // L0 = 1.5 mm, so that the sediment is still ≈ 5 coarse d high (S3: 8); drag with C_KD = 0.05 as in S3; E = 2.5e5 Pa
 // (§9: overlaps ≈ 0.6 % of the fine radius in this thin bed). The run lasts until the fines are down and the bed
-// is at rest (t ≈ 0.65 s; the fines need L0/v_fine = 0.84 s from the top of the box).
+// is at rest (t ≈ 0.6 s; the fines need L0/v_fine = 0.84 s from the top of the box).
 // Preserved: r1 = 25 µm, r2 = 50 µm, C1 = C2, rho, B, k_fr, the drag law, coarse-first insertion.
-// Bottom band: the kinematic 0.8 is diluted by fines that the coarse particles push down on their way (a coarse
-// meets ≈ n_f pi (r1+r2)^2 per unit fall, so the push-down relative to the kinematic fine deposit grows with C), and
-// this bed has only 26 coarse particles, ≈ 10 of them in the bottom 30 %: five runs of this setup (seeds, W = 0.3
-// and 0.4 mm, C = 0.05 and 0.1) gave 0.60–0.69, against 0.74 at the S3 concentration in the slow test. The fast
+// Bottom band: this bed has only 26 coarse particles, ≈ 10 of them in the bottom 30 %, which is 1.5 coarse diameters
+// (mostly the floor layer, where fines land between the first coarse particles); fines that the falling coarse
+// particles push ahead of them dilute the kinematic 0.8 further. Five runs of this setup (seeds, W = 0.3 and
+// 0.4 mm, C = 0.05 and 0.1) gave 0.60–0.69, against 0.74 at the S3 concentration in the slow test. The fast
 // bound is therefore 0.55; the top band (<= 0.15) and a segregation index (lower minus upper half) >= 0.15 are kept
 // sharp: without segregation (e.g. with adhesion, V20) the top 25 % is ≈ 0.5 coarse and the index ≈ 0.
 TEST(Studies, V19BidisperseSegregates) {
