@@ -30,17 +30,8 @@ TEST(StudiesSlow, V15NoMonodisperseCoagulation) {
   o.sample_steps = 20;
   o.sample = [&](const System& sys) {
     ground.sample(sys);
-    const Particles& p = sys.particles();
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     std::size_t count = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (ground.grounded[i] || ground.walled[i]) continue;
-      ++count;
-      const double v[3] = {p.vx[i], p.vy[i], p.vz[i]};
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
-    }
-    if (count >= 2)
-      for (int k = 0; k < 3; ++k) spread = std::max(spread, hi[k] - lo[k]);
+    spread = std::max(spread, suspended_velocity_spread(sys.particles(), ground, count));
     if (sys.time() < 0.08) suspended_early = count;
   };
   o.done = [&](const System&) { return ground.suspended_count() == 0; };

@@ -342,4 +342,21 @@ inline double coarse_fraction(const Particles& p, double z0, double z1) {
   return analysis::coarse_fraction(p, analysis::coarse_threshold(p), z0, z1);
 }
 
+// Largest componentwise velocity difference among the particles that never touched the floor, the sediment or a
+// side wall (V15) [m/s], with their count; the spread is 0 below two such particles.
+inline double suspended_velocity_spread(const Particles& p, const GroundTracker& ground, std::size_t& count) {
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (ground.grounded[i] || ground.walled[i]) continue;
+    ++count;
+    const double v[3] = {p.vx[i], p.vy[i], p.vz[i]};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+  }
+  double spread = 0;
+  if (count >= 2)
+    for (int k = 0; k < 3; ++k) spread = std::max(spread, hi[k] - lo[k]);
+  return spread;
+}
+
 }  // namespace sedem::studies
