@@ -12,6 +12,7 @@ option(SEDEM_TESTS "Build the test suite" ON)
 option(SEDEM_BENCH "Build the benchmarks" OFF)
 option(SEDEM_NATIVE "Tune for this CPU (-march=native)" OFF)
 option(SEDEM_SANITIZE "Build everything with AddressSanitizer + UBSan at -O1 -g (make test-asan, build-asan/)" OFF)
+option(SEDEM_MPI "Distributed runs over MPI (Open MPI from Debian: libopenmpi-dev, openmpi-bin)" OFF)
 option(SEDEM_FUZZ "Build only the library and the libFuzzer targets of tests/fuzz (make fuzz, build-fuzz/; clang)" OFF)
 
 find_package(OpenMP REQUIRED)
@@ -61,12 +62,21 @@ endif()
 
 file(GLOB_RECURSE SEDEM_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+if(NOT SEDEM_MPI)
+  list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/mpi/.*")
+endif()
 add_library(sedem_lib STATIC ${SEDEM_LIB_SOURCES})
 target_include_directories(sedem_lib PUBLIC src)
 target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
                                       nlohmann_json::nlohmann_json HDF5::HDF5)
+if(SEDEM_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(sedem_lib PUBLIC MPI::MPI_C)
+  # The C API only: no deprecated C++ bindings (Open MPI and MPICH spellings).
+  target_compile_definitions(sedem_lib PUBLIC SEDEM_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
 
 if(SEDEM_FUZZ)  # the library and the fuzz targets only
   # The fuzz targets are single-threaded. clang (<= 16 at least) rejects lambdas that capture structured bindings

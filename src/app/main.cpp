@@ -16,6 +16,11 @@
 #include "app/validate.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
+#if SEDEM_HAVE_MPI
+#include <mpi.h>
+
+#include "parallel/mpi/domain.hpp"
+#endif
 
 namespace {
 
@@ -37,9 +42,8 @@ sedem::Scenario load(const std::string& file, const std::vector<std::string>& se
   return std::move(result.scenario);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line of one process; rank and ranks > 1 under mpirun.
+int sedem_main(int argc, char** argv, int rank, int ranks) {
   // A file-size limit (or a full quota) must surface as a write error that stops the run cleanly, not as a kill.
   std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"sedem: discrete element simulation of suspension sedimentation and filter-cake consolidation"};
@@ -59,6 +63,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
+  double imbalance = 1.1;
+  run->add_option("--imbalance", imbalance,
+                  "MPI runs: rebalance the decomposition when max/mean particles per rank exceeds this (default 1.1)")
+      ->check(CLI::Range(1.0, 1e9));
 
   std::string resume_dir;
   double until = -1;
@@ -67,6 +75,7 @@ int main(int argc, char** argv) {
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
   resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   resume->add_flag("--quiet,-q", quiet, "no progress line");
+  resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")->check(CLI::Range(1.0, 1e9));
 
   sedem::app::SweepOptions sweep_options;
   auto* sweep = app.add_subcommand("sweep", "run a scenario over --set value lists x seeds and aggregate the results");
@@ -103,7 +112,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (rank != 0) return e.get_exit_code() == 0 ? 0 : 2;  // rank 0 prints it
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (ranks > 1 && !*run && !*resume) {
+    if (rank == 0)
+      fmt::print(stderr, "sedem: error: only `sedem run` and `sedem resume` run over MPI ranks ({} were started); "
+                         "start the other commands without mpirun\n",
+                 ranks);
+    return 2;
   }
 
   try {
@@ -112,11 +129,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
-      sedem::app::RunOptions options{output, threads, force, quiet};
+      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {
-      sedem::app::RunOptions options{resume_dir, threads, false, quiet};
+      sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance};
       return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
     }
     if (*sweep) {
@@ -140,11 +157,33 @@ int main(int argc, char** argv) {
       return rc == 0 ? 0 : (WIFEXITED(rc) ? WEXITSTATUS(rc) : 1);
     }
   } catch (const sedem::InputError& e) {
-    for (const auto& m : e.messages()) fmt::print(stderr, "sedem: error: {}\n", m);
+    if (rank == 0)  // every rank reads the same input: one report
+      for (const auto& m : e.messages()) fmt::print(stderr, "sedem: error: {}\n", m);
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "sedem: error: {}\n", e.what());
+    if (ranks > 1) fmt::print(stderr, "sedem: error (rank {} of {}): {}\n", rank, ranks, e.what());
+    else fmt::print(stderr, "sedem: error: {}\n", e.what());
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#if SEDEM_HAVE_MPI
+  // MPI only under mpirun: a plain `sedem` stays a serial program (no MPI start-up).
+  if (sedem::parallel::launched_with_mpi()) {
+    int provided = 0, rank = 0, ranks = 1;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);  // OpenMP threads never call MPI
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    const int rc = sedem_main(argc, argv, rank, ranks);
+    // A failure on one rank may leave the others in a collective: end them all with its status.
+    if (ranks > 1 && rc != 0 && rc != sedem::app::kInterruptedStatus) MPI_Abort(MPI_COMM_WORLD, rc);
+    MPI_Finalize();
+    return rc;
+  }
+#endif
+  return sedem_main(argc, argv, 0, 1);
 }

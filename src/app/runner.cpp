@@ -27,6 +27,9 @@
 #include "physics/dlvo.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
+#if SEDEM_HAVE_MPI
+#include "parallel/mpi/domain.hpp"
+#endif
 
 namespace sedem::app {
 namespace fs = std::filesystem;
@@ -287,11 +290,39 @@ class FaultMonitor {
   bool has_input_;
 };
 
+// Run-control decisions of a step, taken together by all ranks of a distributed run.
+enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4 };
+
+// Where a run steps: its own System (serial), or this rank's share of it under an MPI decomposition. In the latter
+// case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output or a checkpoint is due.
+struct Engine {
+  System* local = nullptr;  // null: the RunLoop's System steps
+#if SEDEM_HAVE_MPI
+  parallel::MpiDomain* domain = nullptr;
+#endif
+  int agree(int flags) const {
+#if SEDEM_HAVE_MPI
+    if (domain) return domain->agree(flags);
+#endif
+    return flags;
+  }
+  void sync(System& view) const {
+#if SEDEM_HAVE_MPI
+    if (domain) {
+      auto state = domain->gather(*local);
+      if (state) view.restore(*state);
+    }
+#else
+    (void)view;
+#endif
+  }
+};
+
 // The run loop and its outputs, for a fresh run and for a resumed one.
 class RunLoop {
  public:
   RunLoop(const Scenario& scenario, fs::path dir, const RunOptions& options, System system,
-          const io::RunProgress* resume_from)
+          const io::RunProgress* resume_from, Engine engine = {})
       : s_(scenario),
         dir_(std::move(dir)),
         options_(options),
@@ -303,7 +334,9 @@ class RunLoop {
         pvd_(dir_ / "snapshots.pvd"),
         faults_(scenario, sys_),
         columns_(timeseries_columns(scenario)),
-        t0_(reference_time(scenario, sys_.particles())) {
+        t0_(reference_time(scenario, sys_.particles())),
+        engine_(engine),
+        live_(engine.local ? engine.local : &sys_) {
     tracked_ = tracked_slots(s_, sys_.particles());
     // Profiles at times already passed were written before the checkpoint.
     while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
@@ -329,53 +362,64 @@ class RunLoop {
     g_stop_signal = 0;
     auto old_int = std::signal(SIGINT, on_stop_signal);
     auto old_term = std::signal(SIGTERM, on_stop_signal);
+    System& live = *live_;  // the stepping system (this rank's share in a distributed run)
     const std::size_t n = sys_.particles().size();
-    const std::int64_t steps_before = sys_.steps();
+    const std::int64_t steps_before = live.steps();
     auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
-    std::int64_t last_steps = sys_.steps();
-    double last_time = sys_.time();
+    std::int64_t last_steps = live.steps();
+    double last_time = live.time();
     int status = 0;
-    while (sys_.time() < s_.duration) {
-      sys_.step();
-      if (!std::isfinite(sys_.dt()) || sys_.dt() <= 0)
-        throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
-                                       sys_.steps(), sys_.time(), sys_.dt()));
-      if (sys_.time() >= progress_.next_series || sys_.time() >= progress_.next_track ||
-          (s_.snapshot_interval > 0 && sys_.time() >= progress_.next_snapshot) || profile_due())
-        emit(false);
+    while (live.time() < s_.duration) {
+      live.step();
+      check_dt(live);
+      const double t = live.time();
       const auto now = std::chrono::steady_clock::now();
-      if (g_stop_signal != 0) {
+      int flags = 0;
+      if (t >= progress_.next_series || t >= progress_.next_track ||
+          (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
+          (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
+        flags |= kOutputDue;
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) flags |= kCheckpointDue;
+      if (g_stop_signal != 0) flags |= kStopDue;
+      flags = engine_.agree(flags);
+      if (flags != 0) engine_.sync(sys_);
+      if (flags & kOutputDue) emit(false);
+      if (flags & kStopDue) {
         checkpoint(wall_now());
         fmt::print(stderr, "sedem: {} at t = {:.6g} s (step {}): checkpoint written; continue with `sedem resume {}`\n",
                    g_stop_signal == SIGINT ? "interrupted" : "terminated", sys_.time(), sys_.steps(), dir_.string());
         status = kInterruptedStatus;
         break;
       }
-      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) {
+      if (flags & kCheckpointDue) {
         checkpoint(wall_now());
         last_checkpoint = now;
       }
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= s_.progress_interval) {
-        const double steps_per_s = static_cast<double>(sys_.steps() - last_steps) / since;
-        const double sim_rate = (sys_.time() - last_time) / since;
-        const double eta = sim_rate > 0 ? (s_.duration - sys_.time()) / sim_rate : std::numeric_limits<double>::infinity();
+        const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
+        const double sim_rate = (live.time() - last_time) / since;
+        const double eta = sim_rate > 0 ? (s_.duration - live.time()) / sim_rate : std::numeric_limits<double>::infinity();
         fmt::print(stderr,
                    "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
                    "ETA {}{}\n",
-                   sys_.time(), s_.duration, 100 * sys_.time() / s_.duration, sys_.dt(), steps_per_s,
+                   live.time(), s_.duration, 100 * live.time() / s_.duration, live.dt(), steps_per_s,
                    steps_per_s * static_cast<double>(n), format_duration(eta),
-                   sys_.has_piston() ? fmt::format("  piston z = {:.4g} mm, {} contacts", 1e3 * sys_.piston().position,
-                                                   sys_.piston().contacts)
+                   live.has_piston() ? fmt::format("  piston z = {:.4g} mm, {} contacts", 1e3 * live.piston().position,
+                                                   live.piston().contacts)
                                      : std::string());
         last_progress = now;
-        last_steps = sys_.steps();
-        last_time = sys_.time();
+        last_steps = live.steps();
+        last_time = live.time();
       }
     }
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
     if (status != 0) return status;
+    engine_.sync(sys_);
+#if SEDEM_HAVE_MPI
+    if (engine_.domain) ranks_ = engine_.domain->stats(*engine_.local);
+#endif
     // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
     // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten).
     checkpoint(wall_now());
@@ -384,6 +428,12 @@ class RunLoop {
   }
 
  private:
+  void check_dt(const System& sys) const {
+    if (!std::isfinite(sys.dt()) || sys.dt() <= 0)
+      throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s", sys.steps(),
+                                     sys.time(), sys.dt()));
+  }
+
   void snapshot(const ContactSummary& c) {
     const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", progress_.snapshot_index++);
     write_snapshot(dir_ / name, sys_, c);
@@ -446,7 +496,7 @@ class RunLoop {
     timeseries_.commit();
     tracks_.commit();
     const std::size_t n = sys_.particles().size();
-    const PhaseTimes& t = sys_.phase_times();
+    const PhaseTimes& t = live_->phase_times();
     const auto final_row = timeseries_row(s_, t0_, sys_, final_contacts);
     nlohmann::ordered_json j;
     j["sedem_version"] = SEDEM_VERSION;
@@ -455,6 +505,14 @@ class RunLoop {
     j["scenario"] = s_.source_file;
     j["particles"] = n;
     j["threads"] = omp_get_max_threads();
+#if SEDEM_HAVE_MPI
+    if (engine_.domain)
+      j["mpi"] = {{"ranks", engine_.domain->size()},
+                  {"particles_per_rank_min", ranks_.min_owned},
+                  {"particles_per_rank_max", ranks_.max_owned},
+                  {"decompositions", ranks_.rebalances},
+                  {"imbalance_threshold", options_.imbalance}};
+#endif
     j["steps"] = sys_.steps();
     j["simulated_time"] = sys_.time();
     j["mean_dt"] = sys_.steps() > 0 ? sys_.time() / static_cast<double>(sys_.steps()) : 0.0;
@@ -477,8 +535,10 @@ class RunLoop {
     if (!options_.quiet)
       fmt::print(stderr,
                  "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
-                 "{} threads); results in {}\n",
-                 n, sys_.steps(), sys_.time(), wall, j["particle_steps_per_second"].get<double>(), omp_get_max_threads(),
+                 "{}); results in {}\n",
+                 n, sys_.steps(), sys_.time(), wall, j["particle_steps_per_second"].get<double>(),
+                 ranks() > 1 ? fmt::format("{} ranks x {} threads", ranks(), omp_get_max_threads())
+                             : fmt::format("{} threads", omp_get_max_threads()),
                  dir_.string());
   }
 
@@ -493,22 +553,110 @@ class RunLoop {
   std::vector<std::size_t> tracked_;
   std::vector<std::string> columns_;
   double t0_;
+  Engine engine_;
+  System* live_;
+#if SEDEM_HAVE_MPI
+  parallel::DomainStats ranks_;
+#endif
   std::size_t next_profile_ = 0;
+
+  int ranks() const {
+#if SEDEM_HAVE_MPI
+    if (engine_.domain) return engine_.domain->size();
+#endif
+    return 1;
+  }
 
   bool profile_due() const {
     return next_profile_ < s_.profile_times.size() && sys_.time() >= s_.profile_times[next_profile_];
   }
 };
 
+#if SEDEM_HAVE_MPI
+// A rank other than 0 of a distributed run: the same steps and collectives as rank 0's RunLoop, without outputs.
+int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
+  g_stop_signal = 0;
+  auto old_int = std::signal(SIGINT, on_stop_signal);
+  auto old_term = std::signal(SIGTERM, on_stop_signal);
+  int status = 0;
+  while (local.time() < s.duration) {
+    local.step();
+    if (!std::isfinite(local.dt()) || local.dt() <= 0)
+      throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
+                                     local.steps(), local.time(), local.dt()));
+    const int flags = domain.agree(g_stop_signal != 0 ? kStopDue : 0);
+    if (flags != 0) domain.gather(local);
+    if (flags & kStopDue) {
+      status = kInterruptedStatus;
+      break;
+    }
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  if (status != 0) return status;
+  domain.gather(local);
+  domain.stats(local);
+  return 0;
+}
+#endif
+
+// Runs `full` (the whole system, on every rank) over the ranks of MPI_COMM_WORLD, or serially without MPI.
+int run_system(const Scenario& scenario, const fs::path& dir, const RunOptions& options, System full,
+               const io::RunProgress* resume_from) {
+#if SEDEM_HAVE_MPI
+  if (distributed()) {
+    parallel::MpiDomain domain(MPI_COMM_WORLD, options.imbalance);
+    if (domain.rank() == 0) {
+      System view = full;  // rank 0 writes the outputs from this copy, refreshed by gathers
+      domain.attach(full);
+      RunLoop loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain});
+      return loop.run();
+    }
+    domain.attach(full);
+    return follow(scenario, full, domain);
+  }
+#endif
+  RunLoop loop(scenario, dir, options, std::move(full), resume_from);
+  return loop.run();
+}
+
 }  // namespace
+
+bool distributed() {
+#if SEDEM_HAVE_MPI
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) return false;
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  return size > 1;
+#else
+  return false;
+#endif
+}
+
+bool is_root() {
+#if SEDEM_HAVE_MPI
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) return true;
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  return rank == 0;
+#else
+  return true;
+#endif
+}
 
 int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
-  const bool replace = check_output(dir, options.force);
+  const bool root = is_root();  // in a distributed run only rank 0 touches the output directory
+  const bool replace = root ? check_output(dir, options.force) : false;
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                // likewise
   System system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
+  if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   if (replace) fs::remove_all(dir);
   std::error_code ec;
   fs::create_directories(dir / "snapshots", ec);
@@ -516,8 +664,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   Scenario resolved = scenario;
   resolved.output = dir.string();  // where this run actually went
   io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));  // also proves it is writable
-  RunLoop loop(scenario, dir, options, std::move(system), nullptr);
-  return loop.run();
+  return run_system(scenario, dir, options, std::move(system), nullptr);
 }
 
 int resume_run(const fs::path& dir, std::optional<double> until, const RunOptions& options) {
@@ -547,13 +694,12 @@ int resume_run(const fs::path& dir, std::optional<double> until, const RunOption
   p.species = c.system.particles.species;
   System sys(scenario, std::move(p));
   sys.restore(c.system);
-  if (until) {  // the resolved scenario records the new duration
+  if (until && is_root()) {  // the resolved scenario records the new duration
     Scenario resolved = scenario;
     resolved.output = dir.string();
     io::write_file_atomic(dir / "scenario.resolved.toml", to_resolved_toml(resolved));
   }
-  RunLoop loop(scenario, dir, options, std::move(sys), &c.progress);
-  return loop.run();
+  return run_system(scenario, dir, options, std::move(sys), &c.progress);
 }
 
 void print_check(const Scenario& s) {

@@ -13,6 +13,7 @@ struct RunOptions {
   int threads = 0;                   // 0: OpenMP default
   bool force = false;                // replace an existing run in output_dir
   bool quiet = false;                // no progress line
+  double imbalance = 1.1;            // MPI runs: rebalance when max/mean of the particles per rank exceeds it
 };
 
 // Exit status of a run stopped by SIGINT/SIGTERM after writing its checkpoint.
@@ -26,6 +27,11 @@ int run_scenario(const Scenario& scenario, const RunOptions& options);
 // Continues the run in `dir` from its checkpoint.h5, to the scenario's duration or to `until` (extending a
 // finished run). Bitwise identical to an uninterrupted run; the time series and snapshots continue seamlessly.
 int resume_run(const std::filesystem::path& dir, std::optional<double> until, const RunOptions& options);
+
+// Whether this process is one of several ranks of an MPI run (MPI initialised by main with more than one rank),
+// and whether it is rank 0 (true in serial runs).
+bool distributed();
+bool is_root();
 
 // Prints the quantities of `sedem check`: N per species, C, t0, v_St, contact time, dt estimate, steps, wall time.
 void print_check(const Scenario& scenario);

@@ -245,10 +245,11 @@ physics::PairParams System::wall_params(std::size_t i, Wall w) const {
 
 void System::rebuild() {
   const auto t0 = std::chrono::steady_clock::now();
-  builder_.build(p_, box_, skin_, max_radius_, pairs_);
   x_built_ = p_.x;
   y_built_ = p_.y;
   z_built_ = p_.z;
+  if (domain_) domain_->rebuild(*this);  // migration and ghosts first: the list is over the new local particles
+  else builder_.build(p_, box_, skin_, max_radius_, pairs_);
   times_.neighbors += seconds_since(t0);
 }
 
@@ -323,7 +324,12 @@ void System::compute_forces(double dt) {
   for (int w = 0; w < kWallCount; ++w)
     if (wall_active_[w]) planes[plane_count++] = w;
   const double gx = gx_, gy = gy_, gz = gz_, fluid_vz = fluid_vz_;
-  const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+  const std::uint8_t* __restrict ghost = ghost_.empty() ? nullptr : ghost_.data();
+  auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+    if (ghost && ghost[i]) {  // its owner computes its force (the ghost's own row lacks the pairs beyond the halo)
+      if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
+      return;
+    }
     const double ri = radius[i];
     const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
     const double weight = mass[i] * weight_factor[species[i]];
@@ -388,8 +394,18 @@ void System::compute_forces(double dt) {
     out_fz[i] = fz;
     acc[0] = std::max(acc[0], stiffness * inv_mass[i]);
   });
+  if (domain_) domain_->max(&stiffness_max, 1);
   step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
-  if (piston) {  // sums in index order: the same for every thread count
+  if (piston && domain_) {  // the same sums over all processes, in global-id order
+    std::vector<Domain::Contribution> parts;
+    for (std::size_t i = 0; i < n; ++i)
+      if (piston_force_[i] != 0 || piston_stiffness_[i] != 0)
+        parts.push_back({p_.id[i], {piston_force_[i], piston_stiffness_[i], piston_stiffness_[i] > 0 ? 1.0 : 0.0}});
+    const auto sums = domain_->sum_by_id(parts);
+    piston_.particle_force = sums[0];
+    piston_.stiffness = sums[1];
+    piston_.contacts = static_cast<std::int64_t>(sums[2]);
+  } else if (piston) {  // sums in index order: the same for every thread count
     piston_.particle_force = piston_.stiffness = 0;
     piston_.contacts = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -407,22 +423,26 @@ double System::cake_permeability(double porosity) const {
 }
 
 void System::update_cake() {
-  // h_L is the sediment height of §10 (C(z) >= 0.3 on slabs of one largest diameter) below the piston.
+  // h_L is the sediment height of §10 (C(z) >= 0.3 on slabs of one largest diameter) below the piston. A distributed
+  // run computes it from all particles, gathered in id order (the serial order of the sums).
+  Particles gathered;
+  if (domain_) gathered = domain_->all_particles(*this);
+  const Particles& p = domain_ ? gathered : p_;
   const double bin = 2 * max_radius_;
   double top = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) top = std::max(top, p_.z[i] + p_.radius[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
   top = std::min(top, piston_.position);
   double h = 0;
   if (bin > 0 && top > 0) {
     const auto bins = static_cast<std::size_t>(std::ceil(top / bin)) + 1;  // a slab above the top: C < C* there
-    h = analysis::sediment_height(analysis::concentration_profile(p_, box_.width, bin, std::max<std::size_t>(1, bins), ns_),
+    h = analysis::sediment_height(analysis::concentration_profile(p, box_.width, bin, std::max<std::size_t>(1, bins), ns_),
                                   0.3);
   }
   piston_.cake_height = h;
   piston_.resistance = filter_resistance_;
   piston_.cake_porosity = 0;
   if (h > 0 && h >= bin) {  // the cake term is omitted while h_L < 2 r_max
-    const double solids = analysis::solid_volume(p_, {0, box_.width, 0, box_.width, 0, h}, true);
+    const double solids = analysis::solid_volume(p, {0, box_.width, 0, box_.width, 0, h}, true);
     piston_.cake_porosity = 1 - solids / (piston_area() * h);
     piston_.resistance += h / cake_permeability(piston_.cake_porosity);
   }
@@ -440,14 +460,25 @@ void System::update_fluid() {
 
 void System::piston_load(double& force, double& stiffness) const {
   force = stiffness = 0;
+  std::vector<Domain::Contribution> parts;
   for (std::size_t i = 0; i < p_.size(); ++i) {  // in index order: deterministic
+    if (!ghost_.empty() && ghost_[i]) continue;
     const double delta = p_.radius[i] - (piston_.position - p_.z[i]);
     if (delta <= 0) continue;
     const physics::PairParams pp = wall_params(i, kPiston);
     const double beta = walls_[kPiston].unloading[i] ? pp.restitution : 1.0;
     const double f_el = beta * pp.k_hertz * delta * std::sqrt(delta);
+    if (domain_) {
+      parts.push_back({p_.id[i], {f_el - pp.adhesion_force, 1.5 * f_el / delta, 0.0}});
+      continue;
+    }
     force += f_el - pp.adhesion_force;
     stiffness += 1.5 * f_el / delta;
+  }
+  if (domain_) {  // the same sums over all processes, in global-id order
+    const auto sums = domain_->sum_by_id(parts);
+    force = sums[0];
+    stiffness = sums[1];
   }
 }
 
@@ -499,7 +530,9 @@ void System::step() {
 
   // Half-kick and drift; track the largest displacement since the last list build.
   const double trigger = 0.25 * skin_ * skin_;  // (skin/2)^2
-  const auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+  const std::uint8_t* ghost = ghost_.empty() ? nullptr : ghost_.data();  // ghosts move with their owners
+  auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+    if (ghost && ghost[i]) return;
     if (exact_drag_) decay(i, half);
     const double a = half * p_.inv_mass[i];
     p_.vx[i] += a * p_.fx[i];
@@ -522,11 +555,16 @@ void System::step() {
   }
   times_.integration += seconds_since(t0);
 
+  if (domain_) domain_->max(&max_shift2, 1);  // every process rebuilds at the same steps (those of a serial run)
   if (max_shift2 > trigger) rebuild();
+  else if (domain_) domain_->update_ghosts(*this);
   compute_forces(dt);
 
   t0 = std::chrono::steady_clock::now();
-  parallel::for_each(frozen_ ? 0 : n, [&](std::size_t i) {
+  const std::size_t local = p_.size();  // a distributed rebuild changes the local particles
+  ghost = ghost_.empty() ? nullptr : ghost_.data();
+  parallel::for_each(frozen_ ? 0 : local, [&](std::size_t i) {
+    if (ghost && ghost[i]) return;
     const double a = half * p_.inv_mass[i];
     p_.vx[i] += a * p_.fx[i];
     p_.vy[i] += a * p_.fy[i];
@@ -541,14 +579,17 @@ void System::step() {
 }
 
 void System::update_motion_bounds() {
-  const auto [v2, a2] = parallel::max_reduce<2>(p_.size(), {0.0, 0.0}, [&](std::size_t i, std::array<double, 2>& acc) {
+  const std::uint8_t* ghost = ghost_.empty() ? nullptr : ghost_.data();
+  auto bounds = parallel::max_reduce<2>(p_.size(), {0.0, 0.0}, [&](std::size_t i, std::array<double, 2>& acc) {
+    if (ghost && ghost[i]) return;
     const double wz = p_.vz[i] - fluid_vz_;
     acc[0] = std::max(acc[0], p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + wz * wz);
     const double f2 = p_.fx[i] * p_.fx[i] + p_.fy[i] * p_.fy[i] + p_.fz[i] * p_.fz[i];
     acc[1] = std::max(acc[1], f2 * p_.inv_mass[i] * p_.inv_mass[i]);
   });
-  step_vmax_ = std::sqrt(v2);
-  step_amax_ = std::sqrt(a2);
+  if (domain_) domain_->max(bounds.data(), 2);
+  step_vmax_ = std::sqrt(bounds[0]);
+  step_amax_ = std::sqrt(bounds[1]);
 }
 
 System::DtCriteria System::dt_criteria() const {

@@ -9,11 +9,16 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "integrate/domain.hpp"
 #include "neighbor/pair_list.hpp"
 #include "physics/contact/contact_law.hpp"
 #include "scenario/scenario.hpp"
 
 namespace sedem {
+
+namespace parallel {
+class MpiDomain;
+}
 
 // Planes of the box. The bottom is z = 0 with normal +z; side walls are absent with periodic laterals; the piston
 // (PHYSICS.md §8) is the plane z = z_p(t) with normal -z, present only with [piston] mode != "none".
@@ -141,7 +146,14 @@ class System {
   void set_frozen(bool frozen) { frozen_ = frozen; }  // particles keep their positions (the piston still moves)
   std::vector<double> external_fx, external_fy, external_fz;  // extra force per particle [N] (empty = none)
 
+  // Distributed runs: the decomposition this System's particles belong to (null: serial), and which local particles
+  // are ghosts (copies owned by another process; empty: none). Set by parallel::MpiDomain::attach.
+  Domain* domain() const { return domain_; }
+  const std::vector<std::uint8_t>& ghosts() const { return ghost_; }
+  double max_radius() const { return max_radius_; }
+
  private:
+  friend class parallel::MpiDomain;
   physics::PairParams make_params(double e_eff, double g8_eff, double r_eff, double m_eff, double restitution,
                                   double friction, double adhesion) const;
   physics::PairParams pair_params(std::size_t i, std::size_t j) const;
@@ -164,11 +176,13 @@ class System {
   void choose_dt();
   void update_motion_bounds();  // largest |v - v_l| and |a| for the dt criteria
   void update_cake();           // h_L, phi_L and R_tot from the current particles
-  void move_piston(double dt);
-  void piston_load(double& force, double& stiffness) const;  // F_part and k_p at the current positions  // the semi-implicit Darcy update (or the massive piston), then C and mu(C)
+  void move_piston(double dt);  // the semi-implicit Darcy update (or the massive piston), then C and mu(C)
+  void piston_load(double& force, double& stiffness) const;  // F_part and k_p at the current positions
   void update_fluid();          // C from the solid volume below the piston, mu(C), tau_min
 
   Particles p_;
+  Domain* domain_ = nullptr;
+  std::vector<std::uint8_t> ghost_;  // 1 for a ghost (distributed runs), empty when every particle is owned
   neighbor::Box box_;
   neighbor::PairList pairs_;
   neighbor::PairListBuilder builder_;

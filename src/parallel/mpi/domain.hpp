@@ -1,0 +1,85 @@
+// Domain decomposition over MPI (built with SEDEM_MPI=ON): recursive coordinate bisection of the box by particle
+// count, ghosts within the pair cutoff of each region, migration at list builds with the contact history keyed by
+// global id, and the reductions of a System in global-id order. A System attached to it on N processes follows the
+// serial run bit for bit: each process keeps its particles and ghosts sorted by id, so every loop of the serial code
+// (pair rows, sums) runs in the serial order, and a pair that straddles two regions is evaluated on both sides with
+// the same operands.
+#pragma once
+#include <mpi.h>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "integrate/domain.hpp"
+#include "integrate/system.hpp"
+
+namespace sedem::parallel {
+
+// A node of the bisection tree: a box of the domain and, below it, either two children or one rank.
+struct RcbNode {
+  std::array<double, 3> lo{}, hi{};
+  int axis = -1;     // 0 x, 1 y, 2 z; -1 for a leaf
+  double cut = 0;    // coordinates below go left
+  int left = -1, right = -1;
+  int first = 0, ranks = 1;  // the ranks [first, first + ranks) of this box
+};
+
+struct DomainStats {
+  std::int64_t owned = 0, ghosts = 0;  // of this rank
+  std::int64_t min_owned = 0, max_owned = 0;
+  int rebalances = 0;                  // trees built (the first included)
+  std::int64_t migrated = 0;           // particles this rank sent to others, over the run
+};
+
+class MpiDomain final : public Domain {
+ public:
+  // imbalance: rebuild the bisection at a list build when max/mean of the owned counts exceeds it (>= 1).
+  MpiDomain(MPI_Comm comm, double imbalance);
+
+  // Takes this rank's share of `system`, which holds every particle (the same system on every rank, e.g. built from
+  // the scenario or restored from a checkpoint) with ids 0..N-1 at their slots. The list and the build positions are
+  // kept: the attached system continues exactly as the serial one would.
+  void attach(System& system);
+
+  // The whole state of the distributed system on rank 0, in id order (collective; empty on the other ranks).
+  std::optional<SystemState> gather(const System& system);
+
+  // Bitwise OR of `flags` over the ranks (collective): run-control decisions every rank takes together.
+  int agree(int flags);
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  DomainStats stats(const System& system);  // collective
+  const std::vector<RcbNode>& tree() const { return tree_; }
+
+  void max(double* values, int count) override;
+  void rebuild(System& system) override;
+  void update_ghosts(System& system) override;
+  std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) override;
+  Particles all_particles(const System& system) override;
+
+ private:
+  void build_tree(const System& system);
+  int owner(double x, double y, double z) const;
+  // Ranks other than this one whose region lies within the halo of the point (minimum image laterally).
+  void ranks_near(double x, double y, double z, std::vector<int>& out) const;
+  void redistribute(System& system, bool count_build);
+
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  double imbalance_ = 1.1;
+  double width_ = 0, halo_ = 0;
+  bool periodic_ = false;
+  std::vector<RcbNode> tree_;
+  std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
+  std::vector<double> send_buffer_, recv_buffer_;
+  int rebalances_ = 0;
+  std::int64_t migrated_ = 0;
+};
+
+// Whether this process was started by mpirun with more than one rank (MPI is then initialised by main).
+bool launched_with_mpi();
+
+}  // namespace sedem::parallel
