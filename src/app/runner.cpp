@@ -511,6 +511,7 @@ class RunLoop {
                   {"particles_per_rank_min", ranks_.min_owned},
                   {"particles_per_rank_max", ranks_.max_owned},
                   {"decompositions", ranks_.rebalances},
+                  {"migrations", ranks_.migrated},
                   {"imbalance_threshold", options_.imbalance}};
 #endif
     j["steps"] = sys_.steps();

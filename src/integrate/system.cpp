@@ -325,7 +325,7 @@ void System::compute_forces(double dt) {
     if (wall_active_[w]) planes[plane_count++] = w;
   const double gx = gx_, gy = gy_, gz = gz_, fluid_vz = fluid_vz_;
   const std::uint8_t* __restrict ghost = ghost_.empty() ? nullptr : ghost_.data();
-  auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+  const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
     if (ghost && ghost[i]) {  // its owner computes its force (the ghost's own row lacks the pairs beyond the halo)
       if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
       return;
@@ -394,8 +394,8 @@ void System::compute_forces(double dt) {
     out_fz[i] = fz;
     acc[0] = std::max(acc[0], stiffness * inv_mass[i]);
   });
-  if (domain_) domain_->max(&stiffness_max, 1);
-  step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
+  stiffness_max_ = stiffness_max;  // over all processes: reduced with the motion bounds (one reduction per step)
+  if (!domain_) step_ratio_min_ = stiffness_max > 0 ? 1.0 / stiffness_max : kInf;
   if (piston && domain_) {  // the same sums over all processes, in global-id order
     std::vector<Domain::Contribution> parts;
     for (std::size_t i = 0; i < n; ++i)
@@ -587,7 +587,12 @@ void System::update_motion_bounds() {
     const double f2 = p_.fx[i] * p_.fx[i] + p_.fy[i] * p_.fy[i] + p_.fz[i] * p_.fz[i];
     acc[1] = std::max(acc[1], f2 * p_.inv_mass[i] * p_.inv_mass[i]);
   });
-  if (domain_) domain_->max(bounds.data(), 2);
+  if (domain_) {
+    double values[3] = {bounds[0], bounds[1], stiffness_max_};
+    domain_->max(values, 3);
+    bounds = {values[0], values[1]};
+    step_ratio_min_ = values[2] > 0 ? 1.0 / values[2] : kInf;
+  }
   step_vmax_ = std::sqrt(bounds[0]);
   step_amax_ = std::sqrt(bounds[1]);
 }

@@ -230,6 +230,7 @@ class System {
   double k_collision_ = 0.02, c_stiffness_ = 0.2, drag_fraction_ = 0.05, max_growth_ = 0.02;
   double m_eff_min_ = 0, k_hertz_max_ = 0, tau_min_ = 0;
   double step_vmax_ = 0, step_amax_ = 0, step_ratio_min_ = 0;  // from the last step
+  double stiffness_max_ = 0;  // largest sum(k) / m of this process's particles at the last force evaluation
   PhaseTimes times_;
 };
 

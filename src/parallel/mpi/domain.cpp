@@ -289,6 +289,7 @@ void MpiDomain::attach(System& s) {
   std::fill(s.ghost_.begin() + static_cast<std::ptrdiff_t>(first), s.ghost_.begin() + static_cast<std::ptrdiff_t>(last), 0);
   build_tree(s);
   redistribute(s, false);
+  migrated_ = 0;  // the hand-over from id blocks to regions is not a migration
 }
 
 void MpiDomain::rebuild(System& s) { redistribute(s, true); }
@@ -817,7 +818,7 @@ DomainStats MpiDomain::stats(const System& s) {
   d.min_owned = -v[0];
   d.max_owned = v[1];
   d.rebalances = rebalances_;
-  d.migrated = migrated_;
+  check(MPI_Allreduce(&migrated_, &d.migrated, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
   return d;
 }
 

@@ -30,7 +30,7 @@ struct DomainStats {
   std::int64_t owned = 0, ghosts = 0;  // of this rank
   std::int64_t min_owned = 0, max_owned = 0;
   int rebalances = 0;                  // trees built (the first included)
-  std::int64_t migrated = 0;           // particles this rank sent to others, over the run
+  std::int64_t migrated = 0;           // particles sent to another rank at list builds, all ranks, since attach
 };
 
 class MpiDomain final : public Domain {

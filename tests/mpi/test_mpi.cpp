@@ -1,0 +1,202 @@
+// Distributed runs (label mpi): `mpirun -np 2` and `-np 4 --oversubscribe` of the sedem binary against the serial
+// run of the same scenario. The decomposition keeps the serial order of every sum, so the outputs must be identical
+// byte for byte: time series (dt, energies, contacts, diagnostics), tracks, final particles and snapshots.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../app/read_file.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource = SEDEM_SOURCE_DIR;
+
+// Runs sedem with `args` serially (ranks = 0: no mpirun) or under mpirun with `ranks` processes, one OpenMP thread
+// each unless args say otherwise; output in `log`. Returns the exit status.
+int sedem(int ranks, std::vector<std::string> args, const fs::path& log) {
+  std::vector<std::string> all;
+  if (ranks > 0) all = {SEDEM_MPIEXEC, "-np", std::to_string(ranks), "--oversubscribe", "--bind-to", "none"};
+  all.push_back(SEDEM_BINARY);
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // CI runs as root
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  setenv("OMPI_MCA_mpi_yield_when_idle", "1", 1);  // oversubscribed: waiting ranks give up the core
+  setenv("OMP_NUM_THREADS", "1", 0);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << all[0];
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+class Mpi : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("sedem_mpi_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  // Runs `scenario` with `sets` into dir_/name; the run must succeed.
+  fs::path run(const std::string& name, int ranks, const fs::path& scenario, const std::vector<std::string>& sets,
+               const std::vector<std::string>& extra = {}) {
+    const fs::path out = dir_ / name;
+    std::vector<std::string> args = {"run", scenario.string(), "-o", out.string(), "--force", "-q"};
+    for (const auto& s : sets) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
+    args.insert(args.end(), extra.begin(), extra.end());
+    const fs::path log = dir_ / (name + ".log");
+    EXPECT_EQ(sedem(ranks, args, log), 0) << sedem::test::read(log);
+    return out;
+  }
+
+  // The outputs of two runs are identical byte for byte (the first differing line is reported).
+  static void expect_same(const fs::path& serial, const fs::path& parallel) {
+    std::vector<std::string> files = {"timeseries.csv", "particles_final.csv", "tracks.csv"};
+    for (const auto& e : fs::directory_iterator(serial / "snapshots"))
+      files.push_back("snapshots/" + e.path().filename().string());
+    for (const auto& f : files) {
+      const std::string a = sedem::test::read(serial / f), b = sedem::test::read(parallel / f);
+      ASSERT_FALSE(a.empty()) << serial / f;
+      if (a == b) continue;
+      std::size_t at = 0;
+      while (at < a.size() && at < b.size() && a[at] == b[at]) ++at;
+      const std::size_t line = static_cast<std::size_t>(std::count(a.begin(), a.begin() + at, '\n')) + 1;
+      ADD_FAILURE() << f << " differs from the serial run at line " << line << " (" << parallel << ")";
+    }
+  }
+
+  static nlohmann::json summary(const fs::path& run) {
+    return nlohmann::json::parse(sedem::test::read(run / "summary.json"));
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Mpi, SettlingSuspensionMatchesSerialOn2And4Ranks) {
+  // The fast S2 column (764 particles in a 4 mm tall box): the bisection cuts in height, particles settle through
+  // the cuts. 2 ranks run hybrid with 2 OpenMP threads each.
+  const fs::path file = kSource / "examples/sedimentation-fast.toml";
+  const std::vector<std::string> sets = {"run.duration=0.03", "output.timeseries_interval=2e-3",
+                                         "output.snapshot_interval=0.01"};
+  const fs::path serial = run("serial", 0, file, sets);
+  const fs::path two = run("two", 2, file, sets, {"--threads", "2"});
+  const fs::path four = run("four", 4, file, sets);
+  expect_same(serial, two);
+  expect_same(serial, four);
+  const auto j = summary(four);
+  EXPECT_EQ(j["mpi"]["ranks"], 4);
+  // Balanced by count: at most the rebalancing threshold (1.1) apart from the mean, plus one particle.
+  EXPECT_LE(j["mpi"]["particles_per_rank_max"].get<double>(), 1.1 * 764 / 4 + 1);
+  EXPECT_GT(j["mpi"]["migrations"].get<std::int64_t>(), 0);
+}
+
+TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {
+  // 902 settled spheres given friction 0.3 and K_ad = 20 N/m: ~1700 contacts, hysteresis and tangential springs on
+  // pairs that straddle the cuts.
+  const fs::path file = kSource / "tests/mpi/bed.toml";
+  const fs::path serial = run("serial", 0, file, {});
+  expect_same(serial, run("two", 2, file, {}));
+  expect_same(serial, run("four", 4, file, {}));
+  const auto j = summary(serial);
+  EXPECT_GT(j["final"]["contacts"].get<double>(), 1500);  // the bed is in contact throughout
+  EXPECT_GT(j["neighbor_builds"].get<int>(), 20);          // and rebuilt (history carried by id) while loaded
+}
+
+TEST_F(Mpi, PeriodicBedMatchesSerial) {
+  // The same bed with periodic laterals: ghosts across x = 0 = W keep their coordinates, the minimum image does the
+  // rest; the box is wider than tall, so the first cut is lateral.
+  const fs::path file = kSource / "tests/mpi/bed.toml";
+  const std::vector<std::string> sets = {"domain.lateral=periodic"};
+  const fs::path serial = run("serial", 0, file, sets);
+  expect_same(serial, run("two", 2, file, sets));
+  expect_same(serial, run("four", 4, file, sets));
+}
+
+TEST_F(Mpi, MigrationUnderPistonLoadMatchesSerial) {
+  // The fast piston case at 10x the pressure: the piston drives the liquid (and the particles) down through the
+  // cuts and reaches the cake; its force is a reduction over ranks in id order.
+  const fs::path file = kSource / "examples/piston-fast.toml";
+  const std::vector<std::string> sets = {"run.duration=0.07", "piston.pressure=1e5", "material.youngs_modulus=1e6",
+                                         "material.adhesion=0", "contact.chatter_guard=1",
+                                         "output.snapshot_interval=0.035"};
+  const fs::path serial = run("serial", 0, file, sets);
+  const fs::path two = run("two", 2, file, sets);
+  const fs::path four = run("four", 4, file, sets);
+  expect_same(serial, two);
+  expect_same(serial, four);
+  EXPECT_GT(summary(four)["mpi"]["migrations"].get<std::int64_t>(), 100);
+  EXPECT_GT(summary(serial)["final"]["piston_contacts"].get<double>(), 0);  // loaded at the end
+}
+
+TEST_F(Mpi, CheckpointOf2RanksResumesOn1And4) {
+  // Stop at t = 0.015 s on 2 ranks, continue to 0.03 s serially and on 4 ranks: both equal the uninterrupted
+  // serial run (the checkpoint is the serial state, whatever the rank count that wrote it).
+  const fs::path file = kSource / "examples/sedimentation-fast.toml";
+  const std::vector<std::string> sets = {"run.duration=0.03", "output.timeseries_interval=2e-3",
+                                         "output.snapshot_interval=0.01"};
+  const fs::path whole = run("whole", 0, file, sets);
+  const fs::path first = run("first", 2, file, {"run.duration=0.015", "output.timeseries_interval=2e-3",
+                                                "output.snapshot_interval=0.01"});
+  fs::copy(first, dir_ / "on1", fs::copy_options::recursive);
+  fs::copy(first, dir_ / "on4", fs::copy_options::recursive);
+  const fs::path log1 = dir_ / "on1.log", log4 = dir_ / "on4.log";
+  ASSERT_EQ(sedem(0, {"resume", (dir_ / "on1").string(), "--until", "0.03", "-q"}, log1), 0) << sedem::test::read(log1);
+  ASSERT_EQ(sedem(4, {"resume", (dir_ / "on4").string(), "--until", "0.03", "-q"}, log4), 0) << sedem::test::read(log4);
+  for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"}) {
+    EXPECT_EQ(sedem::test::read(whole / f), sedem::test::read(dir_ / "on1" / f)) << f;
+    EXPECT_EQ(sedem::test::read(whole / f), sedem::test::read(dir_ / "on4" / f)) << f;
+  }
+}
+
+TEST_F(Mpi, OnlyRunAndResumeAreDistributed) {
+  const fs::path log = dir_ / "check.log";
+  EXPECT_EQ(sedem(2, {"check", (kSource / "examples/demo.toml").string()}, log), 2);
+  EXPECT_NE(sedem::test::read(log).find("only `sedem run` and `sedem resume` run over MPI"), std::string::npos)
+      << sedem::test::read(log);
+}
+
+TEST_F(Mpi, BadInputIsReportedOnceAndNothingIsWritten) {
+  const fs::path log = dir_ / "bad.log", out = dir_ / "bad";
+  EXPECT_EQ(sedem(2, {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set",
+                      "material.restitution_energy=2"},
+                  log),
+            2);
+  const std::string text = sedem::test::read(log);
+  const std::string key = "restitution_energy";
+  const auto first = text.find(key);
+  ASSERT_NE(first, std::string::npos) << text;
+  EXPECT_EQ(text.find("sedem: error", text.find("sedem: error") + 1), std::string::npos) << text;  // one report
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
