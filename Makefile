@@ -7,6 +7,12 @@ PYTHON ?= /usr/bin/python3
 export OMP_WAIT_POLICY ?= PASSIVE
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev libhdf5-dev hdf5-tools python3-matplotlib python3-numpy
+# Distributed runs (`mpirun -np N sedem run ...`) and the tests of label mpi: Open MPI. MPI=OFF builds the serial
+# program only (CMake's default) and installs neither.
+MPI ?= ON
+ifeq ($(MPI),ON)
+DEB_PACKAGES += libopenmpi-dev openmpi-bin
+endif
 # Only for `make fuzz`: clang with libFuzzer (compiler-rt) and libomp for OpenMP. Debian 12's default clang 14 cannot
 # compile src/ (lambdas capturing structured bindings need clang >= 16), so clang 16 from the Debian 12 archive.
 FUZZ_CLANG_VERSION ?= 16
@@ -32,10 +38,8 @@ deps:
 fuzz-deps:
 	$(call apt_install,$(FUZZ_DEB_PACKAGES))
 
-$(BUILD)/CMakeCache.txt:
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
-
-build: deps $(BUILD)/CMakeCache.txt
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_MPI=$(MPI) >/dev/null
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
@@ -92,14 +96,16 @@ fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
 
 # Benchmarks: Google Benchmark kernels (bench/micro/ -> bench/micro_results.json), then the whole-run scenarios of
-# bench/scenarios/ (3 repeats, 1 and 2 threads) -> bench/results.csv.
+# bench/scenarios/ (3 repeats, 1 and 2 threads) -> bench/results.csv, then (MPI=ON) the settled and the wide bed on 1
+# and 2 ranks -> bench/mpi_results.csv.
 BENCH_BUILD ?= build-bench
 bench: deps
-	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_BENCH=ON -DSEDEM_TESTS=OFF
+	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_BENCH=ON -DSEDEM_TESTS=OFF -DSEDEM_MPI=$(MPI)
 	cmake --build $(BENCH_BUILD) -j $(JOBS)
 	$(BENCH_BUILD)/bench/sedem_micro_bench --benchmark_min_time=0.5 --benchmark_out=bench/micro_results.json \
 	  --benchmark_out_format=json
 	$(PYTHON) bench/run_bench.py $(BENCH_BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv
+	if [ "$(MPI)" = ON ]; then $(PYTHON) bench/mpi_bench.py $(BENCH_BUILD)/sedem --repeats 3 --out bench/mpi_results.csv; fi
 
 # Regenerate the scenario reference in README.md from the loader's schema.
 reference: build

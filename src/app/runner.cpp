@@ -300,18 +300,24 @@ struct Engine {
 #if SEDEM_HAVE_MPI
   parallel::MpiDomain* domain = nullptr;
 #endif
-  int agree(int flags) const {
+  // Flags decided before a step (rank 0: outputs and checkpoints; any rank: a stop signal) ...
+  void propose(int flags) const {
 #if SEDEM_HAVE_MPI
-    if (domain) return domain->agree(flags);
+    if (domain) domain->set_control(flags);
+#endif
+    (void)flags;
+  }
+  // ... and, after it, as all ranks agreed on them.
+  int agreed(int flags) const {
+#if SEDEM_HAVE_MPI
+    if (domain) return domain->control();
 #endif
     return flags;
   }
   void sync(System& view) const {
 #if SEDEM_HAVE_MPI
-    if (domain) {
-      auto state = domain->gather(*local);
-      if (state) view.restore(*state);
-    }
+    if (domain)
+      if (const SystemState* state = domain->gather(*local)) view.restore(*state);
 #else
     (void)view;
 #endif
@@ -370,18 +376,22 @@ class RunLoop {
     double last_time = live.time();
     int status = 0;
     while (live.time() < s_.duration) {
-      live.step();
-      check_dt(live);
-      const double t = live.time();
-      const auto now = std::chrono::steady_clock::now();
+      // Decided before the step, for the time it will reach (time + dt is exactly what step() adds), so that a
+      // distributed run agrees on them within the step's own reduction.
+      const double t = live.time() + live.dt();
+      auto now = std::chrono::steady_clock::now();
       int flags = 0;
-      if (t >= progress_.next_series || t >= progress_.next_track ||
+      if (t >= progress_.next_series || (!tracked_.empty() && t >= progress_.next_track) ||
           (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
           (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
         flags |= kOutputDue;
       if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) flags |= kCheckpointDue;
       if (g_stop_signal != 0) flags |= kStopDue;
-      flags = engine_.agree(flags);
+      engine_.propose(flags);
+      live.step();
+      check_dt(live);
+      flags = engine_.agreed(flags);
+      now = std::chrono::steady_clock::now();
       if (flags != 0) engine_.sync(sys_);
       if (flags & kOutputDue) emit(false);
       if (flags & kStopDue) {
@@ -510,6 +520,10 @@ class RunLoop {
       j["mpi"] = {{"ranks", engine_.domain->size()},
                   {"particles_per_rank_min", ranks_.min_owned},
                   {"particles_per_rank_max", ranks_.max_owned},
+                  {"ghosts_per_rank_max", ranks_.max_ghosts},
+                  {"phase_seconds_max",
+                   {{"neighbors", ranks_.phase_max[0]}, {"forces", ranks_.phase_max[1]},
+                    {"integration", ranks_.phase_max[2]}}},
                   {"decompositions", ranks_.rebalances},
                   {"migrations", ranks_.migrated},
                   {"imbalance_threshold", options_.imbalance}};
@@ -581,11 +595,12 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   auto old_term = std::signal(SIGTERM, on_stop_signal);
   int status = 0;
   while (local.time() < s.duration) {
+    domain.set_control(g_stop_signal != 0 ? kStopDue : 0);
     local.step();
     if (!std::isfinite(local.dt()) || local.dt() <= 0)
       throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
                                      local.steps(), local.time(), local.dt()));
-    const int flags = domain.agree(g_stop_signal != 0 ? kStopDue : 0);
+    const int flags = domain.control();
     if (flags != 0) domain.gather(local);
     if (flags & kStopDue) {
       status = kInterruptedStatus;

@@ -18,6 +18,9 @@ class Domain {
   virtual ~Domain() = default;
   // Replaces each value by its maximum over all processes (exact: a maximum does not depend on the order).
   virtual void max(double* values, int count) = 0;
+  // The same for the maxima of the end of a step (the dt controller's inputs), the one reduction where a domain
+  // may carry other per-step data along (MpiDomain: the run loop's control flags).
+  virtual void step_maxima(double* values, int count) { max(values, count); }
   // At a list build: migration of particles to the owners of their regions (rebalanced when needed), the new ghost
   // set and the local pair list with the contact history carried by global id. Positions are the x_built ones.
   virtual void rebuild(System& system) = 0;

@@ -589,7 +589,7 @@ void System::update_motion_bounds() {
   });
   if (domain_) {
     double values[3] = {bounds[0], bounds[1], stiffness_max_};
-    domain_->max(values, 3);
+    domain_->step_maxima(values, 3);
     bounds = {values[0], values[1]};
     step_ratio_min_ = values[2] > 0 ? 1.0 / values[2] : kInf;
   }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -128,9 +129,14 @@ void MpiDomain::max(double* values, int count) {
   check(MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_MAX, comm_), "MPI_Allreduce");
 }
 
-int MpiDomain::agree(int flags) {
-  check(MPI_Allreduce(MPI_IN_PLACE, &flags, 1, MPI_INT, MPI_BOR, comm_), "MPI_Allreduce");
-  return flags;
+void MpiDomain::step_maxima(double* values, int count) {
+  constexpr int kBits = 8;  // one slot per control flag: the maximum of 0/1 is their OR
+  std::vector<double> all(values, values + count);
+  for (int b = 0; b < kBits; ++b) all.push_back((control_ >> b) & 1 ? 1.0 : 0.0);
+  max(all.data(), static_cast<int>(all.size()));
+  std::copy(all.begin(), all.begin() + count, values);
+  control_ = 0;
+  for (int b = 0; b < kBits; ++b) control_ |= all[count + b] > 0 ? 1 << b : 0;
 }
 
 int MpiDomain::owner(double x, double y, double z) const {
@@ -659,144 +665,146 @@ Particles MpiDomain::all_particles(const System& s) {
   return out;
 }
 
-std::optional<SystemState> MpiDomain::gather(const System& s) {
+namespace {
+
+template <class T>
+MPI_Datatype mpi_type() {
+  if constexpr (std::is_same_v<T, double>) return MPI_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::int64_t>) return MPI_INT64_T;
+  else if constexpr (std::is_same_v<T, std::uint32_t>) return MPI_UINT32_T;
+  else return MPI_UINT8_T;
+}
+
+// The concatenation of every rank's `mine`, in rank order, into `all` on rank 0 (empty elsewhere).
+template <class T>
+void gather_to_root(MPI_Comm comm, int rank, int size, const std::vector<T>& mine, std::vector<T>& all) {
+  int count = to_int(mine.size(), "the gather to rank 0");
+  std::vector<int> counts(size), displs(size + 1, 0);
+  check(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm), "MPI_Gather");
+  if (rank == 0)
+    for (int r = 0; r < size; ++r) {
+      displs[r + 1] = displs[r] + counts[r];
+      to_int(static_cast<std::size_t>(displs[r]) + static_cast<std::size_t>(counts[r]), "the gather to rank 0");
+    }
+  all.resize(rank == 0 ? static_cast<std::size_t>(displs[size]) : 0);
+  check(MPI_Gatherv(mine.data(), count, mpi_type<T>(), all.data(), counts.data(), displs.data(), mpi_type<T>(), 0,
+                    comm),
+        "MPI_Gatherv");
+}
+
+}  // namespace
+
+const SystemState* MpiDomain::gather(const System& s) {
   const Particles& p = s.p_;
-  std::vector<int> planes;
-  for (int w = 0; w < kWallCount; ++w)
+  std::vector<int> planes, springs;
+  for (int w = 0; w < kWallCount; ++w) {
     if (!s.walls_[w].unloading.empty()) planes.push_back(w);
-  auto spring = [&](int w) { return !s.walls_[w].xi_x.empty(); };
-  Packer b;
+    if (!s.walls_[w].xi_x.empty()) springs.push_back(w);
+  }
+  // Typed arrays of the owned particles: 12 doubles (x, v, f, x_built), id, row length, planes' state and springs,
+  // and the rows' partner ids, springs and states.
+  // Kept between gathers (as are the gathered arrays and the state on rank 0): no new pages each time.
+  Gathered& m = mine_;
+  auto& [state, ids, lengths, wall_state, wall_xi, partners, row_xi, row_state] = m;
+  for (auto* v : {&state, &wall_xi, &row_xi}) v->clear();
+  ids.clear();
+  partners.clear();
+  lengths.clear();
+  wall_state.clear();
+  row_state.clear();
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (s.ghost_[i]) continue;
-    for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                   &Particles::fx, &Particles::fy, &Particles::fz})
-      b.put((p.*f)[i]);
-    b.put(s.x_built_[i]);
-    b.put(s.y_built_[i]);
-    b.put(s.z_built_[i]);
-    b.put(p.id[i]);
-    for (int w : planes) {
-      b.put(s.walls_[w].unloading[i]);
-      if (spring(w)) {
-        b.put(s.walls_[w].xi_x[i]);
-        b.put(s.walls_[w].xi_y[i]);
-        b.put(s.walls_[w].xi_z[i]);
-      }
-    }
+    state.insert(state.end(), {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.fx[i], p.fy[i], p.fz[i],
+                               s.x_built_[i], s.y_built_[i], s.z_built_[i]});
+    ids.push_back(p.id[i]);
+    for (int w : planes) wall_state.push_back(s.walls_[w].unloading[i]);
+    for (int w : springs) wall_xi.insert(wall_xi.end(), {s.walls_[w].xi_x[i], s.walls_[w].xi_y[i], s.walls_[w].xi_z[i]});
     const std::uint32_t begin = s.pairs_.offsets[i], end = s.pairs_.offsets[i + 1];
-    b.put(end - begin);
+    lengths.push_back(end - begin);
     for (std::uint32_t k = begin; k < end; ++k) {
-      b.put(p.id[s.pairs_.neighbors[k]]);
-      b.put(s.pairs_.xi_x[k]);
-      b.put(s.pairs_.xi_y[k]);
-      b.put(s.pairs_.xi_z[k]);
-      b.put(s.pairs_.unloading[k]);
+      partners.push_back(p.id[s.pairs_.neighbors[k]]);
+      row_xi.insert(row_xi.end(), {s.pairs_.xi_x[k], s.pairs_.xi_y[k], s.pairs_.xi_z[k]});
+      row_state.push_back(s.pairs_.unloading[k]);
     }
   }
-  int count = to_int(b.bytes.size(), "the gather to rank 0");
-  std::vector<int> counts(size_), displs(size_ + 1, 0);
-  check(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_), "MPI_Gather");
-  std::size_t total = 0;
-  if (rank_ == 0) {
-    for (int r = 0; r < size_; ++r) {
-      total += static_cast<std::size_t>(counts[r]);
-      to_int(total, "the gather to rank 0");
-      displs[r + 1] = displs[r] + counts[r];
-    }
-  }
-  std::vector<char> all(rank_ == 0 ? total : 0);
-  check(MPI_Gatherv(b.bytes.data(), count, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0, comm_),
-        "MPI_Gatherv");
-  if (rank_ != 0) return std::nullopt;
+  Gathered& g = all_;
+  gather_to_root(comm_, rank_, size_, state, g.state);
+  gather_to_root(comm_, rank_, size_, ids, g.ids);
+  gather_to_root(comm_, rank_, size_, lengths, g.lengths);
+  gather_to_root(comm_, rank_, size_, wall_state, g.wall_state);
+  gather_to_root(comm_, rank_, size_, wall_xi, g.wall_xi);
+  gather_to_root(comm_, rank_, size_, partners, g.partners);
+  gather_to_root(comm_, rank_, size_, row_xi, g.row_xi);
+  gather_to_root(comm_, rank_, size_, row_state, g.row_state);
+  const auto& all_state = g.state;
+  const auto& all_ids = g.ids;
+  const auto& all_lengths = g.lengths;
+  const auto& all_wall_state = g.wall_state;
+  const auto& all_wall_xi = g.wall_xi;
+  const auto& all_partners = g.partners;
+  const auto& all_row_xi = g.row_xi;
+  const auto& all_row_state = g.row_state;
+  if (rank_ != 0) return nullptr;
 
   // Rank 0: the serial state, slot = id.
-  SystemState st;
-  Reader in(all.data(), all.data() + all.size());
-  struct Item {
-    std::array<double, 12> v;
-    std::array<std::uint8_t, kWallCount> unloading{};
-    std::array<std::array<double, 3>, kWallCount> xi{};
-    std::vector<HistoryRecord> row;
-  };
-  std::vector<std::pair<std::int64_t, Item>> items;
-  while (!in.done()) {
-    Item it;
-    for (double& v : it.v) v = in.get<double>();
-    const auto id = in.get<std::int64_t>();
-    for (int w : planes) {
-      it.unloading[w] = in.get<std::uint8_t>();
-      if (spring(w))
-        for (double& x : it.xi[w]) x = in.get<double>();
-    }
-    const auto len = in.get<std::uint32_t>();
-    it.row.resize(len);
-    for (auto& h : it.row) {
-      h.a = id;
-      h.b = in.get<std::int64_t>();
-      h.xi_x = in.get<double>();
-      h.xi_y = in.get<double>();
-      h.xi_z = in.get<double>();
-      h.unloading = in.get<std::uint8_t>();
-    }
-    items.emplace_back(id, std::move(it));
+  const std::size_t n = all_ids.size();
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::int64_t id : all_ids) {
+    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[id])
+      throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
+    seen[id] = 1;
   }
-  const std::size_t n = items.size();
-  std::sort(items.begin(), items.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
-  for (std::size_t k = 0; k < n; ++k)
-    if (items[k].first != static_cast<std::int64_t>(k))
-      throw RuntimeError(fmt::format("distributed gather: id {} at slot {} (ids lost or duplicated)", items[k].first, k));
+  SystemState& st = gathered_;
   Particles& q = st.particles;
-  q.resize(n);
+  if (q.size() != n) q.resize(n);
   st.x_built.resize(n);
   st.y_built.resize(n);
   st.z_built.resize(n);
-  for (int w : planes) {
-    st.walls[w].unloading.assign(n, 0);
-    if (spring(w)) {
-      st.walls[w].xi_x.assign(n, 0.0);
-      st.walls[w].xi_y.assign(n, 0.0);
-      st.walls[w].xi_z.assign(n, 0.0);
-    }
+  for (int w : planes) st.walls[w].unloading.assign(n, 0);
+  for (int w : springs) {
+    st.walls[w].xi_x.assign(n, 0.0);
+    st.walls[w].xi_y.assign(n, 0.0);
+    st.walls[w].xi_z.assign(n, 0.0);
   }
   st.pairs.offsets.assign(n + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) st.pairs.offsets[k + 1] = st.pairs.offsets[k] + items[k].second.row.size();
+  for (std::size_t u = 0; u < n; ++u) st.pairs.offsets[all_ids[u] + 1] = all_lengths[u];
+  std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
   const std::size_t entries = st.pairs.offsets[n];
   st.pairs.neighbors.resize(entries);
   st.pairs.xi_x.resize(entries);
   st.pairs.xi_y.resize(entries);
   st.pairs.xi_z.resize(entries);
   st.pairs.unloading.resize(entries);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Item& it = items[k].second;
-    q.x[k] = it.v[0];
-    q.y[k] = it.v[1];
-    q.z[k] = it.v[2];
-    q.vx[k] = it.v[3];
-    q.vy[k] = it.v[4];
-    q.vz[k] = it.v[5];
-    q.fx[k] = it.v[6];
-    q.fy[k] = it.v[7];
-    q.fz[k] = it.v[8];
-    st.x_built[k] = it.v[9];
-    st.y_built[k] = it.v[10];
-    st.z_built[k] = it.v[11];
+  std::size_t row = 0;  // the next row entry of the concatenation (each particle's rows follow in its order)
+  for (std::size_t u = 0; u < n; ++u) {
+    const auto k = static_cast<std::size_t>(all_ids[u]);
+    const double* v = all_state.data() + 12 * u;
+    q.x[k] = v[0];
+    q.y[k] = v[1];
+    q.z[k] = v[2];
+    q.vx[k] = v[3];
+    q.vy[k] = v[4];
+    q.vz[k] = v[5];
+    q.fx[k] = v[6];
+    q.fy[k] = v[7];
+    q.fz[k] = v[8];
+    st.x_built[k] = v[9];
+    st.y_built[k] = v[10];
+    st.z_built[k] = v[11];
     q.id[k] = static_cast<std::int64_t>(k);
-    for (int w : planes) {
-      st.walls[w].unloading[k] = it.unloading[w];
-      if (spring(w)) {
-        st.walls[w].xi_x[k] = it.xi[w][0];
-        st.walls[w].xi_y[k] = it.xi[w][1];
-        st.walls[w].xi_z[k] = it.xi[w][2];
-      }
+    for (std::size_t a = 0; a < planes.size(); ++a) st.walls[planes[a]].unloading[k] = all_wall_state[planes.size() * u + a];
+    for (std::size_t a = 0; a < springs.size(); ++a) {
+      const double* xi = all_wall_xi.data() + 3 * (springs.size() * u + a);
+      st.walls[springs[a]].xi_x[k] = xi[0];
+      st.walls[springs[a]].xi_y[k] = xi[1];
+      st.walls[springs[a]].xi_z[k] = xi[2];
     }
-    std::uint32_t e = st.pairs.offsets[k];
-    for (const HistoryRecord& h : it.row) {
-      st.pairs.neighbors[e] = static_cast<std::uint32_t>(h.b);
-      st.pairs.xi_x[e] = h.xi_x;
-      st.pairs.xi_y[e] = h.xi_y;
-      st.pairs.xi_z[e] = h.xi_z;
-      st.pairs.unloading[e] = h.unloading;
-      ++e;
+    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row) {
+      st.pairs.neighbors[e] = static_cast<std::uint32_t>(all_partners[row]);
+      st.pairs.xi_x[e] = all_row_xi[3 * row];
+      st.pairs.xi_y[e] = all_row_xi[3 * row + 1];
+      st.pairs.xi_z[e] = all_row_xi[3 * row + 2];
+      st.pairs.unloading[e] = all_row_state[row];
     }
   }
   st.dt = s.dt_;
@@ -807,16 +815,19 @@ std::optional<SystemState> MpiDomain::gather(const System& s) {
   st.step_amax = s.step_amax_;
   st.step_ratio_min = s.step_ratio_min_;
   st.piston = s.piston_;
-  return st;
+  return &st;
 }
 
 DomainStats MpiDomain::stats(const System& s) {
   DomainStats d;
   for (std::uint8_t g : s.ghost_) (g ? d.ghosts : d.owned) += 1;
-  std::int64_t v[2] = {-d.owned, d.owned};
-  check(MPI_Allreduce(MPI_IN_PLACE, v, 2, MPI_INT64_T, MPI_MAX, comm_), "MPI_Allreduce");
+  std::int64_t v[3] = {-d.owned, d.owned, d.ghosts};
+  check(MPI_Allreduce(MPI_IN_PLACE, v, 3, MPI_INT64_T, MPI_MAX, comm_), "MPI_Allreduce");
   d.min_owned = -v[0];
   d.max_owned = v[1];
+  d.max_ghosts = v[2];
+  d.phase_max = {s.times_.neighbors, s.times_.forces, s.times_.integration};
+  max(d.phase_max.data(), 3);
   d.rebalances = rebalances_;
   check(MPI_Allreduce(&migrated_, &d.migrated, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
   return d;

@@ -29,6 +29,8 @@ struct RcbNode {
 struct DomainStats {
   std::int64_t owned = 0, ghosts = 0;  // of this rank
   std::int64_t min_owned = 0, max_owned = 0;
+  std::int64_t max_ghosts = 0;         // the most ghosts any rank holds
+  std::array<double, 3> phase_max{};  // the slowest rank's neighbour, force and integration seconds
   int rebalances = 0;                  // trees built (the first included)
   std::int64_t migrated = 0;           // particles sent to another rank at list builds, all ranks, since attach
 };
@@ -43,11 +45,14 @@ class MpiDomain final : public Domain {
   // kept: the attached system continues exactly as the serial one would.
   void attach(System& system);
 
-  // The whole state of the distributed system on rank 0, in id order (collective; empty on the other ranks).
-  std::optional<SystemState> gather(const System& system);
+  // The whole state of the distributed system on rank 0, in id order (collective; null on the other ranks). Valid
+  // until the next gather.
+  const SystemState* gather(const System& system);
 
-  // Bitwise OR of `flags` over the ranks (collective): run-control decisions every rank takes together.
-  int agree(int flags);
+  // Run-control flags every rank takes together: set before a step, they come back OR-ed over the ranks after it
+  // (carried by the step's last reduction, so they cost no message of their own).
+  void set_control(int flags) { control_ = flags; }
+  int control() const { return control_; }
 
   int rank() const { return rank_; }
   int size() const { return size_; }
@@ -55,6 +60,7 @@ class MpiDomain final : public Domain {
   const std::vector<RcbNode>& tree() const { return tree_; }
 
   void max(double* values, int count) override;
+  void step_maxima(double* values, int count) override;
   void rebuild(System& system) override;
   void update_ghosts(System& system) override;
   std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) override;
@@ -75,6 +81,19 @@ class MpiDomain final : public Domain {
   std::vector<RcbNode> tree_;
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
+  struct Gathered {  // the typed arrays of a gather (see gather)
+    std::vector<double> state;
+    std::vector<std::int64_t> ids;
+    std::vector<std::uint32_t> lengths;
+    std::vector<std::uint8_t> wall_state;
+    std::vector<double> wall_xi;
+    std::vector<std::int64_t> partners;
+    std::vector<double> row_xi;
+    std::vector<std::uint8_t> row_state;
+  };
+  Gathered mine_, all_;
+  SystemState gathered_;
+  int control_ = 0;
   int rebalances_ = 0;
   std::int64_t migrated_ = 0;
 };
