@@ -7,7 +7,6 @@ Usage: mpi_bench.py SEDEM_BINARY [--repeats 3] [--ranks 1,2] [--out bench/mpi_re
 * 1 rank is the plain serial binary (no mpirun); N ranks is `mpirun -np N --bind-to none sedem run ...`.
 * Throughput is the engine's figure from summary.json: N x steps / wall seconds of the run loop (rank 0's clock;
   the gathers for the outputs and the final checkpoint are inside it, the start-up and the decomposition are not).
-  "stepping" is N x steps over the slowest rank's neighbour + force + integration seconds (the engine alone).
 * Repeats are interleaved (pass k runs every case once) so that a noisy spell hits all alike; min / median / max.
 * The wide bed's start file is the 2000-particle settled bed of ../shared/anchors/settled_2000.csv tiled 10 x 10
   (its particles keep r from the walls, so tiles touch without overlapping), written once into WORK/bench_inputs/.
@@ -77,34 +76,30 @@ def main():
                 out = os.path.join(work, "bench_runs", f"mpi_{name}_{r}")
                 s = run_once(binary, r, os.path.join(SCENARIOS, file), out, overrides)
                 pss = s["particle_steps_per_second"]
-                phases = s["mpi"]["phase_seconds_max"] if "mpi" in s else s["phase_seconds"]
-                engine = sum(phases[k] for k in ("neighbors", "forces", "integration"))
-                stepping = n * s["session_steps"] / engine
                 results.setdefault((name, r), []).append(pss)
-                results.setdefault((name, r, "stepping"), []).append(stepping)
-                print(f"  pass {rep + 1}/{args.repeats}  {name:12s} ranks={r}  {pss:.3g} particle-steps/s "
-                      f"(stepping {stepping:.3g})", flush=True)
+                ghosts = s["mpi"]["ghosts_per_rank_max"] if "mpi" in s else 0
+                results.setdefault((name, r, "ghosts"), []).append(ghosts)
+                print(f"  pass {rep + 1}/{args.repeats}  {name:12s} ranks={r}  {pss:.3g} particle-steps/s, "
+                      f"{ghosts} ghosts per rank at most", flush=True)
     rows = []
     for name, _, n in CASES:
         base = statistics.median(results[(name, ranks[0])])
-        base_stepping = statistics.median(results[(name, ranks[0], "stepping")])
         for r in ranks:
             v = results[(name, r)]
-            e = statistics.median(results[(name, r, "stepping")])
             rows.append({"case": name, "N": n, "ranks": r, "threads_per_rank": 1, "pss_min": f"{min(v):.4g}",
                          "pss_median": f"{statistics.median(v):.4g}", "pss_max": f"{max(v):.4g}",
-                         "speedup_vs_1": f"{statistics.median(v) / base:.3f}", "stepping_pss_median": f"{e:.4g}",
-                         "stepping_speedup_vs_1": f"{e / base_stepping:.3f}"})
+                         "speedup_vs_1": f"{statistics.median(v) / base:.3f}",
+                         "ghosts_per_rank_max": max(results[(name, r, "ghosts")])})
     with open(args.out + ".tmp", "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
     os.replace(args.out + ".tmp", args.out)
-    print("\n| case | N | ranks | particle-steps/s min / median / max | speed-up vs 1 rank | stepping only: median, "
-          "speed-up |\n|---|---|---|---|---|---|")
+    print("\n| case | N | ranks | particle-steps/s min / median / max | speed-up vs 1 rank | ghosts per rank |"
+          "\n|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['case']} | {r['N']} | {r['ranks']} | {r['pss_min']} / {r['pss_median']} / {r['pss_max']} | "
-              f"{r['speedup_vs_1']} | {r['stepping_pss_median']}, {r['stepping_speedup_vs_1']} |")
+              f"{r['speedup_vs_1']} | {r['ghosts_per_rank_max']} |")
     wide2 = [r for r in rows if r["case"] == "wide_bed" and r["ranks"] == 2]
     if wide2:
         ok = float(wide2[0]["speedup_vs_1"]) >= 1.8

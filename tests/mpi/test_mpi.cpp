@@ -111,13 +111,19 @@ TEST_F(Mpi, SettlingSuspensionMatchesSerialOn2And4Ranks) {
   const fs::path serial = run("serial", 0, file, sets);
   const fs::path two = run("two", 2, file, sets, {"--threads", "2"});
   const fs::path four = run("four", 4, file, sets);
+  // 3 ranks split 1 : 2, and re-decomposed at every list build (threshold 1).
+  const fs::path three = run("three", 3, file, sets, {"--imbalance", "1"});
   expect_same(serial, two);
   expect_same(serial, four);
+  expect_same(serial, three);
   const auto j = summary(four);
   EXPECT_EQ(j["mpi"]["ranks"], 4);
-  // Balanced by count: at most the rebalancing threshold (1.1) apart from the mean, plus one particle.
+  // Balanced by count: at most the rebalancing threshold (1.1) apart from the mean, plus one particle; the settling
+  // column was re-cut at least once, and particles crossed the cuts.
   EXPECT_LE(j["mpi"]["particles_per_rank_max"].get<double>(), 1.1 * 764 / 4 + 1);
+  EXPECT_GE(j["mpi"]["decompositions"].get<int>(), 2);
   EXPECT_GT(j["mpi"]["migrations"].get<std::int64_t>(), 0);
+  EXPECT_GT(summary(three)["mpi"]["decompositions"].get<int>(), 10);
 }
 
 TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {

@@ -227,7 +227,8 @@ void MpiDomain::build_tree(const System& s) {
       if (!(best > 0)) b[q] = a[q] = std::isfinite(a[q]) ? a[q] : 0.0;
     }
     std::vector<std::int64_t> total(m, 0), below(m);
-    for (std::size_t k = 0; k < mine.size(); ++k) ++total[slot[node_of[k]]];
+    for (std::size_t k = 0; k < mine.size(); ++k)  // particles in finished leaves (slot -1) are done
+      if (slot[node_of[k]] >= 0) ++total[slot[node_of[k]]];
     check(MPI_Allreduce(MPI_IN_PLACE, total.data(), static_cast<int>(m), MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
     std::vector<std::int64_t> target(m);
     for (std::size_t q = 0; q < m; ++q) {
@@ -241,7 +242,7 @@ void MpiDomain::build_tree(const System& s) {
       std::fill(below.begin(), below.end(), 0);
       for (std::size_t k = 0; k < mine.size(); ++k) {
         const int q = slot[node_of[k]];
-        below[q] += coord(mine[k], axis[q]) < mid[q];
+        if (q >= 0) below[q] += coord(mine[k], axis[q]) < mid[q];
       }
       check(MPI_Allreduce(MPI_IN_PLACE, below.data(), static_cast<int>(m), MPI_INT64_T, MPI_SUM, comm_),
             "MPI_Allreduce");
