@@ -1,6 +1,6 @@
 // Distributed runs (label mpi): `mpirun -np 2` and `-np 4 --oversubscribe` of the sedem binary against the serial
 // run of the same scenario. The decomposition keeps the serial order of every sum, so the outputs must be identical
-// byte for byte: time series (dt, energies, contacts, diagnostics), tracks, final particles and snapshots.
+// byte for byte: time series (dt, energies, contacts, diagnostics), tracks, final particles, snapshots, profiles.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -82,8 +82,10 @@ class Mpi : public ::testing::Test {
   // The outputs of two runs are identical byte for byte (the first differing line is reported).
   static void expect_same(const fs::path& serial, const fs::path& parallel) {
     std::vector<std::string> files = {"timeseries.csv", "particles_final.csv", "tracks.csv"};
-    for (const auto& e : fs::directory_iterator(serial / "snapshots"))
-      files.push_back("snapshots/" + e.path().filename().string());
+    for (const char* sub : {"snapshots", "profiles"})
+      if (fs::exists(serial / sub))
+        for (const auto& e : fs::directory_iterator(serial / sub))
+          files.push_back(std::string(sub) + "/" + e.path().filename().string());
     for (const auto& f : files) {
       const std::string a = sedem::test::read(serial / f), b = sedem::test::read(parallel / f);
       ASSERT_FALSE(a.empty()) << serial / f;
