@@ -19,6 +19,15 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The per-particle doubles a migrating particle carries, and those a ghost needs (its force is not used).
+using Field = std::vector<double> Particles::*;
+constexpr std::array<Field, 12> kOwnedFields = {&Particles::x,  &Particles::y,      &Particles::z,    &Particles::vx,
+                                                &Particles::vy, &Particles::vz,     &Particles::fx,   &Particles::fy,
+                                                &Particles::fz, &Particles::radius, &Particles::mass, &Particles::inv_mass};
+constexpr std::array<Field, 9> kGhostFields = {&Particles::x,  &Particles::y,      &Particles::z,
+                                               &Particles::vx, &Particles::vy,     &Particles::vz,
+                                               &Particles::radius, &Particles::mass, &Particles::inv_mass};
+
 // Byte streams of mixed records for the irregular exchanges (migration, ghosts, gathers).
 class Packer {
  public:
@@ -97,9 +106,7 @@ struct HistoryRecord {
 };
 
 void push_particle(Staged& st, const Particles& p, std::size_t i, double xb, double yb, double zb) {
-  for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                 &Particles::fx, &Particles::fy, &Particles::fz, &Particles::radius, &Particles::mass,
-                 &Particles::inv_mass})
+  for (auto f : kOwnedFields)
     (st.p.*f).push_back((p.*f)[i]);
   st.p.id.push_back(p.id[i]);
   st.p.species.push_back(p.species[i]);
@@ -130,10 +137,12 @@ void MpiDomain::max(double* values, int count) {
 }
 
 void MpiDomain::step_maxima(double* values, int count) {
-  constexpr int kBits = 8;  // one slot per control flag: the maximum of 0/1 is their OR
-  std::vector<double> all(values, values + count);
-  for (int b = 0; b < kBits; ++b) all.push_back((control_ >> b) & 1 ? 1.0 : 0.0);
-  max(all.data(), static_cast<int>(all.size()));
+  constexpr int kBits = 8, kMost = 8;  // one slot per control flag: the maximum of 0/1 is their OR
+  if (count > kMost) throw RuntimeError("MpiDomain::step_maxima: too many values");
+  std::array<double, kMost + kBits> all{};
+  std::copy(values, values + count, all.begin());
+  for (int b = 0; b < kBits; ++b) all[count + b] = (control_ >> b) & 1 ? 1.0 : 0.0;
+  max(all.data(), count + kBits);
   std::copy(all.begin(), all.begin() + count, values);
   control_ = 0;
   for (int b = 0; b < kBits; ++b) control_ |= all[count + b] > 0 ? 1 << b : 0;
@@ -359,9 +368,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
       continue;
     }
     Packer& b = packers[dest[i]];
-    for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                   &Particles::fx, &Particles::fy, &Particles::fz, &Particles::radius, &Particles::mass,
-                   &Particles::inv_mass})
+    for (auto f : kOwnedFields)
       b.put((p.*f)[i]);
     b.put(s.x_built_[i]);
     b.put(s.y_built_[i]);
@@ -396,9 +403,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
     Particles one;
     one.resize(1);
     while (!in.done()) {
-      for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                     &Particles::fx, &Particles::fy, &Particles::fz, &Particles::radius, &Particles::mass,
-                     &Particles::inv_mass})
+      for (auto f : kOwnedFields)
         (one.*f)[0] = in.get<double>();
       const double xb = in.get<double>(), yb = in.get<double>(), zb = in.get<double>();
       one.id[0] = in.get<std::int64_t>();
@@ -437,8 +442,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
     ranks_near(mine.xb[k], mine.yb[k], mine.zb[k], near);
     for (int r : near) {
       Packer& b = packers[r];
-      for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                     &Particles::radius, &Particles::mass, &Particles::inv_mass})
+      for (auto f : kGhostFields)
         b.put((mine.p.*f)[k]);
       b.put(mine.xb[k]);
       b.put(mine.yb[k]);
@@ -457,8 +461,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
     for (int r = 0; r < size_; ++r) {
       Reader in(ghosts_in.data() + offsets[r], ghosts_in.data() + offsets[r + 1]);
       while (!in.done()) {
-        for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                       &Particles::radius, &Particles::mass, &Particles::inv_mass})
+        for (auto f : kGhostFields)
           (one.*f)[0] = in.get<double>();
         const double xb = in.get<double>(), yb = in.get<double>(), zb = in.get<double>();
         one.id[0] = in.get<std::int64_t>();
@@ -484,9 +487,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
   s.z_built_.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t u = order[k];
-    for (auto f : {&Particles::x, &Particles::y, &Particles::z, &Particles::vx, &Particles::vy, &Particles::vz,
-                   &Particles::fx, &Particles::fy, &Particles::fz, &Particles::radius, &Particles::mass,
-                   &Particles::inv_mass})
+    for (auto f : kOwnedFields)
       (q.*f)[k] = (mine.p.*f)[u];
     q.id[k] = mine.p.id[u];
     q.species[k] = mine.p.species[u];
@@ -567,8 +568,12 @@ void MpiDomain::redistribute(System& s, bool count_build) {
 }
 
 void MpiDomain::update_ghosts(System& s) {
-  std::vector<MPI_Request> requests;
-  std::vector<std::size_t> send_at(size_ + 1, 0), recv_at(size_ + 1, 0);
+  std::vector<MPI_Request>& requests = requests_;  // members: nothing is allocated per step
+  std::vector<std::size_t>& send_at = send_at_;
+  std::vector<std::size_t>& recv_at = recv_at_;
+  requests.clear();
+  send_at.assign(size_ + 1, 0);
+  recv_at.assign(size_ + 1, 0);
   for (int r = 0; r < size_; ++r) {
     send_at[r + 1] = send_at[r] + 6 * send_[r].size();
     recv_at[r + 1] = recv_at[r] + 6 * recv_[r].size();

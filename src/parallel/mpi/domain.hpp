@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
 #include "integrate/domain.hpp"
@@ -81,6 +80,8 @@ class MpiDomain final : public Domain {
   std::vector<RcbNode> tree_;
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
+  std::vector<MPI_Request> requests_;
+  std::vector<std::size_t> send_at_, recv_at_;
   struct Gathered {  // the typed arrays of a gather (see gather)
     std::vector<double> state;
     std::vector<std::int64_t> ids;
