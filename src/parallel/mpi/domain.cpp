@@ -28,7 +28,7 @@ constexpr std::array<Field, 9> kGhostFields = {&Particles::x,  &Particles::y,   
                                                &Particles::vx, &Particles::vy,     &Particles::vz,
                                                &Particles::radius, &Particles::mass, &Particles::inv_mass};
 
-// Byte streams of mixed records for the irregular exchanges (migration, ghosts, gathers).
+// Byte streams of mixed records for the irregular exchanges at list builds (migration, ghosts).
 class Packer {
  public:
   template <class T>
@@ -50,7 +50,6 @@ class Reader {
     return v;
   }
   bool done() const { return p_ >= end_; }
-  const char* position() const { return p_; }
 
  private:
   const char* p_;
