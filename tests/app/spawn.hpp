@@ -17,11 +17,8 @@ namespace sedem::test {
 
 enum class Log { kTruncate, kAppend };
 
-// Starts `sedem args...` (SEDEM_BINARY) with stdout and stderr in `log`; returns the pid.
-inline pid_t start(const std::vector<std::string>& args, const std::filesystem::path& log,
-                   Log mode = Log::kTruncate) {
-  std::vector<std::string> all{SEDEM_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
+// Starts the program all[0] (a path) with arguments all[1..] and stdout and stderr in `log`; returns the pid.
+inline pid_t start_program(std::vector<std::string> all, const std::filesystem::path& log, Log mode = Log::kTruncate) {
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -34,6 +31,14 @@ inline pid_t start(const std::vector<std::string>& args, const std::filesystem::
   EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&actions);
   return pid;
+}
+
+// Starts `sedem args...` (SEDEM_BINARY) with stdout and stderr in `log`; returns the pid.
+inline pid_t start(const std::vector<std::string>& args, const std::filesystem::path& log,
+                   Log mode = Log::kTruncate) {
+  std::vector<std::string> all{SEDEM_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  return start_program(std::move(all), log, mode);
 }
 
 // Exit status of pid, or 128 + the signal that ended it.

@@ -1,9 +1,6 @@
 // Distributed runs (label mpi): `mpirun -np 2` and `-np 4 --oversubscribe` of the sedem binary against the serial
 // run of the same scenario. The decomposition keeps the serial order of every sum, so the outputs must be identical
 // byte for byte: time series (dt, energies, contacts, diagnostics), tracks, final particles, snapshots, profiles.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,8 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../app/read_file.hpp"
-
-extern char** environ;
+#include "../app/spawn.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,23 +28,11 @@ int sedem(int ranks, std::vector<std::string> args, const fs::path& log) {
   if (ranks > 0) all = {SEDEM_MPIEXEC, "-np", std::to_string(ranks), "--oversubscribe", "--bind-to", "none"};
   all.push_back(SEDEM_BINARY);
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // CI runs as root
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   setenv("OMPI_MCA_mpi_yield_when_idle", "1", 1);  // oversubscribed: waiting ranks give up the core
   setenv("OMP_NUM_THREADS", "1", 0);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0) << all[0];
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return sedem::test::wait_status(sedem::test::start_program(std::move(all), log));
 }
 
 class Mpi : public ::testing::Test {

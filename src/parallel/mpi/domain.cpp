@@ -114,6 +114,29 @@ void push_particle(Staged& st, const Particles& p, std::size_t i, double xb, dou
   st.zb.push_back(zb);
 }
 
+// One particle's record: `fields`, its build position, id and species.
+template <std::size_t K>
+void put_particle(Packer& b, const std::array<Field, K>& fields, const Particles& p, std::size_t i, double xb,
+                  double yb, double zb) {
+  for (Field f : fields) b.put((p.*f)[i]);
+  b.put(xb);
+  b.put(yb);
+  b.put(zb);
+  b.put(p.id[i]);
+  b.put(p.species[i]);
+}
+
+// Reads one record written by put_particle into `st` (fields not in the record are 0); `one` is scratch.
+template <std::size_t K>
+void get_particle(Reader& in, const std::array<Field, K>& fields, Particles& one, Staged& st) {
+  one.resize(1);
+  for (Field f : fields) (one.*f)[0] = in.get<double>();
+  const double xb = in.get<double>(), yb = in.get<double>(), zb = in.get<double>();
+  one.id[0] = in.get<std::int64_t>();
+  one.species[0] = in.get<std::int32_t>();
+  push_particle(st, one, 0, xb, yb, zb);
+}
+
 }  // namespace
 
 bool launched_with_mpi() {
@@ -367,13 +390,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
       continue;
     }
     Packer& b = packers[dest[i]];
-    for (auto f : kOwnedFields)
-      b.put((p.*f)[i]);
-    b.put(s.x_built_[i]);
-    b.put(s.y_built_[i]);
-    b.put(s.z_built_[i]);
-    b.put(p.id[i]);
-    b.put(p.species[i]);
+    put_particle(b, kOwnedFields, p, i, s.x_built_[i], s.y_built_[i], s.z_built_[i]);
     for (int w : planes) {
       b.put(s.walls_[w].unloading[i]);
       if (spring(w)) {
@@ -400,14 +417,8 @@ void MpiDomain::redistribute(System& s, bool count_build) {
   {
     Reader in(arrived.data(), arrived.data() + arrived.size());
     Particles one;
-    one.resize(1);
     while (!in.done()) {
-      for (auto f : kOwnedFields)
-        (one.*f)[0] = in.get<double>();
-      const double xb = in.get<double>(), yb = in.get<double>(), zb = in.get<double>();
-      one.id[0] = in.get<std::int64_t>();
-      one.species[0] = in.get<std::int32_t>();
-      push_particle(mine, one, 0, xb, yb, zb);
+      get_particle(in, kOwnedFields, one, mine);
       for (int w : planes) {
         mine.walls[w].unloading.push_back(in.get<std::uint8_t>());
         if (spring(w)) {
@@ -440,14 +451,7 @@ void MpiDomain::redistribute(System& s, bool count_build) {
   for (std::size_t k = 0; k < owned_count; ++k) {
     ranks_near(mine.xb[k], mine.yb[k], mine.zb[k], near);
     for (int r : near) {
-      Packer& b = packers[r];
-      for (auto f : kGhostFields)
-        b.put((mine.p.*f)[k]);
-      b.put(mine.xb[k]);
-      b.put(mine.yb[k]);
-      b.put(mine.zb[k]);
-      b.put(mine.p.id[k]);
-      b.put(mine.p.species[k]);
+      put_particle(packers[r], kGhostFields, mine.p, k, mine.xb[k], mine.yb[k], mine.zb[k]);
       sent[r].push_back(static_cast<std::uint32_t>(k));
     }
   }
@@ -456,16 +460,10 @@ void MpiDomain::redistribute(System& s, bool count_build) {
   std::vector<int> ghost_source;
   {
     Particles one;
-    one.resize(1);
     for (int r = 0; r < size_; ++r) {
       Reader in(ghosts_in.data() + offsets[r], ghosts_in.data() + offsets[r + 1]);
       while (!in.done()) {
-        for (auto f : kGhostFields)
-          (one.*f)[0] = in.get<double>();
-        const double xb = in.get<double>(), yb = in.get<double>(), zb = in.get<double>();
-        one.id[0] = in.get<std::int64_t>();
-        one.species[0] = in.get<std::int32_t>();
-        push_particle(mine, one, 0, xb, yb, zb);
+        get_particle(in, kGhostFields, one, mine);
         ghost_source.push_back(r);
       }
     }
