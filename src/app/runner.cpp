@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -638,31 +639,27 @@ int run_system(const Scenario& scenario, const fs::path& dir, const RunOptions& 
 
 }  // namespace
 
-bool distributed() {
+namespace {
+
+// {rank, ranks} of this process in MPI_COMM_WORLD; {0, 1} when MPI is not running.
+std::pair<int, int> world() {
+  int rank = 0, ranks = 1;
 #if SEDEM_HAVE_MPI
   int initialized = 0;
   MPI_Initialized(&initialized);
-  if (!initialized) return false;
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  return size > 1;
-#else
-  return false;
+  if (initialized) {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  }
 #endif
+  return {rank, ranks};
 }
 
-bool is_root() {
-#if SEDEM_HAVE_MPI
-  int initialized = 0;
-  MPI_Initialized(&initialized);
-  if (!initialized) return true;
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  return rank == 0;
-#else
-  return true;
-#endif
-}
+}  // namespace
+
+bool distributed() { return world().second > 1; }
+
+bool is_root() { return world().first == 0; }
 
 int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;

@@ -68,6 +68,18 @@ int to_int(std::size_t n, const char* what) {
   return static_cast<int>(n);
 }
 
+// Every rank's `mine`, concatenated in rank order, on every rank.
+std::vector<double> gather_to_all(MPI_Comm comm, int size, const std::vector<double>& mine, const char* what) {
+  int count = to_int(mine.size(), what);
+  std::vector<int> counts(size), displs(size + 1, 0);
+  check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
+  for (int r = 0; r < size; ++r) displs[r + 1] = displs[r] + counts[r];
+  std::vector<double> all(static_cast<std::size_t>(displs[size]));
+  check(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm),
+        "MPI_Allgatherv");
+  return all;
+}
+
 // Sends out[r] to rank r and returns what every rank sent here, concatenated in rank order, with the byte offsets of
 // each source (offsets[r] .. offsets[r + 1]).
 std::vector<char> exchange(MPI_Comm comm, const std::vector<std::vector<char>>& out, std::vector<int>& offsets) {
@@ -622,13 +634,7 @@ std::array<double, 3> MpiDomain::sum_by_id(std::vector<Contribution>& contributi
     mine.push_back(static_cast<double>(id));  // ids < 2^53: exact
     mine.insert(mine.end(), v.begin(), v.end());
   }
-  int count = to_int(mine.size(), "a piston sum");
-  std::vector<int> counts(size_), displs(size_ + 1, 0);
-  check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_), "MPI_Allgather");
-  for (int r = 0; r < size_; ++r) displs[r + 1] = displs[r] + counts[r];
-  std::vector<double> all(static_cast<std::size_t>(displs[size_]));
-  check(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm_),
-        "MPI_Allgatherv");
+  const std::vector<double> all = gather_to_all(comm_, size_, mine, "a piston sum");
   std::vector<std::size_t> order(all.size() / 4);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return all[4 * u] < all[4 * v]; });
@@ -646,13 +652,7 @@ Particles MpiDomain::all_particles(const System& s) {
     mine.insert(mine.end(), {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.radius[i],
                              static_cast<double>(p.species[i])});
   }
-  int count = to_int(mine.size(), "the particle gather");
-  std::vector<int> counts(size_), displs(size_ + 1, 0);
-  check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_), "MPI_Allgather");
-  for (int r = 0; r < size_; ++r) displs[r + 1] = displs[r] + counts[r];
-  std::vector<double> all(static_cast<std::size_t>(displs[size_]));
-  check(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm_),
-        "MPI_Allgatherv");
+  const std::vector<double> all = gather_to_all(comm_, size_, mine, "the particle gather");
   const std::size_t n = all.size() / 6;
   Particles out;
   out.resize(n);
