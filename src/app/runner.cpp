@@ -61,7 +61,7 @@ double reference_time(const Scenario& s, const Particles& p) {
       if (!s.species.empty()) density = s.species[static_cast<std::size_t>(p.species[i])].material.density;
     }
   const double drho = s.buoyancy ? density - s.fluid_density : density;
-  const double t0 = 9 * s.viscosity * s.height / (2 * r_ref * r_ref * drho * s.g);
+  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
   return std::isfinite(t0) && t0 > 0 ? t0 : std::numeric_limits<double>::quiet_NaN();
 }
 
@@ -749,7 +749,7 @@ void print_check(const Scenario& s) {
   const double drho = s.buoyancy ? m.density - s.fluid_density : m.density;
   const double v_st = physics::stokes_velocity(r_ref, drho, s.g, s.viscosity);
   const double v_t = physics::stokes_velocity(r_ref, drho, s.g, mu);
-  const double t0 = 9 * s.viscosity * s.height / (2 * r_ref * r_ref * drho * s.g);
+  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
   fmt::print("  N = {} particles, domain concentration C = {:.5g}, C used in mu(C) = {:.5g}, mu/mu0 = {:.6g}\n", total,
              c_domain, c, mu / s.viscosity);
   fmt::print("  t0 = 9 mu0 L0/(2 r^2 drho g) = {:.5g} s   v_St = {:.5g} m/s   v_t with mu(C) = {:.5g} m/s\n", t0, v_st,
@@ -761,9 +761,7 @@ void print_check(const Scenario& s) {
   const double k_h = physics::hertz_stiffness(e_eff, 0.5 * r_ref, s.hertz == "paper");
   const double k_h_wall = physics::hertz_stiffness(s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e_eff, r_ref, s.hertz == "paper");
   const double m_ref = m.density * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3);
-  auto contact_time = [&](double m_eff, double k, double v) {
-    return 2.9432 * std::pow(5 * m_eff * v * v / (4 * k), 0.4) / v;
-  };
+  const auto contact_time = physics::hertz_contact_time;
   const double tc = v_st > 0 ? contact_time(0.5 * m_ref, k_h, v_st) : 0.0;
   fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", tc,
              v_st > 0 ? contact_time(m_ref, k_h_wall, v_st) : 0.0);

@@ -418,8 +418,7 @@ void System::compute_forces(double dt) {
 }
 
 double System::cake_permeability(double porosity) const {
-  const double phi = std::clamp(porosity, 1e-6, 1.0 - 1e-12);
-  return sauter_radius_ * sauter_radius_ * phi * phi * phi / (37.5 * (1 - phi) * (1 - phi));
+  return physics::kozeny_carman(sauter_radius_, std::clamp(porosity, 1e-6, 1.0 - 1e-12));
 }
 
 void System::update_cake() {
@@ -619,8 +618,8 @@ System::DtCriteria System::dt_criteria() const {
     if (!std::isfinite(dt)) dt = 1.0;
     for (int iteration = 0; iteration < 4; ++iteration) {
       const double v_c = 2 * (step_vmax_ + step_amax_ * dt);
-      const double delta_max = std::pow(5 * m_eff_min_ * v_c * v_c / (4 * k_hertz_max_), 0.4);
-      c.collision = k_collision_ * 2.9432 * delta_max / v_c;
+      const double delta_max = physics::hertz_max_overlap(m_eff_min_, k_hertz_max_, v_c);
+      c.collision = k_collision_ * physics::kContactTimeFactor * delta_max / v_c;
       dt = std::min(dt, c.collision);
     }
   }

@@ -54,11 +54,7 @@ Scenario contact_scenario(double restitution, double youngs_modulus) {
   return s;
 }
 
-// Contact time of a head-on collision at approach speed v: 2.9432 delta_max / v (§9), delta_max from
-// (2/5) k_H delta^2.5 = m* v^2 / 2.
-double contact_time(double m_eff, double k_hertz, double v) {
-  return 2.9432 * std::pow(5 * m_eff * v * v / (4 * k_hertz), 0.4) / v;
-}
+double contact_time(double m_eff, double k_hertz, double v) { return physics::hertz_contact_time(m_eff, k_hertz, v); }
 
 struct Collision {
   double restitution;   // |v_rel after| / |v_rel before|

@@ -18,6 +18,11 @@ inline double stokes_coefficient(double mu, double radius) { return 6 * units::p
 inline double stokes_velocity(double radius, double density_difference, double g, double mu) {
   return 2 * radius * radius * density_difference * g / (9 * mu);
 }
+// The paper's time scale t0 = 9 mu0 L0 / (2 r^2 drho g): the time to settle through the height L0 at the Stokes speed
+// of radius r (§10).  [s]
+inline double settling_time_scale(double mu0, double height, double radius, double density_difference, double g) {
+  return 9 * mu0 * height / (2 * radius * radius * density_difference * g);
+}
 // Kozeny–Carman (Blake–Kozeny) permeability k_D = r^2 phi^3 / (37.5 (1-phi)^2), phi the porosity.  [m^2]
 inline double kozeny_carman(double radius, double porosity) {
   return radius * radius * porosity * porosity * porosity / (37.5 * (1 - porosity) * (1 - porosity));

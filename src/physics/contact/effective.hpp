@@ -20,6 +20,15 @@ inline double effective_mass(double m_i, double m_j) { return m_i * m_j / (m_i +
 inline double hertz_stiffness(double e_eff, double r_eff, bool paper) {
   return (4.0 / 3.0) * e_eff * std::sqrt(r_eff) * (paper ? std::sqrt(2.0) : 1.0);
 }
+// Head-on Hertz collision of effective mass m* at approach speed v: the largest overlap delta_max, from
+// (2/5) k_H delta^2.5 = m* v^2 / 2 [m], and the contact time t_c = 2.9432 delta_max / v [s] (§9).
+inline constexpr double kContactTimeFactor = 2.9432;
+inline double hertz_max_overlap(double m_eff, double k_hertz, double v) {
+  return std::pow(5 * m_eff * v * v / (4 * k_hertz), 0.4);
+}
+inline double hertz_contact_time(double m_eff, double k_hertz, double v) {
+  return kContactTimeFactor * hertz_max_overlap(m_eff, k_hertz, v) / v;
+}
 // Adhesion radius R_ad = 2R* (sphere pair: r for equal spheres; sphere-plane: 2r), §5.
 inline double adhesion_radius(double r_eff) { return 2 * r_eff; }
 
