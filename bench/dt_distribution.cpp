@@ -42,6 +42,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "scenario/build_system.hpp"
 #include "core/error.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
@@ -79,7 +80,7 @@ class Analyzer {
   void sample(std::FILE* hist, std::FILE* summary) {
     const Particles& p = sys_.particles();
     const neighbor::PairList& list = sys_.pairs();
-    const neighbor::Box& box = sys_.box();
+    const Box& box = sys_.box();
     const std::size_t n = p.size();
     const double skin = sys_.skin(), mu = sys_.viscosity(), vl = s_.fluid_velocity_z;
 
@@ -139,7 +140,7 @@ class Analyzer {
       };
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::uint32_t j = list.neighbors[k];
-        const double dx = neighbor::wrap_delta(p.x[i] - p.x[j], box), dy = neighbor::wrap_delta(p.y[i] - p.y[j], box),
+        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box),
                      dz = p.z[i] - p.z[j];
         const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
         if (!(dist > 0)) continue;
@@ -199,7 +200,7 @@ class Analyzer {
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::uint32_t j = list.neighbors[k];
         if (j <= i) continue;  // each pair once
-        const double dx = neighbor::wrap_delta(p.x[i] - p.x[j], box), dy = neighbor::wrap_delta(p.y[i] - p.y[j], box),
+        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box),
                      dz = p.z[i] - p.z[j];
         const double touch = p.radius[i] + p.radius[j];
         const bool in_contact = dx * dx + dy * dy + dz * dz < touch * touch;
@@ -349,7 +350,7 @@ int main(int argc, char** argv) {
     const Scenario s = std::move(loaded.scenario);
     if (until <= 0) until = s.duration;
     if (interval <= 0) interval = until / 50;
-    System sys(s, build_particles(s));
+    System sys = build_system(s, build_particles(s));
     std::FILE* hist = std::fopen((prefix + "_hist.csv").c_str(), "w");
     std::FILE* summary = std::fopen((prefix + "_summary.csv").c_str(), "w");
     if (!hist || !summary) throw RuntimeError(fmt::format("cannot write {}_*.csv", prefix));

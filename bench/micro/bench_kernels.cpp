@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
 #include "io/csv.hpp"
 #include "physics/contact/contact_law.hpp"
@@ -32,7 +33,7 @@ System settled_bed() {
     p.radius[i] = rows.radius[i];
     p.id[i] = static_cast<std::int64_t>(i);
   }
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(2e-8);
   return sys;
 }
@@ -45,7 +46,7 @@ System suspension(std::int64_t n) {
   s.species[0].count = n;
   s.fixed_concentration = 0.1;
   s.skin = 2e-5;
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   sys.set_fixed_dt(2e-8);
   return sys;
 }

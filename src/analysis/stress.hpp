@@ -2,7 +2,8 @@
 #pragma once
 #include <vector>
 
-#include "integrate/system.hpp"
+#include "core/contact_record.hpp"
+#include "core/particles.hpp"
 
 namespace sedem::analysis {
 
@@ -11,7 +12,9 @@ namespace sedem::analysis {
 // centre, or from the contact point on a plane), shared among the slabs in proportion to the part of l inside
 // each, so that the sum over slabs is exact; parts above z_max are dropped. Compression is positive.
 // In a static packing under gravity with frictionless side walls the slab value is the mean over the slab of
-// (buoyant weight of the particles with centres above z) / W^2. Forces are those of System::for_each_contact.
-std::vector<double> slab_stress_zz(const System& system, double slab_thickness, double z_max);
+// (buoyant weight of the particles with centres above z) / W^2. `contacts`: the engine's contact records
+// (System::for_each_contact) of the particles `p` in a box of width W.
+std::vector<double> slab_stress_zz(const Particles& p, double width, const std::vector<ContactRecord>& contacts,
+                                   double slab_thickness, double z_max);
 
 }  // namespace sedem::analysis

@@ -26,6 +26,7 @@
 #include "physics/body/drag.hpp"
 #include "physics/contact/effective.hpp"
 #include "physics/dlvo.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
 #if SEDEM_HAVE_MPI
@@ -138,7 +139,7 @@ std::vector<double> timeseries_row(const Scenario& s, double t0, const System& s
           sys.time() / t0,
           d.sediment_height / s.height};
   if (sys.has_piston()) {
-    const PistonState& ps = sys.piston();
+    const walls::PistonState& ps = sys.piston();
     const double p_part = ps.particle_force / sys.piston_area();
     row.insert(row.end(), {ps.position, ps.velocity, static_cast<double>(ps.contacts), p_part,
                            s.piston_pressure - s.outlet_pressure - p_part, ps.cake_height, ps.cake_porosity,
@@ -164,7 +165,7 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
     pressure_sum[k] += pressure[i];
     members[k] += 1;
   }
-  const std::vector<double> sigma = analysis::slab_stress_zz(sys, bin, top);
+  const std::vector<double> sigma = analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
   std::vector<std::string> header = {"z", "concentration"};
   for (int k = 0; k < ns; ++k)
     header.push_back("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name));
@@ -318,7 +319,7 @@ struct Engine {
   void sync(System& view) const {
 #if SEDEM_HAVE_MPI
     if (domain)
-      if (const SystemState* state = domain->gather(*local)) view.restore(*state);
+      if (const SystemState* state = domain->gather(local->live_state())) view.restore(*state);
 #else
     (void)view;
 #endif
@@ -429,7 +430,7 @@ class RunLoop {
     if (status != 0) return status;
     engine_.sync(sys_);
 #if SEDEM_HAVE_MPI
-    if (engine_.domain) ranks_ = engine_.domain->stats(*engine_.local);
+    if (engine_.domain) ranks_ = engine_.domain->stats(engine_.local->live_state(), engine_.local->phase_times());
 #endif
     // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
     // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten).
@@ -602,7 +603,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
       throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
                                      local.steps(), local.time(), local.dt()));
     const int flags = domain.control();
-    if (flags != 0) domain.gather(local);
+    if (flags != 0) domain.gather(local.live_state());
     if (flags & kStopDue) {
       status = kInterruptedStatus;
       break;
@@ -611,8 +612,8 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   if (status != 0) return status;
-  domain.gather(local);
-  domain.stats(local);
+  domain.gather(local.live_state());
+  domain.stats(local.live_state(), local.phase_times());
   return 0;
 }
 #endif
@@ -625,11 +626,11 @@ int run_system(const Scenario& scenario, const fs::path& dir, const RunOptions& 
     parallel::MpiDomain domain(MPI_COMM_WORLD, options.imbalance);
     if (domain.rank() == 0) {
       System view = full;  // rank 0 writes the outputs from this copy, refreshed by gathers
-      domain.attach(full);
+      full.attach(domain);
       RunLoop loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain});
       return loop.run();
     }
-    domain.attach(full);
+    full.attach(domain);
     return follow(scenario, full, domain);
   }
 #endif
@@ -668,7 +669,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                // likewise
-  System system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
+  System system = build_system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   if (replace) fs::remove_all(dir);
   std::error_code ec;
@@ -705,7 +706,7 @@ int resume_run(const fs::path& dir, std::optional<double> until, const RunOption
   p.radius = c.system.particles.radius;
   p.id = c.system.particles.id;
   p.species = c.system.particles.species;
-  System sys(scenario, std::move(p));
+  System sys = build_system(scenario, std::move(p));
   sys.restore(c.system);
   if (until && is_root()) {  // the resolved scenario records the new duration
     Scenario resolved = scenario;

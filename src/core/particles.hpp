@@ -1,4 +1,5 @@
-// Particle storage: structure of arrays indexed by local slot i; id is the stable tag.
+// Particle storage: structure of arrays indexed by local slot i; id is the stable tag. `for_each_field` is the one
+// list of its arrays: checkpoints, restore, MPI migration and the ghost exchanges iterate it.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -14,13 +15,43 @@ struct Particles {
   std::vector<double> inv_mass;       // [1/kg]
   std::vector<std::int64_t> id;
   std::vector<std::int32_t> species;
+  std::vector<double> x_built, y_built, z_built;  // position at the last pair-list build [m] (engine only)
+
+  // What a field is to the engine (bit flags of for_each_field).
+  enum Role : unsigned {
+    kEvolving = 1,  // changes during a run: a checkpoint saves it and restore copies it
+    kSaved = 2,     // written to checkpoints (derived fields, like the mass, follow from the scenario)
+    kGhost = 4,     // copied to the ghosts of another process at a list build
+    kMoving = 8,    // refreshed on the ghosts at every step between list builds
+  };
+
+  // Calls f(name, member pointer, roles) for every array, in a fixed order. Every array migrates with its particle.
+  template <class F>
+  static void for_each_field(F&& f) {
+    f("x", &Particles::x, kEvolving | kSaved | kGhost | kMoving);
+    f("y", &Particles::y, kEvolving | kSaved | kGhost | kMoving);
+    f("z", &Particles::z, kEvolving | kSaved | kGhost | kMoving);
+    f("vx", &Particles::vx, kEvolving | kSaved | kGhost | kMoving);
+    f("vy", &Particles::vy, kEvolving | kSaved | kGhost | kMoving);
+    f("vz", &Particles::vz, kEvolving | kSaved | kGhost | kMoving);
+    f("fx", &Particles::fx, kEvolving | kSaved);
+    f("fy", &Particles::fy, kEvolving | kSaved);
+    f("fz", &Particles::fz, kEvolving | kSaved);
+    f("radius", &Particles::radius, kSaved | kGhost);
+    f("mass", &Particles::mass, kGhost);
+    f("inv_mass", &Particles::inv_mass, kGhost);
+    f("id", &Particles::id, kSaved | kGhost);
+    f("species", &Particles::species, kSaved | kGhost);
+    f("x_built", &Particles::x_built, kEvolving | kSaved | kGhost);
+    f("y_built", &Particles::y_built, kEvolving | kSaved | kGhost);
+    f("z_built", &Particles::z_built, kEvolving | kSaved | kGhost);
+  }
 
   std::size_t size() const { return x.size(); }
 
+  // n particles, every field zero.
   void resize(std::size_t n) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &radius, &mass, &inv_mass}) v->assign(n, 0.0);
-    id.assign(n, 0);
-    species.assign(n, 0);
+    for_each_field([&](const char*, auto field, unsigned) { (this->*field).assign(n, {}); });
   }
 };
 

@@ -1,37 +1,45 @@
 // What a System needs from a decomposition of its particles over several processes (MPI runs). A serial System has
 // none. Each process holds the particles it owns and ghost copies of the others' particles near its region, ordered
 // by global id, so that every loop of the serial code visits them in the serial order (results are bitwise those of
-// a serial run). The implementation is parallel::MpiDomain (src/parallel/mpi/, built with SEDEM_MPI=ON).
+// a serial run). The implementation is parallel::MpiDomain (src/parallel/mpi/, built with SEDEM_MPI=ON); it works on
+// the State and its field lists only.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "core/box.hpp"
 #include "core/particles.hpp"
+#include "integrate/state.hpp"
 
 namespace sedem {
-
-class System;
 
 class Domain {
  public:
   virtual ~Domain() = default;
+  // Takes this process's share of `state`, which holds every particle (the same on every process, e.g. built from the
+  // scenario or restored from a checkpoint) with ids 0..N-1 at their slots; halo: the largest pair cutoff. The
+  // System then builds the list at the build positions and calls fill_history.
+  virtual void attach(State& state, const Box& box, double halo) = 0;
   // Replaces each value by its maximum over all processes (exact: a maximum does not depend on the order).
   virtual void max(double* values, int count) = 0;
   // The same for the maxima of the end of a step (the dt controller's inputs), the one reduction where a domain
   // may carry other per-step data along (MpiDomain: the run loop's control flags).
   virtual void step_maxima(double* values, int count) { max(values, count); }
-  // At a list build: migration of particles to the owners of their regions (rebalanced when needed), the new ghost
-  // set and the local pair list with the contact history carried by global id. Positions are the x_built ones.
-  virtual void rebuild(System& system) = 0;
+  // At a list build, before the list: particles migrate to the owners of their regions (rebalanced when needed, if
+  // `rebalance`) with their plane history and their pair history (kept by global id), and the new ghosts arrive.
+  // Afterwards state.particles holds the owned particles and the ghosts sorted by id, with state.ghost.
+  virtual void migrate(State& state, bool rebalance) = 0;
+  // After the list over the new local particles is built (history all initial): the pair history by global id.
+  virtual void fill_history(State& state) = 0;
   // Between builds: the ghosts' positions and velocities from their owners.
-  virtual void update_ghosts(System& system) = 0;
+  virtual void update_ghosts(Particles& particles) = 0;
   // Sums of per-particle contributions (id, values) over all processes, added in global-id order: bitwise the
   // serial loop over particles (which adds zeros for the particles that do not contribute).
   using Contribution = std::pair<std::int64_t, std::array<double, 3>>;
   virtual std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) = 0;
   // Positions, radii, ids and species of every owned particle of every process, in id order.
-  virtual Particles all_particles(const System& system) = 0;
+  virtual Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) = 0;
 };
 
 }  // namespace sedem

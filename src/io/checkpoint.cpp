@@ -111,12 +111,6 @@ class Reader {
   std::string path_;
 };
 
-using ParticleField = std::vector<double> Particles::*;
-const std::vector<std::pair<const char*, ParticleField>> kParticleFields = {
-    {"x", &Particles::x},   {"y", &Particles::y},   {"z", &Particles::z},   {"vx", &Particles::vx},
-    {"vy", &Particles::vy}, {"vz", &Particles::vz}, {"fx", &Particles::fx}, {"fy", &Particles::fy},
-    {"fz", &Particles::fz}, {"radius", &Particles::radius}};
-
 std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (const auto& n : names) s += n + "\n";
@@ -155,31 +149,26 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
 
   const SystemState& s = c.system;
   w.group("system");
-  for (const auto& [name, field] : kParticleFields) w.vector(std::string("system/") + name, s.particles.*field);
-  w.vector("system/id", s.particles.id);
-  w.vector("system/species", s.particles.species);
-  w.vector("system/x_built", s.x_built);
-  w.vector("system/y_built", s.y_built);
-  w.vector("system/z_built", s.z_built);
+  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
+    if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field);
+  });
   w.vector<double>("system/controller", {s.dt, s.time, s.step_vmax, s.step_amax, s.step_ratio_min});
   w.vector<std::int64_t>("system/counters", {s.steps, s.neighbor_builds});
   w.group("system/pairs");
   w.vector("system/pairs/offsets", s.pairs.offsets);
   w.vector("system/pairs/neighbors", s.pairs.neighbors);
-  w.vector("system/pairs/xi_x", s.pairs.xi_x);
-  w.vector("system/pairs/xi_y", s.pairs.xi_y);
-  w.vector("system/pairs/xi_z", s.pairs.xi_z);
-  w.vector("system/pairs/unloading", s.pairs.unloading);
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    w.vector(std::string("system/pairs/") + name, s.history.*field);
+  });
   w.group("system/walls");
   for (int k = 0; k < kWallCount; ++k) {
     const std::string g = fmt::format("system/walls/{}", k);
     w.group(g);
-    w.vector(g + "/unloading", s.walls[k].unloading);
-    w.vector(g + "/xi_x", s.walls[k].xi_x);
-    w.vector(g + "/xi_y", s.walls[k].xi_y);
-    w.vector(g + "/xi_z", s.walls[k].xi_z);
+    physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+      w.vector(g + "/" + name, s.walls[k].*field);
+    });
   }
-  const PistonState& ps = s.piston;
+  const walls::PistonState& ps = s.piston;
   w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
                                      ps.cake_porosity, ps.resistance});
   w.vector<std::int64_t>("system/piston_counters", {ps.contacts, ps.cake_step});
@@ -223,15 +212,13 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   p.pvd_files = split(r.text("progress/pvd_files"));
 
   SystemState& s = c.system;
-  for (const auto& [name, field] : kParticleFields) s.particles.*field = r.vector<double>(std::string("system/") + name);
-  s.particles.id = r.vector<std::int64_t>("system/id");
-  s.particles.species = r.vector<std::int32_t>("system/species");
+  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
+    using T = typename std::remove_reference_t<decltype(s.particles.*field)>::value_type;
+    if (roles & Particles::kSaved) s.particles.*field = r.vector<T>(std::string("system/") + name);
+  });
   const std::size_t n = s.particles.x.size();
-  s.particles.mass.assign(n, 0.0);
+  s.particles.mass.assign(n, 0.0);  // derived fields follow from the scenario
   s.particles.inv_mass.assign(n, 0.0);
-  s.x_built = r.vector<double>("system/x_built");
-  s.y_built = r.vector<double>("system/y_built");
-  s.z_built = r.vector<double>("system/z_built");
   const auto controller = r.vector<double>("system/controller");
   const auto counters = r.vector<std::int64_t>("system/counters");
   if (controller.size() != 5 || counters.size() != 2)
@@ -245,27 +232,23 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   s.neighbor_builds = counters[1];
   s.pairs.offsets = r.vector<std::uint32_t>("system/pairs/offsets");
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
-  s.pairs.xi_x = r.vector<double>("system/pairs/xi_x");
-  s.pairs.xi_y = r.vector<double>("system/pairs/xi_y");
-  s.pairs.xi_z = r.vector<double>("system/pairs/xi_z");
-  s.pairs.unloading = r.vector<std::uint8_t>("system/pairs/unloading");
-  for (int k = 0; k < kWallCount; ++k) {
-    const std::string g = fmt::format("system/walls/{}", k);
-    s.walls[k].unloading = r.vector<std::uint8_t>(g + "/unloading");
-    s.walls[k].xi_x = r.vector<double>(g + "/xi_x");
-    s.walls[k].xi_y = r.vector<double>(g + "/xi_y");
-    s.walls[k].xi_z = r.vector<double>(g + "/xi_z");
-  }
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    using T = typename std::remove_reference_t<decltype(s.history.*field)>::value_type;
+    s.history.*field = r.vector<T>(std::string("system/pairs/") + name);
+    for (int k = 0; k < kWallCount; ++k)
+      s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
+  });
   const auto piston = r.vector<double>("system/piston");
   const auto piston_counters = r.vector<std::int64_t>("system/piston_counters");
   if (piston.size() != 7 || piston_counters.size() != 2)
     throw RuntimeError(fmt::format("checkpoint {}: system/piston datasets have the wrong size", path.string()));
   s.piston = {piston[0], piston[1], piston[2], piston[3], piston_counters[0], piston[4], piston[5], piston[6],
               piston_counters[1]};
-  for (const auto& [name, field] : kParticleFields)
-    if ((s.particles.*field).size() != n)
+  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
+    if ((roles & Particles::kSaved) && (s.particles.*field).size() != n)
       throw RuntimeError(fmt::format("checkpoint {}: system/{} has {} values for {} particles", path.string(), name,
                                      (s.particles.*field).size(), n));
+  });
   return c;
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "integrate/system.hpp"
+#include "integrate/state.hpp"
 
 namespace sedem::io {
 

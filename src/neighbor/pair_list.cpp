@@ -1,4 +1,4 @@
-// Linked-cell construction of the full Verlet list, and the carry-over of contact history between builds.
+// Linked-cell construction of the full Verlet list, and the map from each new entry to the old entry of its pair.
 #include "neighbor/pair_list.hpp"
 
 #include <algorithm>
@@ -128,10 +128,7 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
   std::partial_sum(list.offsets.begin(), list.offsets.end(), list.offsets.begin());
   const std::size_t total = list.offsets[n];
   list.neighbors.resize(total);
-  list.xi_x.assign(total, 0.0);
-  list.xi_y.assign(total, 0.0);
-  list.xi_z.assign(total, 0.0);
-  list.unloading.assign(total, 0);
+  carried_.assign(total, kNone);
   const bool has_old = old_.offsets.size() == n + 1;
 
   parallel::for_each(n, [&](std::size_t i) {
@@ -140,17 +137,12 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
     for_each_neighbor(i, [&](std::uint32_t j) { row[k++] = j; });
     std::sort(row, row + k);
     if (!has_old) return;
-    // Merge with the old row (both ascending) to carry each surviving pair's history.
+    // Merge with the old row (both ascending): each surviving pair's entry before the build.
     std::uint32_t a = old_.offsets[i];
     const std::uint32_t a_end = old_.offsets[i + 1];
     for (std::uint32_t b = list.offsets[i]; b < list.offsets[i + 1] && a < a_end; ++b) {
       while (a < a_end && old_.neighbors[a] < list.neighbors[b]) ++a;
-      if (a < a_end && old_.neighbors[a] == list.neighbors[b]) {
-        list.xi_x[b] = old_.xi_x[a];
-        list.xi_y[b] = old_.xi_y[a];
-        list.xi_z[b] = old_.xi_z[a];
-        list.unloading[b] = old_.unloading[a];
-      }
+      if (a < a_end && old_.neighbors[a] == list.neighbors[b]) carried_[b] = a;
     }
   });
   link_mirrors(list);

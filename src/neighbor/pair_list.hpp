@@ -1,33 +1,20 @@
-// Verlet pair list in CSR form, built from a linked-cell grid, with the contact history held beside each
-// entry. The list is "full": pair (i, j) appears in row i and in row j, and each entry knows its mirror, so a
-// force kernel can evaluate each pair once (from its lower index) and every particle then gathers its forces in
-// its own row order: results do not depend on the thread count.
+// Verlet pair list in CSR form, built from a linked-cell grid. The list is "full": pair (i, j) appears in row i and
+// in row j, and each entry knows its mirror, so a force kernel can evaluate each pair once (from its lower index) and
+// every particle then gathers its forces in its own row order: results do not depend on the thread count. The
+// contact history lives beside the list, one entry per list entry (physics/contact/contact_history.hpp); a build
+// says which entry of the previous list each new entry continues, so that the history can follow.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "core/box.hpp"
 #include "core/particles.hpp"
 
 namespace sedem::neighbor {
 
-// Lateral geometry of the box: [0, W]^2, walls or periodic in x and y; z is open above the floor.
-struct Box {
-  double width = 0;       // W [m]
-  bool periodic = false;  // lateral periodic boundaries instead of side walls
-};
-
-// Minimum-image separation along a periodic lateral axis (identity for walls).
-inline double wrap_delta(double d, const Box& box) {
-  if (!box.periodic) return d;
-  const double half = 0.5 * box.width;
-  return d > half ? d - box.width : (d < -half ? d + box.width : d);
-}
-
 struct PairList {
   std::vector<std::uint32_t> offsets;    // row i is [offsets[i], offsets[i+1]); size n+1
   std::vector<std::uint32_t> neighbors;  // j, ascending within each row
-  std::vector<double> xi_x, xi_y, xi_z;  // tangential spring of the contact [m]
-  std::vector<std::uint8_t> unloading;   // hysteresis state: 0 = L, 1 = U
   std::vector<std::uint32_t> mirror;     // entry of the same pair in row j (derived: not part of the state)
   std::vector<std::uint32_t> upper;      // first entry of row i with j > i (derived)
   std::size_t entries() const { return neighbors.size(); }
@@ -39,8 +26,11 @@ void link_mirrors(PairList& list);
 // Builds the pair list of all pairs closer than r_i + r_j + skin. Keeps its grid and scratch between builds.
 class PairListBuilder {
  public:
-  // Rebuilds `list` for the current positions. History of pairs present before and after is carried over.
+  // Rebuilds `list` for the current positions; afterwards carried()[k] is the entry of the previous `list` (the
+  // one passed in) that holds the same pair as new entry k, or kNone (a new pair, or no previous list of n rows).
   void build(const Particles& p, const Box& box, double skin, double max_radius, PairList& list);
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  const std::vector<std::uint32_t>& carried() const { return carried_; }
 
   std::int64_t builds() const { return builds_; }
   void set_builds(std::int64_t builds) { builds_ = builds; }  // when a run is resumed
@@ -48,6 +38,7 @@ class PairListBuilder {
  private:
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_;
   PairList old_;
+  std::vector<std::uint32_t> carried_;
   std::int64_t builds_ = 0;
 };
 

@@ -1,5 +1,6 @@
 // Analytic physics checks (PHYSICS.md §12, §14). Each builds a tiny system, runs it with a stated dt and
 // compares one measured quantity with its closed-form reference. Tolerances are the ones of §14.
+#include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
 
 #include <array>
@@ -77,7 +78,7 @@ Collision collide(bool wall, double restitution, double speed, double youngs_mod
   }
   const double m = s.material.density * volume(r);
   const double tc = wall ? contact_time(m, wall_k_hertz(s, r), speed) : contact_time(0.5 * m, pair_k_hertz(s, r), speed);
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(tc / steps_per_contact);
   // Surface gap (negative while overlapping); contact start and end are interpolated within the step.
   auto gap_now = [&] {
@@ -150,7 +151,7 @@ std::vector<CheckResult> check_settling(double fixed_concentration, bool buoyanc
   s.buoyancy = buoyancy;
   s.exact_drag = exact_drag;
   const double r = 5e-5;
-  System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, 0.5 * s.height}}}, r));
+  System sys = build_system(s, make_particles({{{0.5 * s.width, 0.5 * s.width, 0.5 * s.height}}}, r));
   const double mu = sys.viscosity();
   const double tau = relaxation_time(s, r, mu);
   const double drho = buoyancy ? s.material.density - s.fluid_density : s.material.density;
@@ -183,7 +184,7 @@ std::vector<CheckResult> check_static_column(double youngs_modulus) {
   const int n = 10;
   std::vector<std::array<double, 3>> pos;
   for (int k = 0; k < n; ++k) pos.push_back({0.5 * s.width, 0.5 * s.width, r + 2 * r * k});
-  System sys(s, make_particles(pos, r));
+  System sys = build_system(s, make_particles(pos, r));
   const double m = s.material.density * volume(r);
   const double tau = m / physics::stokes_coefficient(sys.viscosity(), r);
   while (sys.time() < 40 * tau) sys.step();  // oscillations decay as exp(-t/(2 tau)): 2e-9 left
@@ -233,7 +234,7 @@ CheckResult check_friction_slide(double tilt_deg) {
   sync_material(s);
   const double r = 5e-5, w_b = buoyant_weight(s, r);
   const double delta = std::pow(w_b * std::cos(s.tilt) / wall_k_hertz(s, r), 2.0 / 3.0);
-  System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - delta}}}, r));
+  System sys = build_system(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - delta}}}, r));
   sys.set_fixed_dt(2e-8);
   const double g_eff = s.g * (s.material.density - s.fluid_density) / s.material.density;
   const double a_ref = g_eff * (std::sin(s.tilt) - s.material.friction * std::cos(s.tilt));
@@ -256,7 +257,7 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
   // In the pair case each sphere is pulled outward with F, so the contact carries F.
   Particles p = wall ? make_particles({{{0.5 * w, 0.5 * w, r - delta}}}, r)
                      : make_particles({{{0.5 * w, 0.5 * w, zc - r + delta / 2}}, {{0.5 * w, 0.5 * w, zc + r - delta / 2}}}, r);
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   const double m = s.material.density * volume(r);
   const double k_n = 1.5 * k_h * std::sqrt(delta);
   const double period = 2 * kPi * std::sqrt((wall ? m : 0.5 * m) / k_n);
@@ -264,9 +265,9 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
   const double ramp_time = 400 * period;
   const double rate = 2 * f_ad / ramp_time;  // reaches 2 F_ad at the end of the ramp
   const std::size_t np = sys.particles().size();
-  sys.external_fx.assign(np, 0.0);
-  sys.external_fy.assign(np, 0.0);
-  sys.external_fz.assign(np, 0.0);
+  sys.external_loads().fx.assign(np, 0.0);
+  sys.external_loads().fy.assign(np, 0.0);
+  sys.external_loads().fz.assign(np, 0.0);
   auto in_contact = [&] {
     const auto& q = sys.particles();
     return wall ? q.z[0] < r : (q.z[1] - q.z[0]) < 2 * r;
@@ -275,10 +276,10 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
   while (sys.time() < ramp_time) {
     const double f = rate * (sys.time() + sys.dt());  // the force acting at the end of this step
     if (wall) {
-      sys.external_fz[0] = f;
+      sys.external_loads().fz[0] = f;
     } else {
-      sys.external_fz[0] = -f;
-      sys.external_fz[1] = f;
+      sys.external_loads().fz[0] = -f;
+      sys.external_loads().fz[1] = f;
     }
     sys.step();
     if (!in_contact()) {
@@ -299,7 +300,7 @@ CheckResult check_adhesive_equilibrium() {
   sync_material(s);
   const double r = 5e-5, f_ad = s.material.adhesion * 2 * r;
   const double ref = std::pow(f_ad / wall_k_hertz(s, r), 2.0 / 3.0);
-  System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - 0.5 * ref}}}, r));
+  System sys = build_system(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - 0.5 * ref}}}, r));
   const double tau = s.material.density * volume(r) / physics::stokes_coefficient(sys.viscosity(), r);
   while (sys.time() < 30 * tau) sys.step();
   return {"V9 adhesive equilibrium floor B=1", "delta_eq [m]", ref, r - sys.particles().z[0], 1e-3};
@@ -313,7 +314,7 @@ CheckResult check_chatter(double switch_band) {
   sync_material(s);
   const double r = 5e-5;
   const double delta = std::pow(buoyant_weight(s, r) / wall_k_hertz(s, r), 2.0 / 3.0);
-  System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - delta}}}, r));
+  System sys = build_system(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r - delta}}}, r));
   const double tau = s.material.density * volume(r) / physics::stokes_coefficient(sys.viscosity(), r);
   while (sys.time() < 20 * tau) sys.step();
   std::vector<double> f;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "scenario/build_system.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
@@ -16,7 +17,7 @@ namespace {
 TEST(SlowExamples, ColumnReproducesV4Overlaps) {
   const auto path = std::filesystem::path(SEDEM_SOURCE_DIR) / "examples" / "column.toml";
   const Scenario s = load_scenario(path.string()).scenario;
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   while (sys.time() < s.duration) sys.step();
   const auto& p = sys.particles();
   const Material& m = s.species[0].material;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
 #include "validation/checks.hpp"
 
@@ -19,7 +20,7 @@ TEST(SlowConservation, V6DroppedBallStiffAdaptive) {
   s.material.youngs_modulus = 1e11;
   sync_material(s);
   const double r = 5e-5, h0 = 1e-3;
-  System sys(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r + h0}}}, r));
+  System sys = build_system(s, make_particles({{{0.5 * s.width, 0.5 * s.width, r + h0}}}, r));
   const double g_b = s.g * (s.material.density - s.fluid_density) / s.material.density;
   int bounces = 0;
   bool touched = false;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
@@ -18,7 +19,7 @@ namespace {
 TEST(SlowExamples, PistonFastFollowsV23) {
   const auto path = std::filesystem::path(SEDEM_SOURCE_DIR) / "examples" / "piston-fast.toml";
   const Scenario s = load_scenario(path.string()).scenario;
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   const double area = sys.piston_area();
   const double v_free = -(s.piston_pressure - s.outlet_pressure) / (s.viscosity * s.filter_resistance);
   double solids = 0;
@@ -26,7 +27,7 @@ TEST(SlowExamples, PistonFastFollowsV23) {
   double t_contact = -1, v_before = 0, cake_c_first = 0, p_part_max = 0;
   while (sys.time() < s.duration) {
     sys.step();
-    const PistonState& p = sys.piston();
+    const walls::PistonState& p = sys.piston();
     if (t_contact < 0 && p.contacts == 0) v_before = p.velocity;
     if (t_contact < 0 && p.contacts > 0) {  // the deposit's mean concentration when the piston meets it
       t_contact = sys.time();
@@ -34,7 +35,7 @@ TEST(SlowExamples, PistonFastFollowsV23) {
     }
     p_part_max = std::max(p_part_max, p.particle_force / area);
   }
-  const PistonState& p = sys.piston();
+  const walls::PistonState& p = sys.piston();
   const double t0 = 9 * s.viscosity * s.height / (2 * 5e-5 * 5e-5 * 1500 * s.g);
   std::printf("V23 piston-fast: free speed %.4g m/s (expected %.4g), contact at t = %.4g s = %.3g t0 (paper 2.9 t0), "
               "P_part end %.4g Pa of %.4g, v_p end %.3g m/s, cake concentration first %.3f -> end %.3f (x%.2f)\n",

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "scenario/build_system.hpp"
 #include "core/random.hpp"
 #include "integrate/system.hpp"
 #include "scenario/insertion.hpp"
@@ -57,7 +58,7 @@ TEST(Invariants, PairForcesAreBitwiseOpposite) {
       p.vy[i] = 3e-3 * rng.normal();
       p.vz[i] = 3e-3 * rng.normal();
     }
-    System sys(s, std::move(p));
+    System sys = build_system(s, std::move(p));
     sys.set_fixed_dt(5e-9);
     for (int k = 0; k < 4000; ++k) {
       sys.step();
@@ -102,7 +103,7 @@ TEST(Invariants, ContactForcesSumToZeroAndVisitorReproducesThem) {
         p.vz[i] = 1e-2 * rng.normal();
         p.id[i] = static_cast<std::int64_t>(i);
       }
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(2e-9);
   for (int k = 0; k < 200; ++k) sys.step();
   const auto& q = sys.particles();
@@ -156,7 +157,7 @@ TEST(Invariants, ZeroForceAndNoHistoryWhenApart) {
   const double dx = std::sqrt(3.0) * kR + 1e-7;  // offset r in z: contact after 1e-7 m of approach
   Particles p = validation::make_particles({{{0.5 * w - dx, 0.5 * w, z}}, {{0.5 * w, 0.5 * w, z + kR}}}, kR);
   p.vx[0] = 1e-2;
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(1e-9);
   bool touched = false;
   for (int k = 0; k < 40000; ++k) {
@@ -175,10 +176,10 @@ TEST(Invariants, ZeroForceAndNoHistoryWhenApart) {
     }
     if (touched) {
       for (std::size_t k2 = 0; k2 < 2; ++k2) {
-        ASSERT_EQ(sys.pairs().xi_x[k2], 0.0);
-        ASSERT_EQ(sys.pairs().xi_y[k2], 0.0);
-        ASSERT_EQ(sys.pairs().xi_z[k2], 0.0);
-        ASSERT_EQ(sys.pairs().unloading[k2], 0);
+        ASSERT_EQ(sys.pair_history().xi_x[k2], 0.0);
+        ASSERT_EQ(sys.pair_history().xi_y[k2], 0.0);
+        ASSERT_EQ(sys.pair_history().xi_z[k2], 0.0);
+        ASSERT_EQ(sys.pair_history().unloading[k2], 0);
       }
     }
   }
@@ -212,7 +213,7 @@ TEST(Invariants, OneAndTwoThreadsGiveIdenticalBits) {
   std::vector<double> times;
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    System sys(s, start);
+    System sys = build_system(s, start);
     for (int k = 0; k < 400; ++k) sys.step();
     EXPECT_GT(sys.contact_summary().pair_contacts, 50) << "contacts must form";
     EXPECT_GT(sys.neighbor_builds(), 2);

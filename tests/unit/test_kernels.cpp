@@ -71,8 +71,8 @@ TEST(Kernels, ContactForceIsOddBitForBit) {
   std::uint8_t ua = 0, ub = 0;
   const double n[3] = {0.6, 0.0, 0.8}, v[3] = {1e-3, -2e-3, 5e-4};
   for (int step = 0; step < 5; ++step) {
-    const auto fi = contact_force(n[0], n[1], n[2], 1e-8, v[0], v[1], v[2], 1e-8, p, s, {a[0], a[1], a[2], ua});
-    const auto fj = contact_force(-n[0], -n[1], -n[2], 1e-8, -v[0], -v[1], -v[2], 1e-8, p, s, {b[0], b[1], b[2], ub});
+    const auto fi = contact_force({n[0], n[1], n[2], 1e-8}, {v[0], v[1], v[2]}, 1e-8, p, s, {a[0], a[1], a[2], ua});
+    const auto fj = contact_force({-n[0], -n[1], -n[2], 1e-8}, {-v[0], -v[1], -v[2]}, 1e-8, p, s, {b[0], b[1], b[2], ub});
     EXPECT_EQ(fi.fx, -fj.fx);
     EXPECT_EQ(fi.fy, -fj.fy);
     EXPECT_EQ(fi.fz, -fj.fz);
@@ -89,19 +89,19 @@ TEST(Kernels, HysteresisBranchesAndDeadBand) {
   std::uint8_t state = 0;
   const double delta = 1e-8, f_load = 1e8 * delta * std::sqrt(delta);
   // Approaching (v . n < 0): loading branch, force along +n on i.
-  EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, -1e-3, 0, p, s, {x, y, z, state}).fz, f_load);
+  EXPECT_DOUBLE_EQ(contact_force({0, 0, 1, delta}, {0, 0, -1e-3}, 0, p, s, {x, y, z, state}).fz, f_load);
   // Separating slower than v_h: still L.
-  EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 5e-5, 0, p, s, {x, y, z, state}).fz, f_load);
+  EXPECT_DOUBLE_EQ(contact_force({0, 0, 1, delta}, {0, 0, 5e-5}, 0, p, s, {x, y, z, state}).fz, f_load);
   EXPECT_EQ(state, 0);
   // Separating faster than v_h: U, force B k_H delta^1.5.
-  EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 2e-4, 0, p, s, {x, y, z, state}).fz, 0.5 * f_load);
+  EXPECT_DOUBLE_EQ(contact_force({0, 0, 1, delta}, {0, 0, 2e-4}, 0, p, s, {x, y, z, state}).fz, 0.5 * f_load);
   EXPECT_EQ(state, 1);
   // At rest it keeps U.
-  EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 0, 0, p, s, {x, y, z, state}).fz, 0.5 * f_load);
+  EXPECT_DOUBLE_EQ(contact_force({0, 0, 1, delta}, {0, 0, 0}, 0, p, s, {x, y, z, state}).fz, 0.5 * f_load);
   // Adhesion pulls i towards j: F_n = f_el - F_ad.
   const PairParams q{1e8, 0, 0, 1.0, 0.0, 1e-3, 0.0};
   std::uint8_t s2 = 0;
-  EXPECT_DOUBLE_EQ(contact_force(0, 0, 1, delta, 0, 0, 0, 0, q, s, {x, y, z, s2}).fz, f_load - 1e-3);
+  EXPECT_DOUBLE_EQ(contact_force({0, 0, 1, delta}, {0, 0, 0}, 0, q, s, {x, y, z, s2}).fz, f_load - 1e-3);
 }
 
 // Chatter guard: the dead band widens to switch_kick * f_el * dt, so a slow separation inside it keeps state L.
@@ -114,9 +114,9 @@ TEST(Kernels, ChatterGuardWidensTheBand) {
   ASSERT_GT(band, 10 * s.switch_velocity);
   double x = 0, y = 0, z = 0;
   std::uint8_t state = 0;
-  contact_force(0, 0, 1, delta, 0, 0, 0.5 * band, dt, guarded, s, {x, y, z, state});
+  contact_force({0, 0, 1, delta}, {0, 0, 0.5 * band}, dt, guarded, s, {x, y, z, state});
   EXPECT_EQ(state, 0) << "inside the widened band";
-  contact_force(0, 0, 1, delta, 0, 0, 1.5 * band, dt, guarded, s, {x, y, z, state});
+  contact_force({0, 0, 1, delta}, {0, 0, 1.5 * band}, dt, guarded, s, {x, y, z, state});
   EXPECT_EQ(state, 1) << "beyond the widened band";
 }
 
@@ -128,12 +128,12 @@ TEST(Kernels, FrictionCapOpposesSliding) {
   double x = 0, y = 0, z = 0;
   std::uint8_t state = 0;
   const double delta = 1e-8, f_el = 1e8 * delta * std::sqrt(delta);
-  const auto c = contact_force(0, 0, 1, delta, 1.0, 0, 0, 1e-6, p, s, {x, y, z, state});  // large slip
+  const auto c = contact_force({0, 0, 1, delta}, {1.0, 0, 0}, 1e-6, p, s, {x, y, z, state});  // large slip
   EXPECT_NEAR(c.fx, -0.1 * f_el, 1e-12 * f_el);
   EXPECT_NEAR(x, 0.1 * f_el / (k_shear * std::sqrt(delta)), 1e-12 * x);  // spring held at the cap
   // Small slip: elastic spring, force -k_t xi.
   double x2 = 0, y2 = 0, z2 = 0;
-  const auto d = contact_force(0, 0, 1, delta, 1e-9, 0, 0, 1e-9, p, s, {x2, y2, z2, state});
+  const auto d = contact_force({0, 0, 1, delta}, {1e-9, 0, 0}, 1e-9, p, s, {x2, y2, z2, state});
   EXPECT_NEAR(d.fx, -k_shear * std::sqrt(delta) * 1e-18, 1e-30);
 }
 

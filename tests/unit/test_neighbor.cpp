@@ -12,6 +12,8 @@
 #include "core/particles.hpp"
 #include "core/random.hpp"
 #include "neighbor/pair_list.hpp"
+#include "physics/contact/contact_history.hpp"
+#include "physics/contact/contact_history.hpp"
 
 namespace sedem::neighbor {
 namespace {
@@ -60,8 +62,7 @@ std::size_t expect_matches_brute_force(const Particles& p, const Box& box, doubl
   EXPECT_EQ(list.offsets.size(), n + 1);
   EXPECT_EQ(list.offsets.front(), 0u);
   EXPECT_EQ(list.entries(), list.offsets.back());
-  EXPECT_EQ(list.xi_x.size(), list.entries());
-  EXPECT_EQ(list.unloading.size(), list.entries());
+  EXPECT_EQ(builder.carried().size(), list.entries());
   std::size_t pairs = 0, crossing = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::vector<std::uint32_t> row(list.neighbors.begin() + list.offsets[i],
@@ -135,49 +136,57 @@ TEST(PairList, CarriesHistoryOfSurvivingPairsOnly) {
     return m;
   };
 
-  builder.build(a, box, skin, max_radius(a), list);
+  // The engine's carry-over at a build: the new history takes each surviving pair's entry of the old one.
+  physics::ContactHistory history;
+  auto rebuild = [&](const Particles& at) {
+    const physics::ContactHistory old = history;
+    builder.build(at, box, skin, max_radius(at), list);
+    history.assign(list.entries());
+    history.carry(old, builder.carried(), PairListBuilder::kNone);
+  };
+  rebuild(a);
   for (std::uint32_t i = 0; i + 1 < list.offsets.size(); ++i)
     for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
       const std::uint32_t j = list.neighbors[k];
-      list.xi_x[k] = tag(i, j);
-      list.xi_y[k] = -tag(i, j);
-      list.xi_z[k] = 0.5;
-      list.unloading[k] = static_cast<std::uint8_t>((i + j) % 2);
+      history.xi_x[k] = tag(i, j);
+      history.xi_y[k] = -tag(i, j);
+      history.xi_z[k] = 0.5;
+      history.unloading[k] = static_cast<std::uint8_t>((i + j) % 2);
     }
   const auto in_a = entries(list);
 
-  builder.build(b, box, skin, max_radius(b), list);
+  rebuild(b);
   const auto in_b = entries(list);
   std::size_t kept = 0, fresh = 0;
   for (const auto& [ij, k] : in_b) {
     const auto [i, j] = ij;
     if (in_a.count(ij)) {
       ++kept;
-      EXPECT_EQ(list.xi_x[k], tag(i, j));
-      EXPECT_EQ(list.xi_y[k], -tag(i, j));
-      EXPECT_EQ(list.xi_z[k], 0.5);
-      EXPECT_EQ(list.unloading[k], (i + j) % 2);
+      EXPECT_EQ(history.xi_x[k], tag(i, j));
+      EXPECT_EQ(history.xi_y[k], -tag(i, j));
+      EXPECT_EQ(history.xi_z[k], 0.5);
+      EXPECT_EQ(history.unloading[k], (i + j) % 2);
     } else {
       ++fresh;
-      EXPECT_EQ(list.xi_x[k], 0.0);
-      EXPECT_EQ(list.xi_y[k], 0.0);
-      EXPECT_EQ(list.xi_z[k], 0.0);
-      EXPECT_EQ(list.unloading[k], 0);
+      EXPECT_EQ(history.xi_x[k], 0.0);
+      EXPECT_EQ(history.xi_y[k], 0.0);
+      EXPECT_EQ(history.xi_z[k], 0.0);
+      EXPECT_EQ(history.unloading[k], 0);
     }
   }
   EXPECT_GT(kept, 100u);
   EXPECT_GT(fresh, 100u);
 
-  builder.build(a, box, skin, max_radius(a), list);  // back to the first positions
+  rebuild(a);  // back to the first positions
   std::size_t returned = 0;
   for (const auto& [ij, k] : entries(list)) {
     const auto [i, j] = ij;
     if (in_b.count(ij)) {
-      EXPECT_EQ(list.xi_x[k], tag(i, j)) << "kept through both rebuilds";
+      EXPECT_EQ(history.xi_x[k], tag(i, j)) << "kept through both rebuilds";
     } else {
       ++returned;
-      EXPECT_EQ(list.xi_x[k], 0.0) << "pair " << i << "-" << j << " left the list: its history is gone";
-      EXPECT_EQ(list.unloading[k], 0);
+      EXPECT_EQ(history.xi_x[k], 0.0) << "pair " << i << "-" << j << " left the list: its history is gone";
+      EXPECT_EQ(history.unloading[k], 0);
     }
   }
   EXPECT_GT(returned, 100u);

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "scenario/build_system.hpp"
 #include "analysis/diagnostics.hpp"
 #include "core/particles.hpp"
 #include "integrate/system.hpp"
@@ -153,7 +154,7 @@ struct Outcome {
 // Builds the particles (random larger-first insertion), runs with the adaptive dt and returns the diagnostics.
 inline Outcome run_study(const Scenario& s, const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   Outcome out;
   out.v_t = sys.reference_settling_velocity();
   double next_sample = o.sample_interval > 0 ? o.sample_interval : std::numeric_limits<double>::infinity();

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "scenario/build_system.hpp"
 #include "core/random.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
@@ -49,7 +50,7 @@ TEST(Dynamics, V3ColumnArrivalsArePeriodic) {
   const double g0 = 1e-3, w = s.width;
   std::vector<std::array<double, 3>> pos;
   for (int k = 0; k < n; ++k) pos.push_back({0.5 * w, 0.5 * w, kR + g0 + k * (2 * kR + g0)});
-  System sys(s, make_particles(pos, kR));
+  System sys = build_system(s, make_particles(pos, kR));
   const double v_t = stokes_speed(s, kR, s.viscosity), tau = relaxation_time(s, kR, s.viscosity);
   const double period = g0 / v_t;
   EXPECT_NEAR(period, 0.1223, 0.0001) << "T = g0 / v_t of §12";
@@ -101,7 +102,7 @@ std::vector<double> bounce_apexes(int bounces, double steps_per_contact) {
   Scenario s = scenario(1.0, 0.0, 0.0, 1e7);
   s.viscosity = 0;
   const double h0 = 1e-3, w = s.width;
-  System sys(s, make_particles({{{0.5 * w, 0.5 * w, kR + h0}}}, kR));
+  System sys = build_system(s, make_particles({{{0.5 * w, 0.5 * w, kR + h0}}}, kR));
   const double g_b = s.g * (s.material.density - s.fluid_density) / s.material.density;  // buoyant g'
   const double v_impact = std::sqrt(2 * g_b * h0), m = mass(s, kR);
   const double t_c = 2.9432 * std::pow(5 * m * v_impact * v_impact / (4 * wall_k_hertz(s, kR)), 0.4) / v_impact;
@@ -184,7 +185,7 @@ TEST(Dynamics, V6ElasticGasConservesEnergy) {
     p.vx[i] = sigma_v * rng.normal();
     p.vy[i] = sigma_v * rng.normal();
   }
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   // Contact time of a pair at a fast relative speed (4 sigma); 100 steps per contact there (at 50 the energy
   // error sampled during contacts reaches 8e-5, a random walk of the per-contact Verlet errors).
   const double v_fast = 4 * sigma_v, m_eff = 0.5 * mass(s, kR);
@@ -239,7 +240,7 @@ TEST(Dynamics, V6IsolatedClusterConservesMomentum) {
     p.vy[i] = 0.02 * rng.normal();
     p.vz[i] = 0.02 * rng.normal();
   }
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(4e-9);
   auto momentum = [&] {
     const auto& q = sys.particles();
@@ -335,7 +336,7 @@ AdhesiveCollision adhesive_collision(bool wall, double factor) {
     p.vx[0] = 0.5 * v0;
     p.vx[1] = -0.5 * v0;
   }
-  System sys(s, std::move(p));
+  System sys = build_system(s, std::move(p));
   const double dt = 5e-4 * ke0 / (f_ad * v0);
   sys.set_fixed_dt(dt);
   const double delta_m = loading_overlap(k_h, ke0, f_ad);
@@ -406,7 +407,7 @@ Incline incline(double tilt_deg, double floor_adhesion, double youngs_modulus, d
   const double k_h = wall_k_hertz(s, kR);
   const double delta = std::pow(load / k_h, 2.0 / 3.0);
   const double x0 = 0.5 * s.width;
-  System sys(s, make_particles({{{x0, 0.5 * s.width, kR - delta}}}, kR));
+  System sys = build_system(s, make_particles({{{x0, 0.5 * s.width, kR - delta}}}, kR));
   // 1/20 of the tangential period 2 pi sqrt(m / k_t) (k_t = 8 G* sqrt(r delta) ~ 0.9 k_n).
   const double k_n = 1.5 * k_h * std::sqrt(delta);
   sys.set_fixed_dt(2 * kPi * std::sqrt(mass(s, kR) / k_n) / 20);
@@ -476,7 +477,7 @@ TEST(Dynamics, V7SideWallsExertNoTangentialForce) {
     s.side_wall_friction = wall_friction;
     const double w_b = buoyant_weight(s, kR), load = w_b * std::sin(-s.tilt);
     const double delta = std::pow(load / wall_k_hertz(s, kR), 2.0 / 3.0);
-    System sys(s, make_particles({{{kR - delta, 0.5 * s.width, 0.5 * s.height}}}, kR));
+    System sys = build_system(s, make_particles({{{kR - delta, 0.5 * s.width, 0.5 * s.height}}}, kR));
     sys.set_fixed_dt(1e-7);
     bool in_contact = true;
     while (sys.time() < 0.01) {
@@ -502,7 +503,7 @@ TEST(Dynamics, V7TerminalSlidingSpeed) {
   s.tilt = 10 * kPi / 180;
   const double w_b = buoyant_weight(s, kR);
   const double delta = std::pow(w_b * std::cos(s.tilt) / wall_k_hertz(s, kR), 2.0 / 3.0);
-  System sys(s, make_particles({{{0.3 * s.width, 0.5 * s.width, kR - delta}}}, kR));
+  System sys = build_system(s, make_particles({{{0.3 * s.width, 0.5 * s.width, kR - delta}}}, kR));
   const double tau = relaxation_time(s, kR, s.viscosity);
   sys.set_fixed_dt(1e-7);
   while (sys.time() < 20 * tau) sys.step();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "scenario/build_system.hpp"
 #include "core/error.hpp"
 #include "integrate/system.hpp"
 #include "validation/checks.hpp"
@@ -45,7 +46,7 @@ Particles lattice(double r, int nx, int nz, double a, double vertical_gap) {
 
 TEST(Piston, V12NoParticlesMovesAtTheFilterSpeed) {
   const Scenario s = piston_scenario(4.4e11);
-  System sys(s, Particles{});
+  System sys = build_system(s, Particles{});
   const double z0 = sys.piston().position;
   // v_p = -(P_press - P0) / (mu0 R_m) = -2.2727e-3 m/s (§14 V12).
   const double v_expected = -1e6 / (1e-3 * 4.4e11);
@@ -60,7 +61,7 @@ TEST(Piston, V12NoParticlesMovesAtTheFilterSpeed) {
 
 TEST(Piston, ZeroResistanceWithoutCakeIsAnInputError) {
   const Scenario s = piston_scenario(0.0);
-  EXPECT_THROW(System(s, Particles{}), InputError);
+  EXPECT_THROW(build_system(s, Particles{}), InputError);
 }
 
 TEST(Piston, V13FrozenLayerWithoutFilterGivesDarcySpeed) {
@@ -68,9 +69,9 @@ TEST(Piston, V13FrozenLayerWithoutFilterGivesDarcySpeed) {
   const double r = 5e-5;
   s.width = 1e-3;
   s.piston_start = 5e-3;  // far above the layer: no contact
-  System sys(s, lattice(r, 10, 5, 1e-4, 0.0));
+  System sys = build_system(s, lattice(r, 10, 5, 1e-4, 0.0));
   sys.set_frozen(true);
-  const PistonState& p = sys.piston();
+  const walls::PistonState& p = sys.piston();
   // The simple-cubic block has C = pi/6 per layer: the cake is the block (h_L within its top slab) and its
   // porosity is near 1 - pi/6.
   ASSERT_GT(p.cake_height, 4.5 * 2 * r);
@@ -101,7 +102,7 @@ Scenario free_layer_scenario(double dt) {
 
 System free_layer(double dt) {
   const Scenario s = free_layer_scenario(dt);
-  return System(s, lattice(5e-5, 4, 3, 1.005e-4, 0.0));
+  return build_system(s, lattice(5e-5, 4, 3, 1.005e-4, 0.0));
 }
 
 void run_to(System& sys, double t) {
@@ -111,7 +112,7 @@ void run_to(System& sys, double t) {
 TEST(Piston, V13FreeLayerStopsThePistonAndCarriesItsPressure) {
   System sys = free_layer(2e-7);
   run_to(sys, 0.06);
-  const PistonState& p = sys.piston();
+  const walls::PistonState& p = sys.piston();
   const double area = sys.piston_area();
   ASSERT_GT(p.contacts, 0);
   EXPECT_NEAR(p.particle_force / area / 100.0, 1.0, 5e-3);  // P_part -> P_press
@@ -142,7 +143,7 @@ TEST(Piston, MassivePistonTendsToTheDarcySpeed) {
   s.piston_mass = 0.44;  // tau = M / (mu0 R_m S) = 1e-3 s
   const double tau = 0.44 / (1e-3 * 4.4e11 * s.width * s.width);
   s.dt_value = tau / 1000;
-  System sys(s, Particles{});
+  System sys = build_system(s, Particles{});
   const double v_inf = -1e6 / (1e-3 * 4.4e11);
   run_to(sys, tau);
   EXPECT_NEAR(sys.piston().velocity / v_inf, 1 - std::exp(-1.0), 2e-3);  // implicit Euler: O(dt / tau)

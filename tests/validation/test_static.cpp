@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "scenario/build_system.hpp"
 #include "analysis/stress.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
@@ -47,7 +48,7 @@ Column relaxed_column(double youngs_modulus, double switch_band, double t_over_t
   const int n = 10;
   std::vector<std::array<double, 3>> pos;
   for (int k = 0; k < n; ++k) pos.push_back({0.5 * s.width, 0.5 * s.width, kR + 2 * kR * k});
-  System sys(s, make_particles(pos, kR));
+  System sys = build_system(s, make_particles(pos, kR));
   const double tau = relaxation_time(s, kR, sys.viscosity());
   while (sys.time() < t_over_tau * tau) sys.step();
   const auto& q = sys.particles();
@@ -121,7 +122,7 @@ Sediment settled_bed() {
   s.species[0].count = 150;
   s.height = 150 * volume(kR) / (0.3 * s.width * s.width);
   s.seed = 3;
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   const double v_rest = 1e-6 * sys.reference_settling_velocity();
   while (sys.time() < 0.6) {
     const double t_next = sys.time() + 0.005;
@@ -148,7 +149,7 @@ TEST(Static, V14SedimentForceBalanceAndSlabStress) {
 
   // Slabs of thickness d; those entirely below the top slab of the bed are compared.
   const double h = 2 * kR, area = s.width * s.width;
-  const auto sigma = analysis::slab_stress_zz(sys, h, top);
+  const auto sigma = analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), h, top);
   const std::size_t inside = static_cast<std::size_t>(std::floor(top / h)) - 1;
   ASSERT_GE(inside, 4u) << "the bed must span several slabs";
   double worst = 0;
@@ -201,7 +202,7 @@ TEST(Static, V16SettlingFrontSpeed) {
   s.species[0].count = 0;
   s.species[0].volume_fraction = 0.1;
   s.seed = 1;
-  System sys(s, build_particles(s));
+  System sys = build_system(s, build_particles(s));
   const std::size_t n = sys.particles().size();
   ASSERT_GT(n, 100u);
   const double v_ref = 6.2189e-3;  // §12

@@ -3,7 +3,7 @@
 // global id, and the reductions of a System in global-id order. A System attached to it on N processes follows the
 // serial run bit for bit: each process keeps its particles and ghosts sorted by id, so every loop of the serial code
 // (pair rows, sums) runs in the serial order, and a pair that straddles two regions is evaluated on both sides with
-// the same operands.
+// the same operands. It sees the engine only as a State and moves its arrays through their field lists.
 #pragma once
 #include <mpi.h>
 
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "integrate/domain.hpp"
-#include "integrate/system.hpp"
+#include "integrate/state.hpp"
 
 namespace sedem::parallel {
 
@@ -39,14 +39,9 @@ class MpiDomain final : public Domain {
   // imbalance: rebuild the bisection at a list build when max/mean of the owned counts exceeds it (>= 1).
   MpiDomain(MPI_Comm comm, double imbalance);
 
-  // Takes this rank's share of `system`, which holds every particle (the same system on every rank, e.g. built from
-  // the scenario or restored from a checkpoint) with ids 0..N-1 at their slots. The list and the build positions are
-  // kept: the attached system continues exactly as the serial one would.
-  void attach(System& system);
-
   // The whole state of the distributed system on rank 0, in id order (collective; null on the other ranks). Valid
   // until the next gather.
-  const SystemState* gather(const System& system);
+  const State* gather(const State& state);
 
   // Run-control flags every rank takes together: set before a step, they come back OR-ed over the ranks after it
   // (carried by the step's last reduction, so they cost no message of their own).
@@ -55,22 +50,23 @@ class MpiDomain final : public Domain {
 
   int rank() const { return rank_; }
   int size() const { return size_; }
-  DomainStats stats(const System& system);  // collective
+  DomainStats stats(const State& state, const PhaseTimes& times);  // collective
   const std::vector<RcbNode>& tree() const { return tree_; }
 
+  void attach(State& state, const Box& box, double halo) override;
   void max(double* values, int count) override;
   void step_maxima(double* values, int count) override;
-  void rebuild(System& system) override;
-  void update_ghosts(System& system) override;
+  void migrate(State& state, bool rebalance) override;
+  void fill_history(State& state) override;
+  void update_ghosts(Particles& particles) override;
   std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) override;
-  Particles all_particles(const System& system) override;
+  Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) override;
 
  private:
-  void build_tree(const System& system);
+  void build_tree(const State& state);
   int owner(double x, double y, double z) const;
   // Ranks other than this one whose region lies within the halo of the point (minimum image laterally).
   void ranks_near(double x, double y, double z, std::vector<int>& out) const;
-  void redistribute(System& system, bool count_build);
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
@@ -78,22 +74,27 @@ class MpiDomain final : public Domain {
   double width_ = 0, halo_ = 0;
   bool periodic_ = false;
   std::vector<RcbNode> tree_;
+  // The plane history's layout (which planes and fields are present), the same on every rank: from attach.
+  std::array<physics::ContactHistory, kWallCount> wall_layout_;
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
   std::vector<MPI_Request> requests_;
   std::vector<std::size_t> send_at_, recv_at_;
-  struct Gathered {  // the typed arrays of a gather (see gather)
-    std::vector<double> state;
+  // Pair history carried through a migration, keyed by the global ids (a, b) of the row and its partner, sorted.
+  std::vector<std::int64_t> carried_a_, carried_b_;
+  physics::ContactHistory carried_;
+  std::vector<std::uint32_t> carried_order_;
+  // A gather's typed arrays (mine, then all on rank 0), kept between gathers: no new pages each time.
+  struct Gathered {
+    std::vector<double> state;  // the evolving double fields of each particle
     std::vector<std::int64_t> ids;
     std::vector<std::uint32_t> lengths;
-    std::vector<std::uint8_t> wall_state;
-    std::vector<double> wall_xi;
     std::vector<std::int64_t> partners;
-    std::vector<double> row_xi;
-    std::vector<std::uint8_t> row_state;
+    physics::ContactHistory rows;
+    std::array<physics::ContactHistory, kWallCount> walls;
   };
   Gathered mine_, all_;
-  SystemState gathered_;
+  State gathered_;
   int control_ = 0;
   int rebalances_ = 0;
   std::int64_t migrated_ = 0;

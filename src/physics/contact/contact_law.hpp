@@ -38,19 +38,41 @@ struct History {
   std::uint8_t& unloading;  // 0 = state L (loading, beta = 1), 1 = state U (unloading, beta = B)
 };
 
+// Where the two bodies touch: the unit normal n from j (or the plane) to i and the overlap delta > 0 [m].
+struct ContactGeometry {
+  double nx, ny, nz;
+  double delta;
+};
+
+// The relative velocity v_i - v_j (the plane's velocity for a plane) [m/s].
+struct RelativeVelocity {
+  double x, y, z;
+};
+
 struct ContactForce {
   double fx, fy, fz;   // force on i [N]
   double elastic;      // f_el = beta k_H delta^1.5 [N]
   double stiffness;    // k_n + k_t [N/m], for the stiffness time-step criterion (§9)
 };
 
-// Force of one touching contact (delta > 0) with unit normal (nx, ny, nz) and relative velocity v.
-inline ContactForce contact_force(double nx, double ny, double nz, double delta, double vx, double vy,
-                                  double vz, double dt, const PairParams& p, const LawSettings& s,
-                                  History h) noexcept {
+// The Hertz loading force k_H delta^1.5 (sqrt_delta = sqrt(delta)), and the elastic normal force f_el = beta k_H
+// delta^1.5 of a contact in hysteresis state `unloading` (beta = 1 in L, B in U) [N].
+inline double hertz_load(const PairParams& p, double delta, double sqrt_delta) noexcept {
+  return p.k_hertz * delta * sqrt_delta;
+}
+inline double elastic_force(const PairParams& p, double delta, std::uint8_t unloading) noexcept {
+  const double beta = unloading ? p.restitution : 1.0;
+  return beta * hertz_load(p, delta, std::sqrt(delta));
+}
+
+// Force of one touching contact (delta > 0), advancing its history over the step dt.
+inline ContactForce contact_force(const ContactGeometry& g, const RelativeVelocity& v, double dt, const PairParams& p,
+                                  const LawSettings& s, History h) noexcept {
+  const double nx = g.nx, ny = g.ny, nz = g.nz, delta = g.delta;
+  const double vx = v.x, vy = v.y, vz = v.z;
   const double vn = vx * nx + vy * ny + vz * nz;  // overlap rate is -vn
   const double sqrt_delta = std::sqrt(delta);
-  const double f_load = p.k_hertz * delta * sqrt_delta;
+  const double f_load = hertz_load(p, delta, sqrt_delta);
   // State switch with dead band (§4): L -> U when separating faster than the band, U -> L when approaching.
   // The band is v_h, widened to the velocity kick (1 - B) f_el dt/m* that one switch itself gives (times the
   // guard factor): a narrower band lets each switch trigger the next, and a loaded contact never comes to rest.

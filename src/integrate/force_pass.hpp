@@ -1,0 +1,74 @@
+// The force pass of a step (PHYSICS.md §2–§7): each pair evaluated once, then every particle gathers its body
+// forces, its row's pair forces and its planes; and the same contacts seen from outside the step (for_each_contact,
+// contact_summary, energy), through the one pair and plane evaluation below.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "core/contact_record.hpp"
+#include "integrate/domain.hpp"
+#include "integrate/model.hpp"
+#include "integrate/state.hpp"
+
+namespace sedem {
+
+// Per-particle contact information computed on demand from the current state (for output and analysis).
+struct ContactSummary {
+  std::vector<std::int32_t> contacts;   // contacts of each particle, walls included
+  std::vector<double> elastic_sum;      // sum of |f_el| over its contacts [N]
+  std::int64_t pair_contacts = 0;       // particle-particle contacts, each counted once
+  std::int64_t wall_contacts = 0;       // particle-plane contacts
+  double floor_force = 0;               // total normal force on the bottom plane [N] (f_el - F_ad summed)
+  double max_overlap_ratio = 0;         // max delta / r over all contacts
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // touching particle pairs (i < j), in index order
+};
+
+struct EnergyBudget {
+  double kinetic = 0;        // sum m v^2 / 2 [J]
+  double elastic = 0;        // Hertz energy on the current branches [J]
+  double gravitational = 0;  // -F_g . x summed [J]
+};
+
+// Separation of particle i (at xi, yi, zi, radius ri) from particle j, minimum image laterally.
+struct PairGeometry {
+  double dx, dy, dz, d2, touch;  // i - j [m], its square [m^2], r_i + r_j [m]
+  bool touching() const { return d2 < touch * touch; }
+};
+inline PairGeometry pair_geometry(double xi, double yi, double zi, double ri, const Particles& p, std::size_t j,
+                                  const Box& box) {
+  const double dx = wrap_delta(xi - p.x[j], box), dy = wrap_delta(yi - p.y[j], box), dz = zi - p.z[j];
+  return {dx, dy, dz, dx * dx + dy * dy + dz * dz, ri + p.radius[j]};
+}
+// The law on a touching pair: normal from j to i, overlap, relative velocity (vxi - v_j, ...).
+inline physics::ContactForce evaluate_pair(const PairGeometry& g, double vxi, double vyi, double vzi,
+                                           const Particles& p, std::size_t j, double dt, const physics::PairParams& pp,
+                                           const physics::LawSettings& law, physics::History h) {
+  const double dist = std::sqrt(g.d2), inv = 1.0 / dist;
+  return physics::contact_force({g.dx * inv, g.dy * inv, g.dz * inv, g.touch - dist},
+                                {vxi - p.vx[j], vyi - p.vy[j], vzi - p.vz[j]}, dt, pp, law, h);
+}
+
+class ForcePass {
+ public:
+  // Forces on every owned particle at the current positions and (half-step) velocities, advancing the contact
+  // history over dt (0: no slip increment). Sets the piston's F_part, k_p and contacts; returns the largest
+  // sum(k_n + k_t) / m of this process's particles.
+  double compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt);
+
+ private:
+  std::vector<double> pair_fx_, pair_fy_, pair_fz_, pair_k_;  // per entry of a lower-index row: force on i, k_n + k_t
+  std::vector<double> piston_force_, piston_stiffness_;       // per particle, summed in index order (deterministic)
+};
+
+// Calls visit once per touching pair (with i < j) and once per particle-plane contact, in a fixed order.
+// Side-effect free: the hysteresis state is the stored one (no switch) and the tangential force is -k_t xi -
+// gamma_t v_t capped at k_fr f_el with the stored spring and the current velocities, so at rest it is the force of
+// the last step; in motion its damping part uses full- instead of half-step velocities.
+void for_each_contact(const State& state, const Model& model, const std::function<void(const ContactRecord&)>& visit);
+ContactSummary contact_summary(const State& state, const Model& model);
+EnergyBudget energy(const State& state, const Model& model);
+
+}  // namespace sedem

@@ -1,0 +1,44 @@
+// Everything of a System that evolves during a run, as one plain struct: a System built from the same configuration
+// and particles and then given this state continues the run bit for bit (checkpoint and resume).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
+#include "neighbor/pair_list.hpp"
+#include "physics/contact/contact_history.hpp"
+#include "walls/piston.hpp"
+
+namespace sedem {
+
+struct State {
+  Particles particles;              // positions, velocities, forces, build positions, radius, id, species
+  neighbor::PairList pairs;         // the full pair list (topology; mirror and upper are derived)
+  physics::ContactHistory history;  // one entry per pair-list entry
+  std::array<physics::ContactHistory, kWallCount> walls;  // per plane, one entry per particle (empty: no plane)
+  double dt = 0, time = 0;
+  std::int64_t steps = 0, neighbor_builds = 0;
+  double step_vmax = 0, step_amax = 0, step_ratio_min = 0;  // the dt controller's inputs from the last step
+  walls::PistonState piston;
+  // Distributed runs: 1 for a ghost (a copy of a particle another process owns); empty when every particle is
+  // owned. Not part of a checkpoint (a checkpoint holds the serial state).
+  std::vector<std::uint8_t> ghost;
+
+  bool is_ghost(std::size_t i) const { return !ghost.empty() && ghost[i]; }
+};
+using SystemState = State;
+
+// Extra force per particle [N] (a test and analysis hook; empty = none).
+struct ExternalLoads {
+  std::vector<double> fx, fy, fz;
+  bool empty() const { return fx.empty(); }
+};
+
+// Wall time spent per phase of the step [s].
+struct PhaseTimes {
+  double neighbors = 0, forces = 0, integration = 0;
+};
+
+}  // namespace sedem

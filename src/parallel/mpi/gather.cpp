@@ -1,0 +1,173 @@
+// Reductions and gathers in global-id order: the piston sums, all particles for the cake height, the whole state on
+// rank 0 for outputs and checkpoints (each array through its field list), and the decomposition's statistics.
+#include <algorithm>
+#include <numeric>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "parallel/mpi/domain.hpp"
+#include "parallel/mpi/mpi_util.hpp"
+
+namespace sedem::parallel {
+
+using mpi_util::check;
+using mpi_util::gather_to_root;
+using History = physics::ContactHistory;
+
+namespace {
+
+template <class V>
+using value_of = typename std::remove_reference_t<V>::value_type;
+
+// The number of evolving fields of a particle (positions, velocities, forces, build positions: doubles, gathered in
+// one array of doubles).
+std::size_t evolving_fields() {
+  std::size_t k = 0;
+  Particles::for_each_field([&](const char*, auto, unsigned roles) { k += (roles & Particles::kEvolving) != 0; });
+  return k;
+}
+
+}  // namespace
+
+std::array<double, 3> MpiDomain::sum_by_id(std::vector<Contribution>& contributions) {
+  std::vector<double> mine;
+  mine.reserve(4 * contributions.size());
+  for (const auto& [id, v] : contributions) {
+    mine.push_back(static_cast<double>(id));  // ids < 2^53: exact
+    mine.insert(mine.end(), v.begin(), v.end());
+  }
+  const std::vector<double> all = mpi_util::gather_to_all(comm_, size_, mine, "a piston sum");
+  std::vector<std::size_t> order(all.size() / 4);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return all[4 * u] < all[4 * v]; });
+  std::array<double, 3> sums{0, 0, 0};
+  for (std::size_t u : order)
+    for (int k = 0; k < 3; ++k) sums[k] += all[4 * u + 1 + k];
+  return sums;
+}
+
+Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::uint8_t>& ghost) {
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!ghost.empty() && ghost[i]) continue;
+    mine.insert(mine.end(), {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.radius[i],
+                             static_cast<double>(p.species[i])});
+  }
+  const std::vector<double> all = mpi_util::gather_to_all(comm_, size_, mine, "the particle gather");
+  const std::size_t n = all.size() / 6;
+  Particles out;
+  out.resize(n);
+  for (std::size_t u = 0; u < n; ++u) {
+    const auto k = static_cast<std::size_t>(all[6 * u]);  // ids 0..N-1: the serial slot
+    out.id[k] = static_cast<std::int64_t>(k);
+    out.x[k] = all[6 * u + 1];
+    out.y[k] = all[6 * u + 2];
+    out.z[k] = all[6 * u + 3];
+    out.radius[k] = all[6 * u + 4];
+    out.species[k] = static_cast<std::int32_t>(all[6 * u + 5]);
+  }
+  return out;
+}
+
+const State* MpiDomain::gather(const State& s) {
+  const Particles& p = s.particles;
+  const std::size_t per = evolving_fields();
+  // The owned particles' evolving fields, ids, planes' history, row lengths, partners' ids and row history.
+  Gathered& m = mine_;
+  m.state.clear();
+  m.ids.clear();
+  m.lengths.clear();
+  m.partners.clear();
+  m.rows.assign(0);
+  for (int w = 0; w < kWallCount; ++w) m.walls[w].assign_like(wall_layout_[w], 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (s.is_ghost(i)) continue;
+    Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+      if (roles & Particles::kEvolving) m.state.push_back(static_cast<double>((p.*f)[i]));
+    });
+    m.ids.push_back(p.id[i]);
+    for (int w = 0; w < kWallCount; ++w)
+      History::for_each_field([&](const char*, auto f, History::Parity) {
+        if (!(wall_layout_[w].*f).empty()) (m.walls[w].*f).push_back((s.walls[w].*f)[i]);
+      });
+    const std::uint32_t begin = s.pairs.offsets[i], end = s.pairs.offsets[i + 1];
+    m.lengths.push_back(end - begin);
+    for (std::uint32_t k = begin; k < end; ++k) {
+      m.partners.push_back(p.id[s.pairs.neighbors[k]]);
+      History::for_each_field([&](const char*, auto f, History::Parity) { (m.rows.*f).push_back((s.history.*f)[k]); });
+    }
+  }
+  Gathered& g = all_;
+  gather_to_root(comm_, rank_, size_, m.state, g.state);
+  gather_to_root(comm_, rank_, size_, m.ids, g.ids);
+  gather_to_root(comm_, rank_, size_, m.lengths, g.lengths);
+  gather_to_root(comm_, rank_, size_, m.partners, g.partners);
+  History::for_each_field([&](const char*, auto f, History::Parity) {
+    gather_to_root(comm_, rank_, size_, m.rows.*f, g.rows.*f);
+    for (int w = 0; w < kWallCount; ++w)
+      if (!(wall_layout_[w].*f).empty()) gather_to_root(comm_, rank_, size_, m.walls[w].*f, g.walls[w].*f);
+  });
+  if (rank_ != 0) return nullptr;
+
+  // Rank 0: the serial state, slot = id.
+  const std::size_t n = g.ids.size();
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::int64_t id : g.ids) {
+    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[id])
+      throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
+    seen[id] = 1;
+  }
+  State& st = gathered_;
+  Particles& q = st.particles;
+  if (q.size() != n) q.resize(n);
+  for (int w = 0; w < kWallCount; ++w) st.walls[w].assign_like(wall_layout_[w], n);
+  st.pairs.offsets.assign(n + 1, 0);
+  for (std::size_t u = 0; u < n; ++u) st.pairs.offsets[g.ids[u] + 1] = g.lengths[u];
+  std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
+  const std::size_t entries = st.pairs.offsets[n];
+  st.pairs.neighbors.resize(entries);
+  st.history.assign(entries);
+  std::size_t row = 0;  // the next row entry of the concatenation (each particle's rows follow in its order)
+  for (std::size_t u = 0; u < n; ++u) {
+    const auto k = static_cast<std::size_t>(g.ids[u]);
+    const double* v = g.state.data() + per * u;
+    Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+      if (roles & Particles::kEvolving) (q.*f)[k] = static_cast<value_of<decltype(q.*f)>>(*v++);
+    });
+    q.id[k] = static_cast<std::int64_t>(k);
+    for (int w = 0; w < kWallCount; ++w)
+      if (wall_layout_[w].size() > 0) st.walls[w].copy_entry(k, g.walls[w], u);
+    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row) {
+      st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
+      st.history.copy_entry(e, g.rows, row);
+    }
+  }
+  st.dt = s.dt;
+  st.time = s.time;
+  st.steps = s.steps;
+  st.neighbor_builds = s.neighbor_builds;
+  st.step_vmax = s.step_vmax;
+  st.step_amax = s.step_amax;
+  st.step_ratio_min = s.step_ratio_min;
+  st.piston = s.piston;
+  return &st;
+}
+
+DomainStats MpiDomain::stats(const State& s, const PhaseTimes& times) {
+  DomainStats d;
+  for (std::uint8_t g : s.ghost) (g ? d.ghosts : d.owned) += 1;
+  std::int64_t v[3] = {-d.owned, d.owned, d.ghosts};
+  check(MPI_Allreduce(MPI_IN_PLACE, v, 3, MPI_INT64_T, MPI_MAX, comm_), "MPI_Allreduce");
+  d.min_owned = -v[0];
+  d.max_owned = v[1];
+  d.max_ghosts = v[2];
+  d.phase_max = {times.neighbors, times.forces, times.integration};
+  max(d.phase_max.data(), 3);
+  d.rebalances = rebalances_;
+  check(MPI_Allreduce(&migrated_, &d.migrated, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+  return d;
+}
+
+}  // namespace sedem::parallel

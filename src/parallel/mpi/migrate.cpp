@@ -1,0 +1,301 @@
+// Migration and ghosts at list builds, the pair history carried by global id, and the per-step ghost update. Every
+// array moves through its module's field list: Particles::for_each_field and ContactHistory::for_each_field.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "parallel/mpi/domain.hpp"
+#include "parallel/mpi/mpi_util.hpp"
+
+namespace sedem::parallel {
+
+using mpi_util::check;
+using mpi_util::Packer;
+using mpi_util::Reader;
+using mpi_util::to_int;
+using History = physics::ContactHistory;
+using Walls = std::array<History, kWallCount>;
+
+namespace {
+
+template <class V>
+using value_of = typename std::remove_reference_t<V>::value_type;
+
+// One particle's fields whose roles include `roles` (all fields with roles 0), appended to a stream or to `to`.
+void put_particle(Packer& b, const Particles& p, std::size_t i, unsigned roles) {
+  Particles::for_each_field([&](const char*, auto f, unsigned r) {
+    if ((r & roles) == roles) b.put((p.*f)[i]);
+  });
+}
+void get_particle(Reader& in, Particles& to, unsigned roles) {  // fields not in the record are 0
+  Particles::for_each_field([&](const char*, auto f, unsigned r) {
+    using T = value_of<decltype(to.*f)>;
+    (to.*f).push_back((r & roles) == roles ? in.get<T>() : T{});
+  });
+}
+void push_particle(Particles& to, const Particles& from, std::size_t i) {
+  Particles::for_each_field([&](const char*, auto f, unsigned) { (to.*f).push_back((from.*f)[i]); });
+}
+
+// Plane history of one particle: every field present in `layout`.
+void put_walls(Packer& b, const Walls& layout, const Walls& walls, std::size_t i) {
+  for (int w = 0; w < kWallCount; ++w)
+    History::for_each_field([&](const char*, auto f, History::Parity) {
+      if (!(layout[w].*f).empty()) b.put((walls[w].*f)[i]);
+    });
+}
+void get_walls(Reader& in, const Walls& layout, Walls& to) {
+  for (int w = 0; w < kWallCount; ++w)
+    History::for_each_field([&](const char*, auto f, History::Parity) {
+      if (!(layout[w].*f).empty()) (to[w].*f).push_back(in.get<value_of<decltype(to[w].*f)>>());
+    });
+}
+void push_walls(const Walls& layout, Walls& to, const Walls& from, std::size_t i) {
+  for (int w = 0; w < kWallCount; ++w)
+    History::for_each_field([&](const char*, auto f, History::Parity) {
+      if (!(layout[w].*f).empty()) (to[w].*f).push_back((from[w].*f)[i]);
+    });
+}
+void push_entry(History& to, const History& from, std::size_t k) {
+  History::for_each_field([&](const char*, auto f, History::Parity) { (to.*f).push_back((from.*f)[k]); });
+}
+
+}  // namespace
+
+void MpiDomain::attach(State& s, const Box& box, double halo) {
+  Particles& p = s.particles;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (p.id[i] != static_cast<std::int64_t>(i))
+      throw RuntimeError(fmt::format("distributed run: particle slot {} holds id {}; expected ids 0..N-1 in order", i,
+                                     p.id[i]));
+  width_ = box.width;
+  periodic_ = box.periodic;
+  halo_ = halo;
+  for (int w = 0; w < kWallCount; ++w) wall_layout_[w].assign_like(s.walls[w], s.walls[w].size() > 0 ? 1 : 0);
+  // Every rank holds everything: each takes a block of ids, then the ordinary migration sends particles to the
+  // owners of their regions.
+  const std::size_t first = n * static_cast<std::size_t>(rank_) / static_cast<std::size_t>(size_),
+                    last = n * static_cast<std::size_t>(rank_ + 1) / static_cast<std::size_t>(size_);
+  s.ghost.assign(n, 1);
+  std::fill(s.ghost.begin() + static_cast<std::ptrdiff_t>(first), s.ghost.begin() + static_cast<std::ptrdiff_t>(last),
+            0);
+  build_tree(s);
+  migrate(s, false);
+  migrated_ = 0;  // the hand-over from id blocks to regions is not a migration
+}
+
+void MpiDomain::migrate(State& s, bool rebalance) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  auto owned = [&](std::size_t i) { return !s.is_ghost(i); };
+  auto destination = [&](std::size_t i) {
+    const double x = p.x_built[i], y = p.y_built[i], z = p.z_built[i];
+    return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) ? owner(x, y, z) : rank_;
+  };
+  std::vector<int> dest(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (owned(i)) dest[i] = destination(i);
+  if (rebalance) {  // rebalance when the new owned counts are too uneven
+    std::vector<std::int64_t> counts(size_, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (dest[i] >= 0) ++counts[dest[i]];
+    check(MPI_Allreduce(MPI_IN_PLACE, counts.data(), size_, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+    const double mean = static_cast<double>(std::accumulate(counts.begin(), counts.end(), std::int64_t{0})) / size_;
+    const double largest = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
+    if (mean > 0 && largest > imbalance_ * mean) {
+      build_tree(s);
+      for (std::size_t i = 0; i < n; ++i)
+        if (owned(i)) dest[i] = destination(i);
+    }
+  }
+
+  // Migration: particles that left this rank's region go to their new owners with their plane and pair history.
+  Particles mine;
+  Walls mine_walls;
+  carried_a_.clear();
+  carried_b_.clear();
+  carried_.assign(0);
+  const std::vector<std::uint32_t>& offsets = s.pairs.offsets;
+  std::vector<Packer> packers(size_);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (dest[i] < 0) continue;
+    if (dest[i] == rank_) {
+      push_particle(mine, p, i);
+      push_walls(wall_layout_, mine_walls, s.walls, i);
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
+        if (s.history.is_set(k)) {
+          carried_a_.push_back(p.id[i]);
+          carried_b_.push_back(p.id[s.pairs.neighbors[k]]);
+          push_entry(carried_, s.history, k);
+        }
+      continue;
+    }
+    Packer& b = packers[dest[i]];
+    put_particle(b, p, i, 0);
+    put_walls(b, wall_layout_, s.walls, i);
+    std::uint32_t rows = 0;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) rows += s.history.is_set(k);
+    b.put(rows);
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      if (!s.history.is_set(k)) continue;
+      b.put(p.id[s.pairs.neighbors[k]]);
+      History::for_each_field([&](const char*, auto f, History::Parity) { b.put((s.history.*f)[k]); });
+    }
+    ++migrated_;
+  }
+  std::vector<std::vector<char>> out(size_);
+  for (int r = 0; r < size_; ++r) out[r] = std::move(packers[r].bytes);
+  std::vector<int> at;
+  const std::vector<char> arrived = mpi_util::exchange(comm_, out, at);
+  {
+    Reader in(arrived.data(), arrived.data() + arrived.size());
+    while (!in.done()) {
+      get_particle(in, mine, 0);
+      get_walls(in, wall_layout_, mine_walls);
+      const auto rows = in.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < rows; ++k) {
+        carried_a_.push_back(mine.id.back());
+        carried_b_.push_back(in.get<std::int64_t>());
+        History::for_each_field([&](const char*, auto f, History::Parity) {
+          (carried_.*f).push_back(in.get<value_of<decltype(carried_.*f)>>());
+        });
+      }
+    }
+  }
+  carried_order_.resize(carried_a_.size());
+  std::iota(carried_order_.begin(), carried_order_.end(), 0u);
+  std::sort(carried_order_.begin(), carried_order_.end(), [&](std::uint32_t u, std::uint32_t v) {
+    return carried_a_[u] != carried_a_[v] ? carried_a_[u] < carried_a_[v] : carried_b_[u] < carried_b_[v];
+  });
+
+  // Ghosts: every owned particle within the halo of another rank's region is copied there.
+  const std::size_t owned_count = mine.size();
+  std::vector<std::vector<std::uint32_t>> sent(size_);  // owned index in `mine`, per destination
+  std::vector<int> near;
+  for (auto& b : packers) b.bytes.clear();
+  for (std::size_t k = 0; k < owned_count; ++k) {
+    ranks_near(mine.x_built[k], mine.y_built[k], mine.z_built[k], near);
+    for (int r : near) {
+      put_particle(packers[r], mine, k, Particles::kGhost);
+      sent[r].push_back(static_cast<std::uint32_t>(k));
+    }
+  }
+  for (int r = 0; r < size_; ++r) out[r] = std::move(packers[r].bytes);
+  const std::vector<char> ghosts_in = mpi_util::exchange(comm_, out, at);
+  std::vector<int> ghost_source;
+  for (int r = 0; r < size_; ++r) {
+    Reader in(ghosts_in.data() + at[r], ghosts_in.data() + at[r + 1]);
+    while (!in.done()) {
+      get_particle(in, mine, Particles::kGhost);
+      ghost_source.push_back(r);
+    }
+  }
+
+  // The new local set: owned and ghosts together, sorted by id (the serial order).
+  const std::size_t m = mine.size();
+  std::vector<std::uint32_t> order(m);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t u, std::uint32_t v) { return mine.id[u] < mine.id[v]; });
+  std::vector<std::uint32_t> slot_of(m);
+  for (std::size_t k = 0; k < m; ++k) slot_of[order[k]] = static_cast<std::uint32_t>(k);
+  Particles q;
+  q.resize(m);
+  s.ghost.assign(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t u = order[k];
+    Particles::for_each_field([&](const char*, auto f, unsigned) { (q.*f)[k] = (mine.*f)[u]; });
+    s.ghost[k] = u >= owned_count;
+  }
+  for (int w = 0; w < kWallCount; ++w) {
+    History& h = s.walls[w];
+    h.assign_like(wall_layout_[w], m);
+    if (wall_layout_[w].size() == 0) continue;
+    for (std::size_t u = 0; u < owned_count; ++u) h.copy_entry(slot_of[u], mine_walls[w], u);
+  }
+  s.particles = std::move(q);
+  for (int r = 0; r < size_; ++r) {
+    send_[r].clear();
+    recv_[r].clear();
+    for (std::uint32_t u : sent[r]) send_[r].push_back(slot_of[u]);
+  }
+  for (std::size_t g = 0; g < ghost_source.size(); ++g) recv_[ghost_source[g]].push_back(slot_of[owned_count + g]);
+}
+
+void MpiDomain::fill_history(State& s) {
+  // Owned rows from the carried records, ghost rows (whose entries with an owned partner may be the ones evaluated)
+  // from their mirrors.
+  const neighbor::PairList& list = s.pairs;
+  const Particles& lp = s.particles;
+  const std::size_t m = lp.size();
+  const auto& order = carried_order_;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (s.is_ghost(i)) continue;
+    auto it = std::lower_bound(order.begin(), order.end(), lp.id[i],
+                               [&](std::uint32_t u, std::int64_t a) { return carried_a_[u] < a; });
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1] && it != order.end() && carried_a_[*it] == lp.id[i];
+         ++k) {
+      const std::int64_t b = lp.id[list.neighbors[k]];
+      while (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] < b) ++it;
+      if (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] == b) s.history.copy_entry(k, carried_, *it);
+    }
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    if (!s.is_ghost(i)) continue;
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      if (!s.is_ghost(list.neighbors[k])) s.history.mirror_entry(k, list.mirror[k]);
+  }
+}
+
+void MpiDomain::update_ghosts(Particles& p) {
+  // The fields that change every step (positions and velocities), per particle in the send and receive lists.
+  std::size_t per = 0;
+  Particles::for_each_field([&](const char*, auto, unsigned r) {
+    if (r & Particles::kMoving) ++per;  // positions and velocities: doubles
+  });
+  std::vector<MPI_Request>& requests = requests_;  // members: nothing is allocated per step
+  std::vector<std::size_t>& send_at = send_at_;
+  std::vector<std::size_t>& recv_at = recv_at_;
+  requests.clear();
+  send_at.assign(size_ + 1, 0);
+  recv_at.assign(size_ + 1, 0);
+  for (int r = 0; r < size_; ++r) {
+    send_at[r + 1] = send_at[r] + per * send_[r].size();
+    recv_at[r + 1] = recv_at[r] + per * recv_[r].size();
+  }
+  send_buffer_.resize(send_at[size_]);
+  recv_buffer_.resize(recv_at[size_]);
+  for (int r = 0; r < size_; ++r) {
+    if (recv_[r].empty()) continue;
+    requests.emplace_back();
+    check(MPI_Irecv(recv_buffer_.data() + recv_at[r], to_int(recv_at[r + 1] - recv_at[r], "the ghost update"),
+                    MPI_DOUBLE, r, 17, comm_, &requests.back()),
+          "MPI_Irecv");
+  }
+  for (int r = 0; r < size_; ++r) {
+    if (send_[r].empty()) continue;
+    double* b = send_buffer_.data() + send_at[r];
+    for (std::uint32_t i : send_[r])
+      Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+        if (roles & Particles::kMoving) *b++ = static_cast<double>((p.*f)[i]);
+      });
+    requests.emplace_back();
+    check(MPI_Isend(send_buffer_.data() + send_at[r], to_int(send_at[r + 1] - send_at[r], "the ghost update"),
+                    MPI_DOUBLE, r, 17, comm_, &requests.back()),
+          "MPI_Isend");
+  }
+  check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+  for (int r = 0; r < size_; ++r) {
+    const double* b = recv_buffer_.data() + recv_at[r];
+    for (std::uint32_t i : recv_[r])
+      Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+        if (roles & Particles::kMoving) (p.*f)[i] = static_cast<value_of<decltype(p.*f)>>(*b++);
+      });
+  }
+}
+
+}  // namespace sedem::parallel

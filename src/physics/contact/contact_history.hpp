@@ -1,0 +1,95 @@
+// The state a contact carries from step to step, stored as a structure of arrays (one entry per pair-list entry, or
+// per particle for a plane), and its one field list: the only place the history fields are named. Checkpoints, the
+// pair list's carry-over, restore and MPI migration all iterate `for_each_field`.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "parallel/for_each.hpp"
+
+namespace sedem::physics {
+
+struct ContactHistory {
+  std::vector<double> xi_x, xi_y, xi_z;  // tangential spring xi [m]; empty on a plane without friction
+  std::vector<std::uint8_t> unloading;   // hysteresis state: 0 = L (loading), 1 = U (unloading)
+
+  // How a field looks from the other side of a pair contact: odd fields change sign, even ones are equal.
+  enum Parity : bool { kEven = false, kOdd = true };
+
+  // Calls f(name, member pointer, parity) for every field, in a fixed order. `optional` fields may be empty (a
+  // plane without friction keeps no spring); `unloading`, first, is always present.
+  template <class F>
+  static void for_each_field(F&& f) {
+    f("unloading", &ContactHistory::unloading, kEven);
+    f("xi_x", &ContactHistory::xi_x, kOdd);
+    f("xi_y", &ContactHistory::xi_y, kOdd);
+    f("xi_z", &ContactHistory::xi_z, kOdd);
+  }
+
+  std::size_t size() const { return unloading.size(); }
+
+  // n zero entries; with `spring` false the spring fields stay empty (a frictionless plane).
+  void assign(std::size_t n, bool spring = true) {
+    for_each_field([&](const char* name, auto field, Parity) {
+      const bool keep = spring || std::string_view(name) == "unloading";  // the one field a plane always has
+      (this->*field).assign(keep ? n : 0, {});
+    });
+  }
+  // Zero entries of the same fields as `like`.
+  void assign_like(const ContactHistory& like, std::size_t n) {
+    for_each_field([&](const char*, auto field, Parity) { (this->*field).assign((like.*field).empty() ? 0 : n, {}); });
+  }
+  // Entry `to` takes entry `from` of `other` (present fields only).
+  void copy_entry(std::size_t to, const ContactHistory& other, std::size_t from) {
+    for_each_field([&](const char*, auto field, Parity) {
+      if (!(this->*field).empty()) (this->*field)[to] = (other.*field)[from];
+    });
+  }
+  // Entry `to` takes entry `from` as seen from the other particle of the pair.
+  void mirror_entry(std::size_t to, std::size_t from) {
+    for_each_field([&](const char*, auto field, Parity parity) {
+      auto& v = this->*field;
+      if (!v.empty()) v[to] = parity == kOdd ? -v[from] : v[from];
+    });
+  }
+  // After a pair-list build: entry k takes entry from[k] of `old` (the history of the previous list), or keeps the
+  // initial state where from[k] == none (a new pair).
+  void carry(const ContactHistory& old, const std::vector<std::uint32_t>& from, std::uint32_t none) {
+    for_each_field([&](const char*, auto field, Parity) {
+      auto& to = this->*field;
+      const auto& src = old.*field;
+      if (to.empty() || src.empty()) return;
+      parallel::for_each(from.size(), [&](std::size_t k) {
+        if (from[k] != none) to[k] = src[from[k]];
+      });
+    });
+  }
+  // Whether entry k holds anything but the initial state.
+  bool is_set(std::size_t k) const {
+    bool set = false;
+    for_each_field([&](const char*, auto field, Parity) {
+      const auto& v = this->*field;
+      if (!v.empty() && v[k] != 0) set = true;
+    });
+    return set;
+  }
+  // Every field of n entries (a pair history, which has them all).
+  bool complete(std::size_t n) const {
+    bool ok = true;
+    for_each_field([&](const char*, auto field, Parity) { ok = ok && (this->*field).size() == n; });
+    return ok;
+  }
+  // The same fields present as in `like`, each of n entries (a saved history that fits this layout).
+  bool fits(const ContactHistory& like, std::size_t n) const {
+    bool ok = true;
+    for_each_field([&](const char*, auto field, Parity) {
+      const auto& a = this->*field;
+      ok = ok && a.empty() == (like.*field).empty() && (a.empty() || a.size() == n);
+    });
+    return ok;
+  }
+};
+
+}  // namespace sedem::physics
