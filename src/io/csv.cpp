@@ -129,11 +129,10 @@ class RowParser {
       errors_.push_back(fmt::format("{}:{}: {}: expected {}", file_, line_, what, expected));
   }
 
-  void throw_if_failed() {
-    if (error_count_ == 0) return;
+  std::vector<std::string> problems() {
     if (error_count_ > errors_.size())
       errors_.push_back(fmt::format("{}: {} more bad rows not shown", file_, error_count_ - errors_.size()));
-    throw InputError(std::move(errors_));
+    return std::move(errors_);
   }
 
  private:
@@ -145,12 +144,19 @@ class RowParser {
 
 }  // namespace
 
-ParticleCsv read_particle_csv(const std::filesystem::path& path) {
+ParticleCsvParse parse_particle_csv(const std::filesystem::path& path) {
   const auto file = path.string();
+  ParticleCsvParse result;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open particle file: expected a readable CSV file", file));
+  if (!in) {
+    result.problems.push_back(fmt::format("{}: cannot open particle file: expected a readable CSV file", file));
+    return result;
+  }
   std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (in.bad()) throw InputError(fmt::format("{}: cannot read particle file: expected a readable CSV file", file));
+  if (in.bad()) {
+    result.problems.push_back(fmt::format("{}: cannot read particle file: expected a readable CSV file", file));
+    return result;
+  }
 
   std::string_view rest = text;
   if (rest.starts_with("\xEF\xBB\xBF")) rest.remove_prefix(3);
@@ -161,27 +167,34 @@ ParticleCsv read_particle_csv(const std::filesystem::path& path) {
     return line;
   };
 
-  ParticleCsv out;
+  ParticleCsv& out = result.particles;
   const auto header = split_fields(next_line());
   const bool is_header_4 = header.size() == 4 && std::equal(header.begin(), header.end(), column_names.begin());
   const bool is_header_5 = header.size() == 5 && std::equal(header.begin(), header.end(), column_names.begin());
-  if (!is_header_4 && !is_header_5)
-    throw InputError(fmt::format("{}:1: header {} is not recognised: expected {}", file,
-                                 as_shown(fmt::format("{}", fmt::join(header, ","))), expected_header));
+  const bool is_header_ok = is_header_4 || is_header_5;
+  if (!is_header_ok)
+    result.problems.push_back(fmt::format("{}:1: header {} is not recognised: expected {}", file,
+                                          as_shown(fmt::format("{}", fmt::join(header, ","))), expected_header));
   out.has_species = is_header_5;
 
   RowParser parser(file, out);
-  std::size_t rows = 0;
   for (std::size_t line_number = 2; !rest.empty(); ++line_number) {
     const auto line = next_line();
     if (trim(line).empty()) continue;
-    ++rows;
-    parser.parse(line_number, line);
+    ++result.rows;
+    if (is_header_ok) parser.parse(line_number, line);
   }
-  parser.throw_if_failed();
-  if (rows == 0)
-    throw InputError(fmt::format("{}: no particle rows after the header: expected at least one row", file));
-  return out;
+  if (!is_header_ok) return result;
+  result.problems = parser.problems();
+  if (result.problems.empty() && result.rows == 0)
+    result.problems.push_back(fmt::format("{}: no particle rows after the header: expected at least one row", file));
+  return result;
+}
+
+ParticleCsv read_particle_csv(const std::filesystem::path& path) {
+  ParticleCsvParse result = parse_particle_csv(path);
+  if (!result.problems.empty()) throw InputError(std::move(result.problems));
+  return std::move(result.particles);
 }
 
 }  // namespace sedem::io

@@ -30,4 +30,14 @@ struct ParticleCsv {
 // integer >= 0), or when the file cannot be read, has a wrong header or no rows.
 ParticleCsv read_particle_csv(const std::filesystem::path& path);
 
+// What read_particle_csv reads, without throwing: the rows that parse (none after a header it does not recognise),
+// the number of non-blank lines after the first (parsed or not), and the messages read_particle_csv would throw,
+// in its order (empty for a good file). The scenario loader uses it for the row count and the radii.
+struct ParticleCsvParse {
+  ParticleCsv particles;
+  std::size_t rows = 0;
+  std::vector<std::string> problems;
+};
+ParticleCsvParse parse_particle_csv(const std::filesystem::path& path);
+
 }  // namespace sedem::io

@@ -19,6 +19,7 @@
 
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "io/csv.hpp"
 #include "physics/dlvo.hpp"
 
 namespace sedem {
@@ -653,28 +654,6 @@ double mean_volume(const SizeDistribution& d) {
   return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
 }
 
-// Radii (4th column) of the rows of an insertion CSV that parse, and in `rows` the number of non-blank lines after
-// the header; malformed rows are the CSV reader's to report (with their line numbers).
-std::vector<double> csv_radii(const fs::path& path, std::size_t& rows) {
-  std::ifstream in(path);
-  std::vector<double> radii;
-  rows = 0;
-  bool header = true;
-  for (std::string line; std::getline(in, line);) {
-    if (std::exchange(header, false)) continue;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    ++rows;
-    std::vector<std::string> cells;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    if (cells.size() < 4) continue;
-    char* end = nullptr;
-    const double r = std::strtod(cells[3].c_str(), &end);
-    if (end != cells[3].c_str() && std::isfinite(r) && r > 0) radii.push_back(r);
-  }
-  return radii;
-}
-
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
 void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   const bool random = s.insertion_mode == "random", column = s.insertion_mode == "column";
@@ -692,9 +671,11 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(at, fmt::format("[insertion] file = {}: no such file ({})", show(*at), p.string()));
     } else if (!s.insertion_file.empty()) {
       s.insertion_file = p.string();
-      std::size_t rows = 0;
-      radii = csv_radii(p, rows);
-      if (rows == 0)
+      // The rows that parse give the radii; malformed rows are reported (with their line numbers) when the
+      // particles are built, so here only an empty file is an error.
+      const io::ParticleCsvParse csv = io::parse_particle_csv(p);
+      radii = csv.particles.radius;
+      if (csv.rows == 0)
         is.error(at, fmt::format("[insertion] file = {}: no particle rows x,y,z,radius[,species]", show(*at)));
     }
   } else if (s.species.empty()) {

@@ -195,6 +195,34 @@ TEST_F(IoTest, ReadParticleCsvReportsEveryBadRowAndMissingFile) {
   EXPECT_THROW(read_particle_csv(dir_ / "absent.csv"), InputError);
 }
 
+// parse_particle_csv is read_particle_csv without the throw: the same messages, plus the count of non-blank lines
+// after the first (which the scenario loader checks), also when the header is not recognised.
+TEST_F(IoTest, ParseParticleCsvCountsRowsAndListsWhatReadThrows) {
+  put(dir_ / "good.csv", "x,y,z,radius\n1,2,3,4\n\n1,2,3,5\n");
+  const auto good = parse_particle_csv(dir_ / "good.csv");
+  EXPECT_TRUE(good.problems.empty());
+  EXPECT_EQ(good.rows, 2u);
+  EXPECT_EQ(good.particles.radius, (std::vector<double>{4, 5}));
+
+  for (const char* text : {"x,y,radius,z\n1,2,3,4\n\n5,6,7,8\n", "x,y,z,radius\n1,2,3,-1\n1,2,3,4\n"}) {
+    put(dir_ / "bad.csv", text);
+    const auto parsed = parse_particle_csv(dir_ / "bad.csv");
+    EXPECT_EQ(parsed.rows, 2u) << text;
+    try {
+      read_particle_csv(dir_ / "bad.csv");
+      FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+      EXPECT_EQ(parsed.problems, e.messages()) << text;
+    }
+  }
+  EXPECT_EQ(parse_particle_csv(dir_ / "bad.csv").particles.radius, std::vector<double>{4});
+
+  put(dir_ / "empty.csv", "x,y,z,radius\n \n");
+  EXPECT_EQ(parse_particle_csv(dir_ / "empty.csv").rows, 0u);
+  EXPECT_EQ(parse_particle_csv(dir_ / "absent.csv").rows, 0u);
+  EXPECT_EQ(parse_particle_csv(dir_ / "absent.csv").problems.size(), 1u);
+}
+
 // A minimal reader of what write_vtp produces: finds a DataArray by name and decodes its appended block.
 class VtpReader {
  public:
