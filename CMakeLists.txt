@@ -80,7 +80,7 @@ endif()
 
 if(SEDEM_FUZZ)  # the library and the fuzz targets only
   # The fuzz targets are single-threaded. clang (<= 16 at least) rejects lambdas that capture structured bindings
-  # when OpenMP is on ("not yet supported in OpenMP"; loader.cpp has them), so the library is compiled without
+  # when OpenMP is on ("not yet supported in OpenMP"; the scenario loader has them), so the library is compiled without
   # OpenMP here; it still links libomp for omp_set_num_threads and friends.
   set_source_files_properties(${SEDEM_LIB_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-openmp;-Wno-source-uses-openmp")
   add_subdirectory(tests/fuzz)

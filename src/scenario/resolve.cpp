@@ -1,0 +1,165 @@
+// The cross-key resolve rules: exclusive options, the insertion file, particle sizes against the box, packing and
+// particle counts, the piston, then the load-time defaults (gap, skin, output, floor and piston friction).
+#include "scenario/resolve.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/units.hpp"
+#include "io/csv.hpp"
+#include "scenario/sedem_schema.hpp"
+
+namespace sedem::loader_detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double max_particles = 1e8;        // per species on one machine (24 GiB at ~200 B/particle)
+constexpr double insertion_warning = 0.35;   // above this random sequential insertion may stall [1]
+
+// Smallest and largest radius a distribution can produce [m].
+std::pair<double, double> radius_bounds(const SizeDistribution& d) {
+  if (d.kind == "discrete" && !d.radii.empty()) {
+    const auto [lo, hi] = std::minmax_element(d.radii.begin(), d.radii.end());
+    return {*lo, *hi};
+  }
+  if (d.kind == "lognormal") return {d.min_factor * d.median, d.max_factor * d.median};
+  return {d.radius, d.radius};
+}
+
+// Mean particle volume [m^3]: discrete fractions are by volume, lognormal is number-weighted and truncated.
+double mean_volume(const SizeDistribution& d) {
+  const auto volume = [](double r) { return 4.0 / 3.0 * units::pi * r * r * r; };
+  if (d.kind == "discrete") {
+    double inverse = 0;  // sum f_k / V_k = particles per unit solids volume
+    for (std::size_t k = 0; k < std::min(d.radii.size(), d.fractions.size()); ++k)
+      inverse += d.fractions[k] / volume(d.radii[k]);
+    return inverse > 0 ? 1 / inverse : volume(radius_bounds(d).second);
+  }
+  if (d.kind != "lognormal" || d.sigma_ln == 0) return volume(d.kind == "lognormal" ? d.median : d.radius);
+  const int steps = 400;  // midpoint rule in ln r
+  const double a = std::log(d.min_factor), b = std::log(d.max_factor), h = (b - a) / steps;
+  double weight = 0, moment = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double x = a + (k + 0.5) * h, w = std::exp(-0.5 * x * x / (d.sigma_ln * d.sigma_ln));
+    weight += w;
+    moment += w * volume(d.median * std::exp(x));
+  }
+  return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
+}
+
+}  // namespace
+
+// Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
+void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
+  const bool random = s.insertion_mode == "random", column = s.insertion_mode == "column";
+  const toml::array* list = root.at_path("species").as_array();
+  const toml::node* mode_at = root.at_path("insertion.mode").node();
+  std::vector<double> radii;  // radii that will be inserted, bounds only
+  if (!random && !column) {
+    const toml::node* at = root.at_path("insertion.file").node();
+    std::error_code ec;
+    const fs::path p =
+        fs::absolute((at && from_set(at->source()) ? fs::path() : fs::path(is.source).parent_path()) / s.insertion_file,
+                     ec)
+            .lexically_normal();
+    if (!s.insertion_file.empty() && !fs::is_regular_file(p, ec)) {
+      is.error(at, fmt::format("[insertion] file = {}: no such file ({})", show(*at), p.string()));
+    } else if (!s.insertion_file.empty()) {
+      s.insertion_file = p.string();
+      // The rows that parse give the radii; malformed rows are reported (with their line numbers) when the
+      // particles are built, so here only an empty file is an error.
+      const io::ParticleCsvParse csv = io::parse_particle_csv(p);
+      radii = csv.particles.radius;
+      if (csv.rows == 0)
+        is.error(at, fmt::format("[insertion] file = {}: no particle rows x,y,z,radius[,species]", show(*at)));
+    }
+  } else if (s.species.empty()) {
+    is.error(mode_at, fmt::format("[insertion] mode = \"{}\": needs at least one [[species]] entry", s.insertion_mode));
+  }
+  double total = 0;  // solids fraction of the box W^2 L0
+  const toml::node* total_at = nullptr;
+  const std::size_t checked = random ? s.species.size() : column ? std::min<std::size_t>(1, s.species.size()) : 0;
+  for (std::size_t i = 0; i < checked && list; ++i) {
+    const toml::table& t = *list->get(i)->as_table();
+    const Species& sp = s.species[i];
+    const std::string label = fmt::format("species.{}", i);
+    const std::string_view size_key = t.contains("distribution") ? "distribution" : "radius";
+    if (!t.contains(size_key)) {
+      is.error(&t, fmt::format("[{}] radius: missing; give radius or distribution (m)", label));
+      continue;
+    }
+    const double d_max = 2 * radius_bounds(sp.distribution).second;
+    radii.push_back(radius_bounds(sp.distribution).first);
+    radii.push_back(d_max / 2);
+    if (d_max >= s.width)
+      is.error(t.get(size_key), fmt::format("{} = {}: particle diameter {:g} m does not fit in the box; expected a "
+                                            "diameter below [domain] width = {:g} m",
+                                            subject(label, size_key), show(*t.get(size_key)), d_max, s.width));
+    if (column && sp.distribution.kind != "mono")
+      is.error(t.get(size_key), fmt::format("[{}.distribution] kind = \"{}\": [insertion] mode = \"column\" needs a "
+                                            "mono species 0; expected \"mono\"",
+                                            label, sp.distribution.kind));
+    if (!random) continue;
+    if (!t.contains("volume_fraction") && !t.contains("count")) {
+      is.error(&t, fmt::format("[{}] volume_fraction: missing; give volume_fraction or count", label));
+      continue;
+    }
+    const double box = s.width * s.width * s.height, mean = mean_volume(sp.distribution);
+    total += sp.count > 0 ? sp.count * mean / box : sp.volume_fraction;
+    total_at = t.get(sp.count > 0 ? "count" : "volume_fraction");
+    const double expected = sp.count > 0 ? static_cast<double>(sp.count) : sp.volume_fraction * box / mean;
+    if (!(expected <= max_particles))
+      is.error(total_at, fmt::format("[{}] {}: gives {:.3g} particles; expected at most {:.0e} particles per species "
+                                     "(a larger system needs MPI)",
+                                     label, sp.count > 0 ? "count" : "volume_fraction", expected, max_particles));
+  }
+  if (total >= packing_limit)
+    is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box cannot fit; "
+                                   "expected a sum below {} (random close packing)",
+                                   total, packing_limit));
+  else if (total > insertion_warning)
+    is.warn(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} > {}; random insertion "
+                                  "may fail to place every particle",
+                                  total, insertion_warning));
+
+  const double r_min = radii.empty() ? SizeDistribution{}.radius : *std::min_element(radii.begin(), radii.end());
+  const double r_max = radii.empty() ? SizeDistribution{}.radius : *std::max_element(radii.begin(), radii.end());
+  if (!root.at_path("run.output")) s.output = (fs::path("output") / fs::path(is.source).stem()).string();
+  if (s.gap < 0) s.gap = column ? 1e-3 : 1e-3 * r_min;
+  if (s.skin < 0) s.skin = 0.2 * 2 * r_max;
+  if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;
+  if (s.bottom_adhesion < 0) s.bottom_adhesion = s.material.adhesion;
+  if (s.piston_mode != "none") {
+    if (s.piston_start < 0) s.piston_start = s.height;
+    if (s.piston_friction < 0) s.piston_friction = s.material.friction;
+    const toml::table* pt = root.get_as<toml::table>("piston");
+    const toml::node* thickness = pt ? pt->get("filter_thickness") : nullptr;
+    const toml::node* permeability = pt ? pt->get("filter_permeability") : nullptr;
+    if (thickness && pt->contains("filter_resistance")) contradiction(is, *pt, "piston", "filter_resistance", "filter_thickness");
+    if ((thickness != nullptr) != (permeability != nullptr))
+      is.error(thickness ? thickness : permeability,
+               "[piston] filter_thickness and filter_permeability: give both (R_m = h_f/k_f) or neither");
+    else if (thickness && s.filter_permeability > 0)
+      s.filter_resistance = s.filter_thickness / s.filter_permeability;
+    s.filter_thickness = s.filter_permeability = 0;  // resolved into filter_resistance
+    if (s.piston_start <= 2 * r_max)
+      is.error(pt ? pt->get("start_height") : nullptr,
+               fmt::format("[piston] start_height = {:g}: the piston must start above the particles; expected a height "
+                           "above 2 r_max = {:g} m",
+                           s.piston_start, 2 * r_max));
+  }
+  for (std::size_t k = 0; k < s.profile_times.size(); ++k)
+    if (k > 0 && s.profile_times[k] <= s.profile_times[k - 1])
+      is.error(root.at_path("output.profile_times").node(),
+               fmt::format("[output] profile_times: expected increasing times; entry {} ({:g} s) follows {:g} s", k,
+                           s.profile_times[k], s.profile_times[k - 1]));
+}
+
+}  // namespace sedem::loader_detail

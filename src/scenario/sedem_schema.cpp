@@ -1,0 +1,218 @@
+// The sedem schema: one entry per scenario key with its type, unit, range, default and meaning (the key
+// definitions behind the loader, the resolved writer and the parameter reference).
+#include "scenario/sedem_schema.hpp"
+
+#include <string_view>
+
+#include "core/units.hpp"
+
+namespace sedem::loader_detail {
+namespace {
+
+// [fluid] concentration: "domain" (evolving domain average) or a fixed C_KD.
+Field<Scenario> concentration_field() {
+  const Range r = in(0, 0.55);
+  return {.key = "concentration",
+          .type = "string or float",
+          .unit = "1",
+          .range = "\"domain\" or " + r.text(),
+          .meaning = "solids fraction C in Krieger-Dougherty: domain average or a fixed value",
+          .read =
+              [r](const toml::node& n, Scenario& s, const Complain& c) {
+                if (n.value<std::string>() == "domain") return s.fixed_concentration.reset();
+                double v = 0;
+                if (!read_scalar(n, v, r, "1").empty())
+                  return c(n, "", fmt::format("expected \"domain\" or a value in {} (dimensionless)", r.text()));
+                s.fixed_concentration = v;
+              },
+          .write =
+              [](const Scenario& s) {
+                return s.fixed_concentration ? toml_text(*s.fixed_concentration) : toml_text(std::string("domain"));
+              },
+          .reset = [](Scenario& s) { s.fixed_concentration.reset(); }};
+}
+
+// [[species]] radius: shorthand for distribution = { kind = "mono", radius = ... }.
+Field<Species> radius_shorthand() {
+  Field<SizeDistribution> f = field("radius", &SizeDistribution::radius, "m", positive, "");
+  return {.key = "radius",
+          .type = "float",
+          .unit = "m",
+          .range = positive.text(),
+          .meaning = "particle radius; shorthand for distribution = { kind = \"mono\", radius = ... }",
+          .read =
+              [read = f.read](const toml::node& n, Species& sp, const Complain& c) {
+                sp.distribution.kind = "mono";
+                read(n, sp.distribution, c);
+              },
+          .reset = [](Species& sp) { sp.distribution = {}; },
+          .default_text = "none (give radius or distribution)"};
+}
+
+Schema make_schema() {
+  using S = Scenario;
+  using D = SizeDistribution;
+  const auto kind_is = [](std::string_view k) { return [k](const D& d) { return d.kind == k; }; };
+  const auto piston_on = [](const S& s) { return s.piston_mode != "none"; };
+  const std::string_view on_text = "mode = \"darcy\" or \"massive\"";
+  Schema sc;
+  sc.tables = {
+      {"run",
+       {{field("duration", &S::duration, "s", positive, "simulated time"),
+         field("seed", &S::seed, "1", non_negative, "random seed (insertion)"),
+         field("output", &S::output, "output directory").default_note("auto: output/<scenario file stem>")}}},
+      {"domain",
+       {{field("width", &S::width, "m", positive, "box width W; the box is [0,W]^2 x [0,inf)"),
+         field("height", &S::height, "m", positive, "initial suspension height L0 (insertion height)"),
+         choice("lateral", &S::lateral, {"walls", "periodic"}, "side boundaries"),
+         field("side_wall_friction", &S::side_wall_friction, "1", non_negative,
+               "friction coefficient of the side walls; 0 = frictionless (eq. 9)")}}},
+      {"fluid",
+       {{field("density", &S::fluid_density, "kg/m^3", non_negative, "fluid density rho_f"),
+         field("viscosity", &S::viscosity, "Pa s", non_negative, "fluid viscosity mu0"),
+         choice("viscosity_model", &S::viscosity_model, {"krieger-dougherty", "constant"}, "mu(C) (PHYSICS §7)"),
+         concentration_field(),
+         field("concentration_cap", &S::concentration_cap, "1", in(0, 0.6, "()"), "upper bound on C in mu(C)"),
+         field("velocity_z", &S::fluid_velocity_z, "m/s", any_value, "vertical fluid velocity v_l")}}},
+      {"gravity",
+       {{field("g", &S::g, "m/s^2", non_negative, "gravitational acceleration"),
+         field("buoyancy", &S::buoyancy, "weight reduced by the displaced fluid (erratum E2)"),
+         field("tilt", &S::tilt, "rad", Range{-units::pi / 2, units::pi / 2, "[]", "[-pi/2, pi/2]"},
+               "rotation of gravity about the y axis (incline tests)")}}},
+      {"material", {}},
+      {"species", {}},
+      {"insertion",
+       {{choice("mode", &S::insertion_mode, {"random", "file", "column"}, "initial positions (PHYSICS §8, §11)"),
+         field("file", &S::insertion_file, "CSV x,y,z,radius[,species], relative to the scenario file")
+             .when([](const S& s) { return s.insertion_mode == "file"; }, "mode = \"file\"", true)
+             .default_note("none"),
+         field("gap", &S::gap, "m", positive, "random: minimum surface gap g_min; column: gap g0")
+             .default_note("auto: 1e-3 r_min (random, file), 1e-3 m (column)"),
+         field("count", &S::column_count, "1", in(1, 1e6, "[]"), "column: number of particles"),
+         field("max_attempts", &S::max_attempts, "1", in(1, inf, "[)"), "random: total rejection attempts")}}},
+      {"contact",
+       {{choice("hertz", &S::hertz, {"standard", "paper"}, "Hertz stiffness; \"paper\" is sqrt(2) stiffer (E1)"),
+         field("switch_band", &S::switch_band, "1", non_negative, "loading/unloading dead band v_h/v_t; 0 = literal"),
+         field("chatter_guard", &S::chatter_guard, "1", non_negative,
+               "dead band at least this times the kick (1-B) f_el dt/m* of one switch (5 brings softened beds to rest); 0 = off"),
+         field("tangential_damping", &S::tangential_damping, "1", non_negative, "tangential damping ratio zeta_t"),
+         choice("friction_model", &S::friction_model, {"spring", "regularized"}, "friction law (PHYSICS §6)"),
+         field("regularization_velocity", &S::regularization_velocity, "m/s", positive,
+               "v_eps of the regularized friction law")}}},
+      {"walls",
+       {{field("bottom_friction", &S::bottom_friction, "1", non_negative, "friction coefficient at the floor")
+             .default_note("auto: [material] friction"),
+         field("bottom_adhesion", &S::bottom_adhesion, "N/m", non_negative, "K_ad at the floor")
+             .default_note("auto: [material] adhesion"),
+         field("rigid", &S::rigid_walls, "rigid walls: E*_wall = E/(1-nu^2)")}}},
+      {"time_step",
+       {{choice("mode", &S::dt_mode, {"adaptive", "fixed"}, "time step control (PHYSICS §9)"),
+         field("value", &S::dt_value, "s", positive, "the fixed time step")
+             .when([](const S& s) { return s.dt_mode == "fixed"; }, "mode = \"fixed\"", true)
+             .default_note("none"),
+         field("collision_fraction", &S::collision_fraction, "1", in(0, 1, "(]"), "k_c: dt_coll = k_c t_c"),
+         field("stiffness_fraction", &S::stiffness_fraction, "1", in(0, 1.4, "(]"), "c_s of dt_stat"),
+         field("drag_fraction", &S::drag_fraction, "1", in(0, 1, "(]"), "dt_drag / tau_min"),
+         field("max_growth", &S::max_growth, "1", in(0, 1), "largest relative rise of dt per step"),
+         field("exact_drag", &S::exact_drag, "exact exponential drag update")}}},
+      {"neighbor", {{field("skin", &S::skin, "m", positive, "Verlet skin").default_note("auto: 0.2 d_max")}}},
+      {"output",
+       {{field("timeseries_interval", &S::timeseries_interval, "s", positive, "time-series sampling interval"),
+         field("snapshot_interval", &S::snapshot_interval, "s", non_negative, "snapshot interval; 0 = first and last"),
+         field("track", &S::track, "1", non_negative, "ids of particles whose trajectories are written"),
+         field("track_interval", &S::track_interval, "s", positive, "trajectory sampling interval"),
+         field("progress_interval", &S::progress_interval, "s", positive,
+               "wall-clock seconds between progress lines"),
+         field("checkpoint_interval", &S::checkpoint_interval, "s", positive,
+               "wall-clock seconds between checkpoints (also written at the end and on SIGINT/SIGTERM)"),
+         field("max_overlap", &S::max_overlap, "1", positive,
+               "fault: stop when an overlap exceeds this fraction of the smaller radius"),
+         field("profile_times", &S::profile_times, "s", non_negative,
+               "times of the profiles (profiles/profile_<t>.csv); one is also written at the end"),
+         field("profile_bins", &S::profile_bins, "1", in(1, 1e5), "slabs of a profile over the packing height")}}},
+      {"piston",
+       {{choice("mode", &S::piston_mode, {"none", "darcy", "massive"},
+                "piston at constant pressure (PHYSICS §8): none, massless Darcy law, or with mass"),
+         field("pressure", &S::piston_pressure, "Pa", non_negative, "piston pressure P_press").when(piston_on, on_text),
+         field("outlet_pressure", &S::outlet_pressure, "Pa", any_value, "pressure P0 below the filter")
+             .when(piston_on, on_text),
+         field("start_height", &S::piston_start, "m", positive, "initial piston height z_p(0)")
+             .when(piston_on, on_text)
+             .default_note("auto: [domain] height"),
+         field("filter_resistance", &S::filter_resistance, "1/m", non_negative,
+               "filter resistance R_m = h_f/k_f; excludes filter_thickness").when(piston_on, on_text),
+         field("filter_thickness", &S::filter_thickness, "m", positive,
+               "filter thickness h_f (with filter_permeability: R_m = h_f/k_f)")
+             .when([](const S& s) { return s.piston_mode != "none" && s.filter_thickness > 0; }, on_text)
+             .default_note("none"),
+         field("filter_permeability", &S::filter_permeability, "m^2", positive, "filter permeability k_f")
+             .when([](const S& s) { return s.piston_mode != "none" && s.filter_thickness > 0; }, on_text)
+             .default_note("none"),
+         field("friction", &S::piston_friction, "1", non_negative, "friction coefficient of the piston face")
+             .when(piston_on, on_text)
+             .default_note("auto: [material] friction"),
+         field("mass", &S::piston_mass, "kg", positive, "piston mass M_p")
+             .when([](const S& s) { return s.piston_mode == "massive"; }, "mode = \"massive\"", true)
+             .default_note("none"),
+         field("cake_interval", &S::cake_interval, "1", in(1, 1e9), "steps between updates of the cake in R_tot")
+             .when(piston_on, on_text)}}},
+  };
+  sc.material = {
+      {field("density", &Material::density, "kg/m^3", positive, "particle density rho_p"),
+       field("youngs_modulus", &Material::youngs_modulus, "Pa", positive, "Young's modulus E"),
+       field("poisson_ratio", &Material::poisson_ratio, "1", in(0, 0.5, "[)"), "Poisson's ratio nu"),
+       field("restitution_energy", &Material::restitution_energy, "1", in(0, 1, "(]"),
+             "energy restitution B per collision (eq. 3)"),
+       field("friction", &Material::friction, "1", non_negative, "generalized friction coefficient k_fr"),
+       field("adhesion", &Material::adhesion, "N/m", non_negative, "adhesion coefficient K_ad; F_ad = K_ad R_ad")
+           .written_if([](const Material& m) { return !m.dlvo; })},
+      {{"dlvo", "table: DLVO parameters; adhesion is computed from them (PHYSICS §5); excludes adhesion"}}};
+  sc.dlvo = {{
+      field("hamaker", &DlvoParams::hamaker, "J", positive, "Hamaker constant A"),
+      field("separation", &DlvoParams::separation, "m", positive, "contact separation H0"),
+      field("valence", &DlvoParams::valence, "1", positive, "ion valence z (symmetric z:z electrolyte)"),
+      field("surface_potential", &DlvoParams::surface_potential, "V", any_value, "surface potential psi0"),
+      field("temperature", &DlvoParams::temperature, "K", positive, "temperature T"),
+      field("salt_concentration", &DlvoParams::salt_concentration, "mol/L", positive, "salt concentration c"),
+      field("permittivity", &DlvoParams::permittivity, "1", positive, "relative permittivity eps"),
+      choice("form", &DlvoParams::form, {"consistent", "literal"}, "consistent Derjaguin form or eq. (4) as printed"),
+  }};
+  sc.species = {
+      {field("name", &Species::name, "species name (CSV species column, output)").default_note("auto: species<i>"),
+       radius_shorthand(),
+       field("volume_fraction", &Species::volume_fraction, "1", in(0, packing_limit, "()"),
+             "solids fraction of the box W^2 L0; excludes count")
+           .written_if([](const Species& sp) { return sp.count == 0 && sp.volume_fraction > 0; })
+           .default_note("none (random: give it or count)"),
+       field("count", &Species::count, "1", in(1, inf, "[)"), "number of particles; excludes volume_fraction")
+           .written_if([](const Species& sp) { return sp.count > 0; })
+           .default_note("none (random: give it or volume_fraction)")},
+      {{"distribution", "inline table: size distribution (keys below); excludes radius"},
+       {"material", "inline table: any [material] key, overriding the global material for this species"}}};
+  sc.distribution = {{
+      choice("kind", &D::kind, {"mono", "discrete", "lognormal"}, "size distribution"),
+      field("radius", &D::radius, "m", positive, "radius of every particle")
+          .when(kind_is("mono"), "kind = \"mono\"", true),
+      field("radii", &D::radii, "m", positive, "the radii").when(kind_is("discrete"), "kind = \"discrete\"", true),
+      field("fractions", &D::fractions, "1", in(0, 1), "volume fraction of each radius, summing to 1")
+          .when(kind_is("discrete"), "kind = \"discrete\"", true),
+      field("median", &D::median, "m", positive, "median radius")
+          .when(kind_is("lognormal"), "kind = \"lognormal\"", true),
+      field("sigma_ln", &D::sigma_ln, "1", non_negative, "standard deviation of ln r")
+          .when(kind_is("lognormal"), "kind = \"lognormal\""),
+      field("min_factor", &D::min_factor, "1", in(0, 1, "(]"), "lower truncation / median")
+          .when(kind_is("lognormal"), "kind = \"lognormal\""),
+      field("max_factor", &D::max_factor, "1", in(1, inf, "[)"), "upper truncation / median")
+          .when(kind_is("lognormal"), "kind = \"lognormal\""),
+  }};
+  return sc;
+}
+
+}  // namespace
+
+const Schema& schema() {
+  static const Schema sc = make_schema();
+  return sc;
+}
+
+}  // namespace sedem::loader_detail

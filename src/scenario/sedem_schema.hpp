@@ -1,0 +1,26 @@
+// The sedem schema: the key table of every scenario table ([run] ... [piston], [material], [material.dlvo],
+// [[species]] and its distribution), built once; read by the loader, the resolve rules and the writers.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "scenario/scenario.hpp"
+#include "scenario/schema_engine.hpp"
+
+namespace sedem::loader_detail {
+
+constexpr double packing_limit = 0.64;       // random close packing: a larger solids fraction cannot be inserted [1]
+
+struct Schema {
+  std::vector<std::pair<std::string, TableSchema<Scenario>>> tables;  // file order; material, species have their own
+  TableSchema<Material> material;
+  TableSchema<DlvoParams> dlvo;
+  TableSchema<Species> species;
+  TableSchema<SizeDistribution> distribution;
+};
+
+// The schema, built on first use.
+const Schema& schema();
+
+}  // namespace sedem::loader_detail
