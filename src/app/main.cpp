@@ -11,16 +11,13 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "app/check.hpp"
+#include "app/mpi_run.hpp"
 #include "app/runner.hpp"
 #include "app/sweep.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
-#if SEDEM_HAVE_MPI
-#include <mpi.h>
-
-#include "parallel/mpi/domain.hpp"
-#endif
 
 namespace {
 
@@ -170,20 +167,4 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-#if SEDEM_HAVE_MPI
-  // MPI only under mpirun: a plain `sedem` stays a serial program (no MPI start-up).
-  if (sedem::parallel::launched_with_mpi()) {
-    int provided = 0, rank = 0, ranks = 1;
-    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);  // OpenMP threads never call MPI
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-    const int rc = sedem_main(argc, argv, rank, ranks);
-    // A failure on one rank may leave the others in a collective: end them all with its status.
-    if (ranks > 1 && rc != 0 && rc != sedem::app::kInterruptedStatus) MPI_Abort(MPI_COMM_WORLD, rc);
-    MPI_Finalize();
-    return rc;
-  }
-#endif
-  return sedem_main(argc, argv, 0, 1);
-}
+int main(int argc, char** argv) { return sedem::app::run_processes(argc, argv, sedem_main); }

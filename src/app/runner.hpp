@@ -1,4 +1,5 @@
-// The main job: run a scenario to its end, writing the time series, tracks, snapshots, final state and summary.
+// The main job: run a scenario to its end, writing the time series, tracks, snapshots, final state and summary
+// (src/app/run_loop.cpp; outputs.cpp writes the files, mpi_run.cpp spreads a run over MPI ranks).
 #pragma once
 #include <filesystem>
 #include <optional>
@@ -27,13 +28,5 @@ int run_scenario(const Scenario& scenario, const RunOptions& options);
 // Continues the run in `dir` from its checkpoint.h5, to the scenario's duration or to `until` (extending a
 // finished run). Bitwise identical to an uninterrupted run; the time series and snapshots continue seamlessly.
 int resume_run(const std::filesystem::path& dir, std::optional<double> until, const RunOptions& options);
-
-// Whether this process is one of several ranks of an MPI run (MPI initialised by main with more than one rank),
-// and whether it is rank 0 (true in serial runs).
-bool distributed();
-bool is_root();
-
-// Prints the quantities of `sedem check`: N per species, C, t0, v_St, contact time, dt estimate, steps, wall time.
-void print_check(const Scenario& scenario);
 
 }  // namespace sedem::app

@@ -1,0 +1,41 @@
+// Checkpoint assembly from the run's state and progress, and the System rebuilt from a checkpoint on resume.
+#include "app/checkpointing.hpp"
+
+#include <utility>
+
+#include "io/atomic_file.hpp"
+#include "scenario/loader.hpp"
+
+namespace sedem::app {
+namespace fs = std::filesystem;
+
+std::string resolved_toml(const Scenario& scenario, const fs::path& dir) {
+  Scenario resolved = scenario;
+  resolved.output = dir.string();  // where this run actually went
+  return to_resolved_toml(resolved);
+}
+
+void write_resolved_scenario(const Scenario& scenario, const fs::path& dir) {
+  io::write_file_atomic(dir / "scenario.resolved.toml", resolved_toml(scenario, dir));
+}
+
+void write_checkpoint(const fs::path& dir, const Scenario& scenario, const io::RunProgress& progress,
+                      const System& sys) {
+  io::write_checkpoint(dir / "checkpoint.h5", {resolved_toml(scenario, dir), progress, sys.state()});
+}
+
+System restore_system(const Scenario& scenario, const io::Checkpoint& c) {
+  Particles p;
+  p.resize(c.system.particles.size());
+  p.x = c.system.particles.x;
+  p.y = c.system.particles.y;
+  p.z = c.system.particles.z;
+  p.radius = c.system.particles.radius;
+  p.id = c.system.particles.id;
+  p.species = c.system.particles.species;
+  System sys(scenario, std::move(p));
+  sys.restore(c.system);
+  return sys;
+}
+
+}  // namespace sedem::app

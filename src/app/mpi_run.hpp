@@ -1,0 +1,52 @@
+// The app's MPI layer, the one place of its `#if SEDEM_HAVE_MPI`: MPI start-up for main, the MPI world, where a run
+// steps (Engine), the loop of the ranks other than 0, and the choice between a distributed and a serial run.
+#pragma once
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "app/runner.hpp"
+#include "integrate/system.hpp"
+#include "io/checkpoint.hpp"
+#include "scenario/scenario.hpp"
+
+namespace sedem::parallel {
+class MpiDomain;
+}
+
+namespace sedem::app {
+
+// Runs command_line(argc, argv, rank, ranks): under mpirun with MPI initialised around it (a failure on one of
+// several ranks aborts them all with its status), otherwise as the one process of a serial program (0, 1).
+using CommandLine = int (*)(int argc, char** argv, int rank, int ranks);
+int run_processes(int argc, char** argv, CommandLine command_line);
+
+// Whether this process is one of several ranks of an MPI run (MPI initialised by main with more than one rank),
+// and whether it is rank 0 (true in serial runs).
+bool distributed();
+bool is_root();
+
+// Run-control decisions of a step, taken together by all ranks of a distributed run.
+enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4 };
+
+// Where a run steps: its own System (serial), or this rank's share of it under an MPI decomposition. In the latter
+// case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output or a checkpoint is due.
+struct Engine {
+  System* local = nullptr;               // null: the RunLoop's System steps
+  parallel::MpiDomain* domain = nullptr;  // null: a serial run
+  // Flags decided before a step (rank 0: outputs and checkpoints; any rank: a stop signal) ...
+  void propose(int flags) const;
+  // ... and, after it, as all ranks agreed on them.
+  int agreed(int flags) const;
+  // Refreshes `view` with the whole distributed state (collective); nothing in a serial run.
+  void sync(System& view) const;
+  int ranks() const;  // 1 in a serial run
+  // At the end of a run (collective): summary.json's block on the ranks; null in a serial run.
+  nlohmann::ordered_json rank_summary(double imbalance) const;
+};
+
+// Runs `full` (the whole system, on every rank) over the ranks of MPI_COMM_WORLD, or serially without MPI.
+int run_system(const Scenario& scenario, const std::filesystem::path& dir, const RunOptions& options, System full,
+               const io::RunProgress* resume_from);
+
+}  // namespace sedem::app

@@ -1,0 +1,297 @@
+// The run loop (stepping, output scheduling, checkpoint timing, stop signals, the progress line) and the entry
+// points `sedem run` and `sedem resume`.
+#include "app/run_loop.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "app/checkpointing.hpp"
+#include "app/fault_monitor.hpp"
+#include "app/outputs.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
+#include "io/vtk.hpp"
+#include "scenario/insertion.hpp"
+#include "scenario/loader.hpp"
+
+namespace sedem::app {
+namespace fs = std::filesystem;
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// The run loop and its outputs, for a fresh run and for a resumed one.
+class RunLoop {
+ public:
+  RunLoop(const Scenario& scenario, fs::path dir, const RunOptions& options, System system,
+          const io::RunProgress* resume_from, Engine engine = {})
+      : s_(scenario),
+        dir_(std::move(dir)),
+        options_(options),
+        sys_(std::move(system)),
+        timeseries_(resume_from ? io::AtomicStream(dir_ / "timeseries.csv", resume_from->timeseries_bytes)
+                                : io::AtomicStream(dir_ / "timeseries.csv")),
+        tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes)
+                            : io::AtomicStream(dir_ / "tracks.csv")),
+        pvd_(dir_ / "snapshots.pvd"),
+        faults_(scenario, sys_),
+        columns_(timeseries_columns(scenario)),
+        t0_(reference_time(scenario, sys_.particles())),
+        engine_(engine),
+        live_(engine.local ? engine.local : &sys_) {
+    tracked_ = tracked_slots(s_, sys_.particles());
+    // Profiles at times already passed were written before the checkpoint.
+    while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
+    if (resume_from) {
+      progress_ = *resume_from;
+      for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
+      pvd_.write();
+    } else {
+      timeseries_.write(io::csv_header(columns_));
+      tracks_.write(tracks_header());
+      emit(false);
+      if (s_.snapshot_interval <= 0) snapshot(sys_.contact_summary());  // the first snapshot is at t = 0
+    }
+  }
+
+  // Runs to the scenario's duration. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM.
+  int run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double wall_before = progress_.wall_seconds;
+    auto wall_now = [&] {
+      return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    };
+    const StopSignals previous = catch_stop_signals();
+    System& live = *live_;  // the stepping system (this rank's share in a distributed run)
+    const std::size_t n = sys_.particles().size();
+    const std::int64_t steps_before = live.steps();
+    auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
+    std::int64_t last_steps = live.steps();
+    double last_time = live.time();
+    int status = 0;
+    while (live.time() < s_.duration) {
+      // Decided before the step, for the time it will reach (time + dt is exactly what step() adds), so that a
+      // distributed run agrees on them within the step's own reduction.
+      const double t = live.time() + live.dt();
+      auto now = std::chrono::steady_clock::now();
+      int flags = 0;
+      if (t >= progress_.next_series || (!tracked_.empty() && t >= progress_.next_track) ||
+          (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
+          (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
+        flags |= kOutputDue;
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) flags |= kCheckpointDue;
+      if (stop_signal() != 0) flags |= kStopDue;
+      engine_.propose(flags);
+      live.step();
+      check_time_step(live);
+      flags = engine_.agreed(flags);
+      now = std::chrono::steady_clock::now();
+      if (flags != 0) engine_.sync(sys_);
+      if (flags & kOutputDue) emit(false);
+      if (flags & kStopDue) {
+        checkpoint(wall_now());
+        fmt::print(stderr, "sedem: {} at t = {:.6g} s (step {}): checkpoint written; continue with `sedem resume {}`\n",
+                   stop_signal() == SIGINT ? "interrupted" : "terminated", sys_.time(), sys_.steps(), dir_.string());
+        status = kInterruptedStatus;
+        break;
+      }
+      if (flags & kCheckpointDue) {
+        checkpoint(wall_now());
+        last_checkpoint = now;
+      }
+      const double since = std::chrono::duration<double>(now - last_progress).count();
+      if (!options_.quiet && since >= s_.progress_interval) {
+        const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
+        const double sim_rate = (live.time() - last_time) / since;
+        const double eta = sim_rate > 0 ? (s_.duration - live.time()) / sim_rate : std::numeric_limits<double>::infinity();
+        fmt::print(stderr,
+                   "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
+                   "ETA {}{}\n",
+                   live.time(), s_.duration, 100 * live.time() / s_.duration, live.dt(), steps_per_s,
+                   steps_per_s * static_cast<double>(n), format_duration(eta),
+                   live.has_piston() ? fmt::format("  piston z = {:.4g} mm, {} contacts", 1e3 * live.piston().position,
+                                                   live.piston().contacts)
+                                     : std::string());
+        last_progress = now;
+        last_steps = live.steps();
+        last_time = live.time();
+      }
+    }
+    release_stop_signals(previous);
+    if (status != 0) return status;
+    engine_.sync(sys_);
+    rank_summary_ = engine_.rank_summary(options_.imbalance);
+    // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
+    // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten).
+    checkpoint(wall_now());
+    finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
+    return 0;
+  }
+
+ private:
+  void snapshot(const ContactSummary& c) {
+    const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", progress_.snapshot_index++);
+    write_snapshot(dir_ / name, sys_, c);
+    pvd_.add(sys_.time(), name);
+    progress_.pvd_times.push_back(sys_.time());
+    progress_.pvd_files.push_back(name);
+    pvd_.write();
+  }
+
+  void emit(bool final) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double t = sys_.time();
+    const bool series_due = (final && t > progress_.last_series_time) || t >= progress_.next_series;
+    const bool snapshot_due = final || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
+    const bool profile_now = final || profile_due();
+    if (series_due || snapshot_due || profile_now) {
+      const ContactSummary c = sys_.contact_summary();
+      faults_.check(sys_, c);
+      if (profile_now) {
+        write_profile(dir_, s_, sys_, c);
+        while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= t) ++next_profile_;
+      }
+      if (series_due) {
+        timeseries_.write(io::csv_row(timeseries_row(s_, t0_, sys_, c)));
+        progress_.last_series_time = t;
+        while (progress_.next_series <= t) progress_.next_series += s_.timeseries_interval;
+      }
+      if (snapshot_due) {
+        snapshot(c);
+        if (s_.snapshot_interval > 0)
+          while (progress_.next_snapshot <= t) progress_.next_snapshot += s_.snapshot_interval;
+      }
+    }
+    if (!tracked_.empty() && t >= progress_.next_track) {
+      const Particles& p = sys_.particles();
+      for (std::size_t i : tracked_) tracks_.write(track_row(t, p, i));
+      while (progress_.next_track <= t) progress_.next_track += s_.track_interval;
+    }
+    progress_.output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  void checkpoint(double wall_seconds) {
+    timeseries_.sync();
+    tracks_.sync();
+    progress_.timeseries_bytes = timeseries_.size();
+    progress_.tracks_bytes = tracks_.size();
+    progress_.wall_seconds = wall_seconds;
+    write_checkpoint(dir_, s_, progress_, sys_);
+  }
+
+  // wall: of the whole run, resumed sessions included; the throughput is that of this session.
+  void finish(double wall, std::int64_t session_steps, double session_wall) {
+    emit(true);
+    const ContactSummary final_contacts = sys_.contact_summary();
+    write_particles_csv(dir_ / "particles_final.csv", sys_, final_contacts);
+    timeseries_.commit();
+    tracks_.commit();
+    const std::size_t n = sys_.particles().size();
+    const double rate = write_summary(dir_, s_, sys_, live_->phase_times(),
+                                      {wall, session_steps, session_wall, progress_.output_seconds}, columns_,
+                                      timeseries_row(s_, t0_, sys_, final_contacts), rank_summary_);
+    const int ranks = engine_.ranks();
+    if (!options_.quiet)
+      fmt::print(stderr,
+                 "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
+                 "{}); results in {}\n",
+                 n, sys_.steps(), sys_.time(), wall, rate,
+                 ranks > 1 ? fmt::format("{} ranks x {} threads", ranks, omp_get_max_threads())
+                           : fmt::format("{} threads", omp_get_max_threads()),
+                 dir_.string());
+  }
+
+  bool profile_due() const {
+    return next_profile_ < s_.profile_times.size() && sys_.time() >= s_.profile_times[next_profile_];
+  }
+
+  Scenario s_;
+  fs::path dir_;
+  RunOptions options_;
+  System sys_;
+  io::AtomicStream timeseries_, tracks_;
+  io::PvdSeries pvd_;
+  FaultMonitor faults_;
+  io::RunProgress progress_;
+  std::vector<std::size_t> tracked_;
+  std::vector<std::string> columns_;
+  double t0_;
+  Engine engine_;
+  System* live_;
+  nlohmann::ordered_json rank_summary_;  // summary.json's block on the ranks of a distributed run
+  std::size_t next_profile_ = 0;
+};
+
+}  // namespace
+
+StopSignals catch_stop_signals() {
+  g_stop_signal = 0;
+  const SignalHandler old_int = std::signal(SIGINT, on_stop_signal);
+  const SignalHandler old_term = std::signal(SIGTERM, on_stop_signal);
+  return {old_int, old_term};
+}
+
+int stop_signal() { return g_stop_signal; }
+
+void release_stop_signals(const StopSignals& previous) {
+  std::signal(SIGINT, previous.old_int);
+  std::signal(SIGTERM, previous.old_term);
+}
+
+int run_loop(const Scenario& scenario, const fs::path& dir, const RunOptions& options, System system,
+             const io::RunProgress* resume_from, const Engine& engine) {
+  RunLoop loop(scenario, dir, options, std::move(system), resume_from, engine);
+  return loop.run();
+}
+
+int run_scenario(const Scenario& scenario, const RunOptions& options) {
+  const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
+  const bool root = is_root();  // in a distributed run only rank 0 touches the output directory
+  const bool replace = root ? check_output(dir, options.force) : false;
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
+  tracked_slots(scenario, initial);                // likewise
+  System system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
+  if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
+  if (replace) fs::remove_all(dir);
+  std::error_code ec;
+  fs::create_directories(dir / "snapshots", ec);
+  if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
+  write_resolved_scenario(scenario, dir);  // also proves it is writable
+  return run_system(scenario, dir, options, std::move(system), nullptr);
+}
+
+int resume_run(const fs::path& dir, std::optional<double> until, const RunOptions& options) {
+  const fs::path file = dir / "checkpoint.h5";
+  if (!fs::exists(file))
+    throw InputError(fmt::format("{}: no checkpoint.h5 here; `sedem resume` continues a run that `sedem run` started",
+                                 dir.string()));
+  const io::Checkpoint c = io::read_checkpoint(file);
+  Scenario scenario = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
+  if (until) {
+    if (*until <= c.system.time)
+      throw InputError(fmt::format("--until {:g}: expected a time after the checkpoint's t = {:.6g} s", *until,
+                                   c.system.time));
+    scenario.duration = *until;
+  } else if (c.system.time >= scenario.duration) {
+    throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it", dir.string(),
+                                 c.system.time));
+  }
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  System sys = restore_system(scenario, c);
+  if (until && is_root()) write_resolved_scenario(scenario, dir);  // the resolved scenario records the new duration
+  return run_system(scenario, dir, options, std::move(sys), &c.progress);
+}
+
+}  // namespace sedem::app
