@@ -2,12 +2,8 @@
 // ranks other than 0 (`follow`), and run_system's choice between a distributed and a serial run.
 #include "app/mpi_run.hpp"
 
-#include <cmath>
-
-#include <fmt/format.h>
-
+#include "app/fault_monitor.hpp"
 #include "app/run_loop.hpp"
-#include "core/error.hpp"
 #if SEDEM_HAVE_MPI
 #include <mpi.h>
 
@@ -40,9 +36,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   while (local.time() < s.duration) {
     domain.set_control(stop_signal() != 0 ? kStopDue : 0);
     local.step();
-    if (!std::isfinite(local.dt()) || local.dt() <= 0)
-      throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s",
-                                     local.steps(), local.time(), local.dt()));
+    check_time_step(local);
     const int flags = domain.control();
     if (flags != 0) domain.gather(local);
     if (flags & kStopDue) {

@@ -13,7 +13,6 @@
 #include "analysis/diagnostics.hpp"
 #include "analysis/stress.hpp"
 #include "core/error.hpp"
-#include "core/units.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/vtk.hpp"
@@ -187,25 +186,20 @@ std::string track_row(double t, const Particles& p, std::size_t i) {
 
 void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
+  const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
   std::string text = "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double r = p.radius[i];
-    const double pressure = c.elastic_sum[i] / (4 * units::pi * r * r);  // paper p_i (§10)
+  for (std::size_t i = 0; i < p.size(); ++i)
     text += fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i],
-                        p.species[i], r, p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i], pressure);
-  }
+                        p.species[i], p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i],
+                        pressure[i]);
   io::write_file_atomic(path, text);
 }
 
 void write_snapshot(const fs::path& path, const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
-  io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, {}};
+  io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, analysis::particle_pressure(p, c.elastic_sum)};
   contacts.values.reserve(p.size());
-  pressure.values.reserve(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    contacts.values.push_back(c.contacts[i]);
-    pressure.values.push_back(c.elastic_sum[i] / (4 * units::pi * p.radius[i] * p.radius[i]));
-  }
+  for (std::size_t i = 0; i < p.size(); ++i) contacts.values.push_back(c.contacts[i]);
   io::write_vtp(path, p, {contacts, pressure});
 }
 
