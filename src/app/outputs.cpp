@@ -1,5 +1,5 @@
-// The writers of a run's files (timeseries.csv, profiles, tracks, snapshots, particles_final.csv, summary.json)
-// and the policy for the output directory.
+// The writers of a run's files (timeseries.csv rows from one column table, profiles, tracks, snapshots,
+// particles_final.csv, summary.json) and the policy for the output directory.
 #include "app/outputs.hpp"
 
 #include <omp.h>
@@ -10,7 +10,6 @@
 
 #include <fmt/format.h>
 
-#include "analysis/diagnostics.hpp"
 #include "analysis/stress.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -21,6 +20,19 @@
 namespace sedem::app {
 namespace fs = std::filesystem;
 namespace {
+
+// t0 = 9 mu0 L0 / (2 r_ref^2 drho g), r_ref the largest radius (§10); NaN without settling.
+double reference_time(const Scenario& s, const Particles& p) {
+  double r_ref = 0, density = s.material.density;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.radius[i] > r_ref) {
+      r_ref = p.radius[i];
+      if (!s.species.empty()) density = s.species[static_cast<std::size_t>(p.species[i])].material.density;
+    }
+  const double drho = s.buoyancy ? density - s.fluid_density : density;
+  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
+  return std::isfinite(t0) && t0 > 0 ? t0 : std::numeric_limits<double>::quiet_NaN();
+}
 
 double top_of_particles(const Particles& p) {
   double top = 0;
@@ -44,15 +56,8 @@ analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
   return analysis::compute_diagnostics(p, c.contacts, c.pairs, settings);
 }
 
-const std::vector<std::string> kTimeseriesColumns = {
-    "time", "dt", "steps", "kinetic_energy", "max_speed", "contacts", "wall_contacts", "mean_coordination",
-    "floor_force", "max_overlap_ratio", "neighbor_builds",
-    // §10 diagnostics
-    "sediment_height", "paper_layer_height", "suspension_interface", "porosity_bulk", "porosity_full", "clusters",
-    "mean_cluster_size", "largest_cluster", "segregation_index", "time_over_t0", "height_over_L0"};
-const std::vector<std::string> kPistonColumns = {
-    "piston_position", "piston_velocity", "piston_contacts", "piston_particle_pressure", "pressure_drop",
-    "cake_height", "cake_porosity", "filtrate_volume"};
+// The piston's particle pressure P_part = F_part / S [Pa].
+double particle_pressure_on_piston(const System& sys) { return sys.piston().particle_force / sys.piston_area(); }
 
 }  // namespace
 
@@ -91,56 +96,71 @@ std::string format_duration(double seconds) {
   return fmt::format("{:.1f} days", seconds / 86400);
 }
 
-std::vector<std::string> timeseries_columns(const Scenario& s) {
-  std::vector<std::string> columns = kTimeseriesColumns;
-  if (s.piston_mode != "none") columns.insert(columns.end(), kPistonColumns.begin(), kPistonColumns.end());
-  return columns;
+const std::vector<SeriesColumn>& series_table() {
+  using X = const SeriesSample&;
+  static const std::vector<SeriesColumn> table = {
+      {"time", "s", false, [](X x) { return x.system.time(); }},
+      {"dt", "s", false, [](X x) { return x.system.dt(); }},
+      {"steps", "1", false, [](X x) { return static_cast<double>(x.system.steps()); }},
+      {"kinetic_energy", "J", false, [](X x) { return x.system.kinetic_energy(); }},
+      {"max_speed", "m/s", false, [](X x) { return x.system.max_speed(); }},
+      {"contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.pair_contacts); }},
+      {"wall_contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.wall_contacts); }},
+      {"mean_coordination", "1", false,
+       [](X x) {
+         const double n = static_cast<double>(std::max<std::size_t>(1, x.system.particles().size()));
+         return (2.0 * static_cast<double>(x.contacts.pair_contacts) + static_cast<double>(x.contacts.wall_contacts)) /
+                n;
+       }},
+      {"floor_force", "N", false, [](X x) { return x.contacts.floor_force; }},
+      {"max_overlap_ratio", "1", false, [](X x) { return x.contacts.max_overlap_ratio; }},
+      {"neighbor_builds", "1", false, [](X x) { return static_cast<double>(x.system.neighbor_builds()); }},
+      // §10 diagnostics
+      {"sediment_height", "m", false, [](X x) { return x.diagnostics.sediment_height; }},
+      {"paper_layer_height", "m", false, [](X x) { return x.diagnostics.paper_layer_height; }},
+      {"suspension_interface", "m", false, [](X x) { return x.diagnostics.suspension_interface; }},
+      {"porosity_bulk", "1", false, [](X x) { return x.diagnostics.porosity_bulk; }},
+      {"porosity_full", "1", false, [](X x) { return x.diagnostics.porosity_full; }},
+      {"clusters", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.count); }},
+      {"mean_cluster_size", "1", false, [](X x) { return x.diagnostics.clusters.mean_size; }},
+      {"largest_cluster", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.largest); }},
+      {"segregation_index", "1", false, [](X x) { return x.diagnostics.segregation_index; }},
+      {"time_over_t0", "1", false, [](X x) { return x.system.time() / x.t0; }},
+      {"height_over_L0", "1", false, [](X x) { return x.diagnostics.sediment_height / x.scenario.height; }},
+      // the piston (§8)
+      {"piston_position", "m", true, [](X x) { return x.system.piston().position; }},
+      {"piston_velocity", "m/s", true, [](X x) { return x.system.piston().velocity; }},
+      {"piston_contacts", "1", true, [](X x) { return static_cast<double>(x.system.piston().contacts); }},
+      {"piston_particle_pressure", "Pa", true, [](X x) { return particle_pressure_on_piston(x.system); }},
+      {"pressure_drop", "Pa", true,
+       [](X x) {
+         return x.scenario.piston_pressure - x.scenario.outlet_pressure - particle_pressure_on_piston(x.system);
+       }},
+      {"cake_height", "m", true, [](X x) { return x.system.piston().cake_height; }},
+      {"cake_porosity", "1", true, [](X x) { return x.system.piston().cake_porosity; }},
+      {"filtrate_volume", "m^3/m^2", true, [](X x) { return x.scenario.piston_start - x.system.piston().position; }},
+  };
+  return table;
 }
 
-double reference_time(const Scenario& s, const Particles& p) {
-  double r_ref = 0, density = s.material.density;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.radius[i] > r_ref) {
-      r_ref = p.radius[i];
-      if (!s.species.empty()) density = s.species[static_cast<std::size_t>(p.species[i])].material.density;
-    }
-  const double drho = s.buoyancy ? density - s.fluid_density : density;
-  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
-  return std::isfinite(t0) && t0 > 0 ? t0 : std::numeric_limits<double>::quiet_NaN();
+TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0_(reference_time(s, p)) {
+  const bool piston = s.piston_mode != "none";
+  for (const SeriesColumn& column : series_table())
+    if (piston || !column.piston_only) columns_.push_back(&column);
 }
 
-std::vector<double> timeseries_row(const Scenario& s, double t0, const System& sys, const ContactSummary& c) {
-  const double n = static_cast<double>(std::max<std::size_t>(1, sys.particles().size()));
+std::string TimeSeriesColumns::header() const {
+  std::vector<std::string> names;
+  for (const SeriesColumn* column : columns_) names.emplace_back(column->name);
+  return io::csv_header(names);
+}
+
+std::vector<double> TimeSeriesColumns::values(const Scenario& s, const System& sys, const ContactSummary& c) const {
   const analysis::Diagnostics d = diagnostics(sys, c);
-  std::vector<double> row = {sys.time(),
-          sys.dt(),
-          static_cast<double>(sys.steps()),
-          sys.kinetic_energy(),
-          sys.max_speed(),
-          static_cast<double>(c.pair_contacts),
-          static_cast<double>(c.wall_contacts),
-          (2.0 * static_cast<double>(c.pair_contacts) + static_cast<double>(c.wall_contacts)) / n,
-          c.floor_force,
-          c.max_overlap_ratio,
-          static_cast<double>(sys.neighbor_builds()),
-          d.sediment_height,
-          d.paper_layer_height,
-          d.suspension_interface,
-          d.porosity_bulk,
-          d.porosity_full,
-          static_cast<double>(d.clusters.count),
-          d.clusters.mean_size,
-          static_cast<double>(d.clusters.largest),
-          d.segregation_index,
-          sys.time() / t0,
-          d.sediment_height / s.height};
-  if (sys.has_piston()) {
-    const PistonState& ps = sys.piston();
-    const double p_part = ps.particle_force / sys.piston_area();
-    row.insert(row.end(), {ps.position, ps.velocity, static_cast<double>(ps.contacts), p_part,
-                           s.piston_pressure - s.outlet_pressure - p_part, ps.cake_height, ps.cake_porosity,
-                           s.piston_start - ps.position});
-  }
+  const SeriesSample sample{s, sys, c, d, t0_};
+  std::vector<double> row;
+  row.reserve(columns_.size());
+  for (const SeriesColumn* column : columns_) row.push_back(column->value(sample));
   return row;
 }
 
@@ -204,7 +224,7 @@ void write_snapshot(const fs::path& path, const System& sys, const ContactSummar
 }
 
 double write_summary(const fs::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
-                     const RunTimes& times, const std::vector<std::string>& columns, const std::vector<double>& final_values,
+                     const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
                      const nlohmann::ordered_json& mpi) {
   const std::size_t n = sys.particles().size();
   nlohmann::ordered_json j;
@@ -231,7 +251,7 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
                         {"integration", phases.integration},
                         {"output", times.output_seconds}};
   nlohmann::ordered_json fin;
-  for (std::size_t k = 0; k < columns.size(); ++k) fin[columns[k]] = final_values[k];
+  for (std::size_t k = 0; k < series.columns().size(); ++k) fin[series.columns()[k]->name] = final_values[k];
   j["final"] = fin;
   j["concentration"] = sys.concentration();
   j["viscosity"] = sys.viscosity();

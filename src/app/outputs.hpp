@@ -1,5 +1,5 @@
-// The files a run writes: the output-directory policy, timeseries.csv (its rows also give summary.json's final
-// values), profiles, tracks, VTP snapshots, particles_final.csv and summary.json.
+// The files a run writes: the output-directory policy, the time-series table (timeseries.csv and summary.json's
+// final values), profiles, tracks, VTP snapshots, particles_final.csv and summary.json.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/diagnostics.hpp"
 #include "core/particles.hpp"
 #include "integrate/system.hpp"
 #include "scenario/scenario.hpp"
@@ -25,14 +26,39 @@ std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p);
 // Human-readable duration: "42 s", "3.5 min", "2.1 h", "4.0 days"; "unknown" when not finite.
 std::string format_duration(double seconds);
 
-// The columns of timeseries.csv for the scenario (the piston's only with a piston).
-std::vector<std::string> timeseries_columns(const Scenario& s);
+// What the value of a time-series column is computed from: one state of the run.
+struct SeriesSample {
+  const Scenario& scenario;
+  const System& system;
+  const ContactSummary& contacts;
+  const analysis::Diagnostics& diagnostics;  // of system and contacts (§10)
+  double t0;                                 // the reference time t0 [s]; NaN without settling
+};
 
-// t0 = 9 mu0 L0 / (2 r_ref^2 drho g), r_ref the largest radius (§10); NaN without settling.
-double reference_time(const Scenario& s, const Particles& p);
+// One column of timeseries.csv: its name (the header), its unit, and its value at a sample.
+struct SeriesColumn {
+  const char* name;
+  const char* unit;
+  bool piston_only;  // only in runs with a piston
+  double (*value)(const SeriesSample&);
+};
 
-// One row of timeseries.csv, in the order of timeseries_columns.
-std::vector<double> timeseries_row(const Scenario& s, double t0, const System& sys, const ContactSummary& c);
+// Every column, in file order.
+const std::vector<SeriesColumn>& series_table();
+
+// The columns of one scenario's timeseries.csv, and its header and rows.
+class TimeSeriesColumns {
+ public:
+  // t0 from the largest particle of `p` (§10).
+  TimeSeriesColumns(const Scenario& s, const Particles& p);
+  const std::vector<const SeriesColumn*>& columns() const { return columns_; }
+  std::string header() const;
+  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c) const;
+
+ private:
+  std::vector<const SeriesColumn*> columns_;
+  double t0_;
+};
 
 // profiles/profile_<t>.csv: per slab of the packing's height, the concentration (all and per species), the paper's
 // layer pressure averaged over the particles with centres in the slab, and the slab stress sigma_zz (§10).
@@ -60,7 +86,7 @@ struct RunTimes {
 // of the time-series columns, C and mu. `mpi`: the block of a distributed run (null: none). Returns the throughput
 // in particle-steps/s.
 double write_summary(const std::filesystem::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
-                     const RunTimes& times, const std::vector<std::string>& columns, const std::vector<double>& final_values,
+                     const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
                      const nlohmann::ordered_json& mpi);
 
 }  // namespace sedem::app

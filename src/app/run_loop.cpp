@@ -46,8 +46,7 @@ class RunLoop {
                             : io::AtomicStream(dir_ / "tracks.csv")),
         pvd_(dir_ / "snapshots.pvd"),
         faults_(scenario, sys_),
-        columns_(timeseries_columns(scenario)),
-        t0_(reference_time(scenario, sys_.particles())),
+        series_(scenario, sys_.particles()),
         engine_(engine),
         live_(engine.local ? engine.local : &sys_) {
     tracked_ = tracked_slots(s_, sys_.particles());
@@ -58,7 +57,7 @@ class RunLoop {
       for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
       pvd_.write();
     } else {
-      timeseries_.write(io::csv_header(columns_));
+      timeseries_.write(series_.header());
       tracks_.write(tracks_header());
       emit(false);
       if (s_.snapshot_interval <= 0) snapshot(sys_.contact_summary());  // the first snapshot is at t = 0
@@ -163,7 +162,7 @@ class RunLoop {
         while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= t) ++next_profile_;
       }
       if (series_due) {
-        timeseries_.write(io::csv_row(timeseries_row(s_, t0_, sys_, c)));
+        timeseries_.write(io::csv_row(series_.values(s_, sys_, c)));
         progress_.last_series_time = t;
         while (progress_.next_series <= t) progress_.next_series += s_.timeseries_interval;
       }
@@ -199,8 +198,8 @@ class RunLoop {
     tracks_.commit();
     const std::size_t n = sys_.particles().size();
     const double rate = write_summary(dir_, s_, sys_, live_->phase_times(),
-                                      {wall, session_steps, session_wall, progress_.output_seconds}, columns_,
-                                      timeseries_row(s_, t0_, sys_, final_contacts), rank_summary_);
+                                      {wall, session_steps, session_wall, progress_.output_seconds}, series_,
+                                      series_.values(s_, sys_, final_contacts), rank_summary_);
     const int ranks = engine_.ranks();
     if (!options_.quiet)
       fmt::print(stderr,
@@ -225,8 +224,7 @@ class RunLoop {
   FaultMonitor faults_;
   io::RunProgress progress_;
   std::vector<std::size_t> tracked_;
-  std::vector<std::string> columns_;
-  double t0_;
+  TimeSeriesColumns series_;
   Engine engine_;
   System* live_;
   nlohmann::ordered_json rank_summary_;  // summary.json's block on the ranks of a distributed run
