@@ -1,0 +1,262 @@
+// The writers of a run's files (timeseries.csv rows from one column table, profiles, tracks, snapshots,
+// particles_final.csv, summary.json) and the policy for the output directory.
+#include "app/outputs.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "analysis/stress.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
+#include "io/vtk.hpp"
+#include "physics/body/drag.hpp"
+
+namespace sedem::app {
+namespace fs = std::filesystem;
+namespace {
+
+// t0 = 9 mu0 L0 / (2 r_ref^2 drho g), r_ref the largest radius (§10); NaN without settling.
+double reference_time(const Scenario& s, const Particles& p) {
+  double r_ref = 0, density = s.material.density;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.radius[i] > r_ref) {
+      r_ref = p.radius[i];
+      if (!s.species.empty()) density = s.species[static_cast<std::size_t>(p.species[i])].material.density;
+    }
+  const double drho = s.buoyancy ? density - s.fluid_density : density;
+  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
+  return std::isfinite(t0) && t0 > 0 ? t0 : std::numeric_limits<double>::quiet_NaN();
+}
+
+double top_of_particles(const Particles& p) {
+  double top = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
+  return top;
+}
+
+double largest_radius(const Particles& p) {
+  double r = 0;
+  for (double x : p.radius) r = std::max(r, x);
+  return r;
+}
+
+analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  const analysis::DiagnosticSettings settings{.width = sys.box().width,
+                                              .periodic = sys.box().periodic,
+                                              .diameter = 2 * largest_radius(p),
+                                              .c_star = 0.3,
+                                              .z_max = top_of_particles(p) + 2 * largest_radius(p)};  // a slab above the top
+  return analysis::compute_diagnostics(p, c.contacts, c.pairs, settings);
+}
+
+// The piston's particle pressure P_part = F_part / S [Pa].
+double particle_pressure_on_piston(const System& sys) { return sys.piston().particle_force / sys.piston_area(); }
+
+}  // namespace
+
+bool check_output(const fs::path& dir, bool force) {
+  if (!fs::exists(dir)) return false;
+  if (!fs::is_directory(dir)) throw InputError(fmt::format("--output {}: exists and is not a directory", dir.string()));
+  if (fs::is_empty(dir)) return false;
+  const bool is_run = fs::exists(dir / "scenario.resolved.toml");
+  if (!is_run)
+    throw InputError(fmt::format("--output {}: directory is not empty and holds no sedem run; choose another "
+                                 "directory",
+                                 dir.string()));
+  if (!force)
+    throw InputError(fmt::format("--output {}: holds a finished or partial run; pass --force to replace it",
+                                 dir.string()));
+  return true;
+}
+
+std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p) {
+  std::vector<std::size_t> slots;
+  for (std::int64_t id : s.track) {
+    const auto it = std::find(p.id.begin(), p.id.end(), id);
+    if (it == p.id.end())
+      throw InputError(fmt::format("{}: [output] track = {}: no particle has this id (ids are 0..{})", s.source_file,
+                                   id, p.id.empty() ? 0 : p.id.size() - 1));
+    slots.push_back(static_cast<std::size_t>(it - p.id.begin()));
+  }
+  return slots;
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds)) return "unknown";
+  if (seconds < 120) return fmt::format("{:.0f} s", seconds);
+  if (seconds < 7200) return fmt::format("{:.1f} min", seconds / 60);
+  if (seconds < 172800) return fmt::format("{:.1f} h", seconds / 3600);
+  return fmt::format("{:.1f} days", seconds / 86400);
+}
+
+const std::vector<SeriesColumn>& series_table() {
+  using X = const SeriesSample&;
+  static const std::vector<SeriesColumn> table = {
+      {"time", "s", false, [](X x) { return x.system.time(); }},
+      {"dt", "s", false, [](X x) { return x.system.dt(); }},
+      {"steps", "1", false, [](X x) { return static_cast<double>(x.system.steps()); }},
+      {"kinetic_energy", "J", false, [](X x) { return x.system.kinetic_energy(); }},
+      {"max_speed", "m/s", false, [](X x) { return x.system.max_speed(); }},
+      {"contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.pair_contacts); }},
+      {"wall_contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.wall_contacts); }},
+      {"mean_coordination", "1", false,
+       [](X x) {
+         const double n = static_cast<double>(std::max<std::size_t>(1, x.system.particles().size()));
+         return (2.0 * static_cast<double>(x.contacts.pair_contacts) + static_cast<double>(x.contacts.wall_contacts)) /
+                n;
+       }},
+      {"floor_force", "N", false, [](X x) { return x.contacts.floor_force; }},
+      {"max_overlap_ratio", "1", false, [](X x) { return x.contacts.max_overlap_ratio; }},
+      {"neighbor_builds", "1", false, [](X x) { return static_cast<double>(x.system.neighbor_builds()); }},
+      // §10 diagnostics
+      {"sediment_height", "m", false, [](X x) { return x.diagnostics.sediment_height; }},
+      {"paper_layer_height", "m", false, [](X x) { return x.diagnostics.paper_layer_height; }},
+      {"suspension_interface", "m", false, [](X x) { return x.diagnostics.suspension_interface; }},
+      {"porosity_bulk", "1", false, [](X x) { return x.diagnostics.porosity_bulk; }},
+      {"porosity_full", "1", false, [](X x) { return x.diagnostics.porosity_full; }},
+      {"clusters", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.count); }},
+      {"mean_cluster_size", "1", false, [](X x) { return x.diagnostics.clusters.mean_size; }},
+      {"largest_cluster", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.largest); }},
+      {"segregation_index", "1", false, [](X x) { return x.diagnostics.segregation_index; }},
+      {"time_over_t0", "1", false, [](X x) { return x.system.time() / x.t0; }},
+      {"height_over_L0", "1", false, [](X x) { return x.diagnostics.sediment_height / x.scenario.height; }},
+      // the piston (§8)
+      {"piston_position", "m", true, [](X x) { return x.system.piston().position; }},
+      {"piston_velocity", "m/s", true, [](X x) { return x.system.piston().velocity; }},
+      {"piston_contacts", "1", true, [](X x) { return static_cast<double>(x.system.piston().contacts); }},
+      {"piston_particle_pressure", "Pa", true, [](X x) { return particle_pressure_on_piston(x.system); }},
+      {"pressure_drop", "Pa", true,
+       [](X x) {
+         return x.scenario.piston_pressure - x.scenario.outlet_pressure - particle_pressure_on_piston(x.system);
+       }},
+      {"cake_height", "m", true, [](X x) { return x.system.piston().cake_height; }},
+      {"cake_porosity", "1", true, [](X x) { return x.system.piston().cake_porosity; }},
+      {"filtrate_volume", "m^3/m^2", true, [](X x) { return x.scenario.piston_start - x.system.piston().position; }},
+  };
+  return table;
+}
+
+TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0_(reference_time(s, p)) {
+  const bool piston = s.piston_mode != "none";
+  for (const SeriesColumn& column : series_table())
+    if (piston || !column.piston_only) columns_.push_back(&column);
+}
+
+std::string TimeSeriesColumns::header() const {
+  std::vector<std::string> names;
+  for (const SeriesColumn* column : columns_) names.emplace_back(column->name);
+  return io::csv_header(names);
+}
+
+std::vector<double> TimeSeriesColumns::values(const Scenario& s, const System& sys, const ContactSummary& c) const {
+  const analysis::Diagnostics d = diagnostics(sys, c);
+  const SeriesSample sample{s, sys, c, d, t0_};
+  std::vector<double> row;
+  row.reserve(columns_.size());
+  for (const SeriesColumn* column : columns_) row.push_back(column->value(sample));
+  return row;
+}
+
+void write_profile(const fs::path& dir, const Scenario& s, const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  const double top = sys.has_piston() ? std::min(sys.piston().position, top_of_particles(p)) : top_of_particles(p);
+  const auto bins = static_cast<std::size_t>(s.profile_bins);
+  const double bin = top > 0 ? top / static_cast<double>(bins) : 1.0;
+  const int ns = static_cast<int>(std::max<std::size_t>(1, s.species.size()));
+  const analysis::Profile profile = analysis::concentration_profile(p, sys.box().width, bin, bins, ns);
+  const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);
+  std::vector<double> pressure_sum(bins, 0.0), members(bins, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.z[i] < 0 || p.z[i] >= top) continue;
+    const auto k = std::min(bins - 1, static_cast<std::size_t>(p.z[i] / bin));
+    pressure_sum[k] += pressure[i];
+    members[k] += 1;
+  }
+  const std::vector<double> sigma = analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
+  std::vector<std::string> header = {"z", "concentration"};
+  for (int k = 0; k < ns; ++k)
+    header.push_back("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name));
+  header.insert(header.end(), {"pressure", "sigma_zz"});
+  std::string text = io::csv_header(header);
+  for (std::size_t k = 0; k < bins; ++k) {
+    std::vector<double> row = {profile.z[k], profile.concentration[k]};
+    for (int a = 0; a < ns; ++a) row.push_back(profile.by_species[a][k]);
+    row.push_back(members[k] > 0 ? pressure_sum[k] / members[k] : 0.0);
+    row.push_back(k < sigma.size() ? sigma[k] : 0.0);
+    text += io::csv_row(row);
+  }
+  std::error_code ec;
+  fs::create_directories(dir / "profiles", ec);
+  io::write_file_atomic(dir / "profiles" / fmt::format("profile_{:.6f}.csv", sys.time()), text);
+}
+
+std::string tracks_header() { return "time,id,x,y,z,vx,vy,vz\n"; }
+
+std::string track_row(double t, const Particles& p, std::size_t i) {
+  return io::csv_row(std::vector<double>{t, static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i],
+                                         p.vz[i]});
+}
+
+void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
+  std::string text = "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    text += fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i],
+                        p.species[i], p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i],
+                        pressure[i]);
+  io::write_file_atomic(path, text);
+}
+
+void write_snapshot(const fs::path& path, const System& sys, const ContactSummary& c) {
+  const Particles& p = sys.particles();
+  io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, analysis::particle_pressure(p, c.elastic_sum)};
+  contacts.values.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) contacts.values.push_back(c.contacts[i]);
+  io::write_vtp(path, p, {contacts, pressure});
+}
+
+double write_summary(const fs::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
+                     const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
+                     const nlohmann::ordered_json& mpi) {
+  const std::size_t n = sys.particles().size();
+  nlohmann::ordered_json j;
+  j["sedem_version"] = SEDEM_VERSION;
+  j["commit"] = SEDEM_COMMIT;
+  j["compiler"] = SEDEM_COMPILER;
+  j["scenario"] = s.source_file;
+  j["particles"] = n;
+  j["threads"] = omp_get_max_threads();
+  if (!mpi.is_null()) j["mpi"] = mpi;
+  j["steps"] = sys.steps();
+  j["simulated_time"] = sys.time();
+  j["mean_dt"] = sys.steps() > 0 ? sys.time() / static_cast<double>(sys.steps()) : 0.0;
+  j["wall_seconds"] = times.wall;
+  j["session_steps"] = times.session_steps;
+  j["session_wall_seconds"] = times.session_wall;
+  const double rate = times.session_wall > 0
+                          ? static_cast<double>(times.session_steps) * static_cast<double>(n) / times.session_wall
+                          : 0.0;
+  j["particle_steps_per_second"] = rate;
+  j["neighbor_builds"] = sys.neighbor_builds();
+  j["phase_seconds"] = {{"neighbors", phases.neighbors},
+                        {"forces", phases.forces},
+                        {"integration", phases.integration},
+                        {"output", times.output_seconds}};
+  nlohmann::ordered_json fin;
+  for (std::size_t k = 0; k < series.columns().size(); ++k) fin[series.columns()[k]->name] = final_values[k];
+  j["final"] = fin;
+  j["concentration"] = sys.concentration();
+  j["viscosity"] = sys.viscosity();
+  io::write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+  return rate;
+}
+
+}  // namespace sedem::app

@@ -1,0 +1,92 @@
+// The files a run writes: the output-directory policy, the time-series table (timeseries.csv and summary.json's
+// final values), profiles, tracks, VTP snapshots, particles_final.csv and summary.json.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/diagnostics.hpp"
+#include "core/particles.hpp"
+#include "integrate/system.hpp"
+#include "scenario/scenario.hpp"
+
+namespace sedem::app {
+
+// Refuses a directory that holds something other than a sedem run, or a run unless --force. Returns whether an
+// old run must be removed (done only once the new input has been fully validated).
+bool check_output(const std::filesystem::path& dir, bool force);
+
+// Slots of the particles named by [output] track; InputError if an id does not exist.
+std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p);
+
+// Human-readable duration: "42 s", "3.5 min", "2.1 h", "4.0 days"; "unknown" when not finite.
+std::string format_duration(double seconds);
+
+// What the value of a time-series column is computed from: one state of the run.
+struct SeriesSample {
+  const Scenario& scenario;
+  const System& system;
+  const ContactSummary& contacts;
+  const analysis::Diagnostics& diagnostics;  // of system and contacts (§10)
+  double t0;                                 // the reference time t0 [s]; NaN without settling
+};
+
+// One column of timeseries.csv: its name (the header), its unit, and its value at a sample.
+struct SeriesColumn {
+  const char* name;
+  const char* unit;
+  bool piston_only;  // only in runs with a piston
+  double (*value)(const SeriesSample&);
+};
+
+// Every column, in file order.
+const std::vector<SeriesColumn>& series_table();
+
+// The columns of one scenario's timeseries.csv, and its header and rows.
+class TimeSeriesColumns {
+ public:
+  // t0 from the largest particle of `p` (§10).
+  TimeSeriesColumns(const Scenario& s, const Particles& p);
+  const std::vector<const SeriesColumn*>& columns() const { return columns_; }
+  std::string header() const;
+  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c) const;
+
+ private:
+  std::vector<const SeriesColumn*> columns_;
+  double t0_;
+};
+
+// profiles/profile_<t>.csv: per slab of the packing's height, the concentration (all and per species), the paper's
+// layer pressure averaged over the particles with centres in the slab, and the slab stress sigma_zz (§10).
+void write_profile(const std::filesystem::path& dir, const Scenario& s, const System& sys, const ContactSummary& c);
+
+// tracks.csv: its header, and the row of the particle in `slot` at time t.
+std::string tracks_header();
+std::string track_row(double t, const Particles& p, std::size_t slot);
+
+// particles_final.csv: id, species, radius, position, velocity, contacts and the paper's pressure p_i.
+void write_particles_csv(const std::filesystem::path& path, const System& sys, const ContactSummary& c);
+
+// A VTP snapshot of the particles with their contacts and pressure p_i.
+void write_snapshot(const std::filesystem::path& path, const System& sys, const ContactSummary& c);
+
+// What summary.json reports of the run besides the system's state.
+struct RunTimes {
+  double wall = 0;                 // of the whole run, resumed sessions included [s]
+  std::int64_t session_steps = 0;  // steps of this session
+  double session_wall = 0;         // wall time of this session [s]
+  double output_seconds = 0;       // spent writing outputs, all sessions [s]
+};
+
+// summary.json: build, sizes, steps, times and throughput (that of this session), phase times, the final values
+// of the time-series columns, C and mu. `mpi`: the block of a distributed run (null: none). Returns the throughput
+// in particle-steps/s.
+double write_summary(const std::filesystem::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
+                     const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
+                     const nlohmann::ordered_json& mpi);
+
+}  // namespace sedem::app
