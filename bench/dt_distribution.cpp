@@ -39,13 +39,13 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
-#include "scenario/build_system.hpp"
 #include "core/error.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
 
@@ -75,7 +75,8 @@ struct ContactType {
 
 class Analyzer {
  public:
-  Analyzer(const Scenario& s, const System& sys, CostModel cost, int lmax) : s_(s), sys_(sys), cost_(cost), lmax_(lmax) {}
+  Analyzer(const Scenario& s, const System& sys, CostModel cost, int lmax)
+      : s_(s), sys_(sys), cost_(cost), lmax_(lmax) {}
 
   void sample(std::FILE* hist, std::FILE* summary) {
     const Particles& p = sys_.particles();
@@ -106,7 +107,7 @@ class Analyzer {
     });
 
     std::vector<double> dt(n), speeds(n), accels(n);
-    std::vector<int> criterion(n);          // the binding one: 0 collision, 1 stiffness, 2 drag, 3 motion
+    std::vector<int> criterion(n);  // the binding one: 0 collision, 1 stiffness, 2 drag, 3 motion
     std::array<std::int64_t, 4> binding{};
     const bool side_walls = s_.lateral != "periodic";
     for (std::size_t i = 0; i < n; ++i) {
@@ -140,8 +141,7 @@ class Analyzer {
       };
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::uint32_t j = list.neighbors[k];
-        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box),
-                     dz = p.z[i] - p.z[j];
+        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box), dz = p.z[i] - p.z[j];
         const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
         if (!(dist > 0)) continue;
         // The relative speed bounds the approach speed whatever the normal turns to within the step.
@@ -150,10 +150,16 @@ class Analyzer {
         collide(std::sqrt(ux * ux + uy * uy + uz * uz), std::sqrt(bx * bx + by * by + bz * bz), pair_type(i, j));
       }
       // Planes within the skin: bottom (normal +z) and, with side walls, x = 0, W and y = 0, W.
-      struct Plane { int wall; double dist, nx, ny, nz; };
+      struct Plane {
+        int wall;
+        double dist, nx, ny, nz;
+      };
       const double w = box.width;
-      const Plane planes[5] = {{kBottom, p.z[i], 0, 0, 1},      {kXLow, p.x[i], 1, 0, 0}, {kXHigh, w - p.x[i], -1, 0, 0},
-                               {kYLow, p.y[i], 0, 1, 0},         {kYHigh, w - p.y[i], 0, -1, 0}};
+      const Plane planes[5] = {{kBottom, p.z[i], 0, 0, 1},
+                               {kXLow, p.x[i], 1, 0, 0},
+                               {kXHigh, w - p.x[i], -1, 0, 0},
+                               {kYLow, p.y[i], 0, 1, 0},
+                               {kYHigh, w - p.y[i], 0, -1, 0}};
       for (int q = 0; q < (side_walls ? 5 : 1); ++q) {
         const Plane& pl = planes[q];
         if (pl.dist >= r + skin) continue;
@@ -163,8 +169,9 @@ class Analyzer {
       }
       dt[i] = std::min(bound, collision);
       if (!(dt[i] > 0) && warned_++ < 5)
-        fmt::print(stderr, "dt_distribution: particle {} at t = {:g} s: dt_i = {:g} (collision {:g}, stiffness {:g} from "
-                           "sum k = {:g}, drag {:g}, motion {:g}), z = {:g}, |v| = {:g}, |a| = {:g}\n",
+        fmt::print(stderr,
+                   "dt_distribution: particle {} at t = {:g} s: dt_i = {:g} (collision {:g}, stiffness {:g} from "
+                   "sum k = {:g}, drag {:g}, motion {:g}), z = {:g}, |v| = {:g}, |a| = {:g}\n",
                    i, sys_.time(), dt[i], collision, stiffness, stiff[i], drag, motion, p.z[i], speed, accel);
       const double crit[4] = {collision, stiffness, drag, motion};
       criterion[i] = static_cast<int>(std::min_element(crit, crit + 4) - crit);
@@ -200,8 +207,7 @@ class Analyzer {
       for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
         const std::uint32_t j = list.neighbors[k];
         if (j <= i) continue;  // each pair once
-        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box),
-                     dz = p.z[i] - p.z[j];
+        const double dx = wrap_delta(p.x[i] - p.x[j], box), dy = wrap_delta(p.y[i] - p.y[j], box), dz = p.z[i] - p.z[j];
         const double touch = p.radius[i] + p.radius[j];
         const bool in_contact = dx * dx + dy * dy + dz * dz < touch * touch;
         const double per_eval = cost_.entry + (in_contact ? cost_.contact : 0.0);
@@ -227,7 +233,8 @@ class Analyzer {
         wall_work += cost_.indirect * wall_count[i] * cost_.contact / (dt0 * std::ldexp(1.0, level[i]));
     }
     const double single_cost = (static_cast<double>(n) * cost_.particle + single_pairs + walls);
-    const double sync_work = cost_.sync / dt0, block_work = cost_.block * static_cast<double>(n) / (dt0 * std::ldexp(1.0, top));
+    const double sync_work = cost_.sync / dt0,
+                 block_work = cost_.block * static_cast<double>(n) / (dt0 * std::ldexp(1.0, top));
     const double multi_cost = sum_h_particles + pair_work + wall_work + mixed_work + sync_work + block_work;
     const double nn = static_cast<double>(n);
     double zmean = 0, dt_sorted_median;
@@ -249,22 +256,26 @@ class Analyzer {
     static const char* names[4] = {"collision", "stiffness", "drag", "motion"};
     for (const auto& [key, counts] : histogram)
       fmt::print(hist, "{:.9g},{},{},{},{}\n", sys_.time(), key.first, names[key.second], counts.first, counts.second);
-    fmt::print(summary,
-               "{:.9g},{},{},{:.6g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-               "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-               "{:.6g},{:.6g}\n",
-               sys_.time(), sys_.steps(), n, dt_engine, dt0, dt_sorted_median, pair_contacts, wall_contacts,
-               in_contact_particles, binding[0], binding[1], binding[2], binding[3], top, pairs, mixed, zmean,
-               nn / dt_engine, nn / dt0, ideal, blocked, single_cost / dt_engine, single_cost / dt0, multi_cost,
-               static_cast<double>(mixed_touching), ideal_by[0], ideal_by[1], ideal_by[2], dt_min_by[0], dt_min_by[1],
-               dt_min_by[2], v_median, a_median, a_max, (sum_h_particles + pair_work + wall_work) / cost_.indirect,
-               mixed_work, sync_work, block_work, cost_.indirect);
+    fmt::print(
+        summary,
+        "{:.9g},{},{},{:.6g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+        "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+        "{:.6g},{:.6g}\n",
+        sys_.time(), sys_.steps(), n, dt_engine, dt0, dt_sorted_median, pair_contacts, wall_contacts,
+        in_contact_particles, binding[0], binding[1], binding[2], binding[3], top, pairs, mixed, zmean, nn / dt_engine,
+        nn / dt0, ideal, blocked, single_cost / dt_engine, single_cost / dt0, multi_cost,
+        static_cast<double>(mixed_touching), ideal_by[0], ideal_by[1], ideal_by[2], dt_min_by[0], dt_min_by[1],
+        dt_min_by[2], v_median, a_median, a_max, (sum_h_particles + pair_work + wall_work) / cost_.indirect, mixed_work,
+        sync_work, block_work, cost_.indirect);
     std::fflush(hist);
     std::fflush(summary);
     last_ = {nn / dt0 / ideal, nn / dt0 / blocked, single_cost / dt0 / multi_cost, top};
   }
 
-  struct Last { double ideal, blocked, realistic; int top; };
+  struct Last {
+    double ideal, blocked, realistic;
+    int top;
+  };
   Last last() const { return last_; }
 
   static const char* summary_header() {
@@ -287,9 +298,9 @@ class Analyzer {
     const Material &a = material(p.species[i]), &b = material(p.species[j]);
     const double r_eff = physics::effective_radius(p.radius[i], p.radius[j]);
     ContactType t;
-    t.k_hertz = physics::hertz_stiffness(physics::effective_youngs(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus,
-                                                                   b.poisson_ratio),
-                                         r_eff, s_.hertz == "paper");
+    t.k_hertz = physics::hertz_stiffness(
+        physics::effective_youngs(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus, b.poisson_ratio), r_eff,
+        s_.hertz == "paper");
     if (mix(a.friction, b.friction) > 0)
       t.k_shear = 8 * physics::effective_shear(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus, b.poisson_ratio) *
                   std::sqrt(r_eff);
@@ -302,7 +313,8 @@ class Analyzer {
     const Material& a = material(p.species[i]);
     const double e = a.youngs_modulus, nu = a.poisson_ratio, r = p.radius[i];
     const double e_eff = s_.rigid_walls ? e / (1 - nu * nu) : physics::effective_youngs(e, nu, e, nu);
-    const double g8 = s_.rigid_walls ? 8 * physics::shear_modulus(e, nu) / (2 - nu) : 8 * physics::effective_shear(e, nu, e, nu);
+    const double g8 =
+        s_.rigid_walls ? 8 * physics::shear_modulus(e, nu) / (2 - nu) : 8 * physics::effective_shear(e, nu, e, nu);
     const double friction = wall == kBottom ? s_.bottom_friction : wall <= kYHigh ? s_.side_wall_friction : a.friction;
     ContactType t;
     t.k_hertz = physics::hertz_stiffness(e_eff, r, s_.hertz == "paper");
@@ -364,8 +376,9 @@ int main(int argc, char** argv) {
         analyzer.sample(hist, summary);
         const auto l = analyzer.last();
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        fmt::print(stderr, "dt_distribution: t = {:.4g} s  dt = {:.3g} s  speed-up ideal {:.3g}  blocked {:.3g}  "
-                           "realistic {:.3g}  top level {}  ({:.0f} s wall)\n",
+        fmt::print(stderr,
+                   "dt_distribution: t = {:.4g} s  dt = {:.3g} s  speed-up ideal {:.3g}  blocked {:.3g}  "
+                   "realistic {:.3g}  top level {}  ({:.0f} s wall)\n",
                    sys.time(), sys.dt(), l.ideal, l.blocked, l.realistic, l.top, wall);
         while (next <= sys.time()) next += interval;
       }
@@ -375,7 +388,8 @@ int main(int argc, char** argv) {
     }
     std::fclose(hist);
     std::fclose(summary);
-    fmt::print(stderr, "dt_distribution: wrote {}_hist.csv and {}_summary.csv ({} steps)\n", prefix, prefix, sys.steps());
+    fmt::print(stderr, "dt_distribution: wrote {}_hist.csv and {}_summary.csv ({} steps)\n", prefix, prefix,
+               sys.steps());
     return 0;
   } catch (const std::exception& e) {
     fmt::print(stderr, "dt_distribution: {}\n", e.what());

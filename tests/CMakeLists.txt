@@ -1,27 +1,37 @@
-# Test suite. Every tests/**/*.cpp except tests/slow/, tests/mpi/ and tests/fuzz/ goes into sedem_tests (labels unit,
-# validation, app); tests/mpi/*.cpp goes into sedem_mpi_tests (label mpi, only with SEDEM_MPI=ON; in `make test`);
-# tests/slow/*.cpp goes into sedem_slow_tests (label slow, run by `make test-slow`); tests/fuzz/ holds the libFuzzer
-# targets (own main, built only with SEDEM_FUZZ=ON by `make fuzz`).
+# Test suite: one executable per folder, labelled by its folder (a new folder must be added here, or CMake stops).
+#   unit/ -> sedem_unit_tests (label unit); io/, scenario/ -> labels unit plus io / scenario;
+#   validation/ (PHYSICS.md §14 checks, label validation); app/ (the sedem binary end to end, label app);
+#   mpi/ (label mpi, only with SEDEM_MPI=ON; in `make test`); slow/ (label slow, run by `make test-slow`);
+#   fuzz/ holds the libFuzzer targets (own main, built only with SEDEM_FUZZ=ON by `make fuzz`);
+#   regression/ holds scripts (compare_outputs.sh), no test executable.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB_RECURSE SEDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER SEDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/(slow|fuzz|mpi)/.*")
-file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
+set(SEDEM_TEST_FOLDERS unit io scenario validation app)
+set(SEDEM_TEST_LABELS_unit unit)
+set(SEDEM_TEST_LABELS_io unit io)
+set(SEDEM_TEST_LABELS_scenario unit scenario)
+set(SEDEM_TEST_LABELS_validation validation)
+set(SEDEM_TEST_LABELS_app app)
+file(GLOB SEDEM_ALL_TEST_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+foreach(source ${SEDEM_ALL_TEST_SOURCES})
+  get_filename_component(folder ${source} DIRECTORY)
+  if(NOT folder IN_LIST SEDEM_TEST_FOLDERS AND NOT folder MATCHES "^(slow|mpi|fuzz)$")
+    message(FATAL_ERROR "tests/${source}: the folder tests/${folder} has no test executable and label; add it to "
+                        "SEDEM_TEST_FOLDERS in tests/CMakeLists.txt")
+  endif()
+endforeach()
 
-add_executable(sedem_tests ${SEDEM_TEST_SOURCES})
-target_link_libraries(sedem_tests PRIVATE sedem_lib GTest::gtest GTest::gtest_main)
-target_compile_definitions(sedem_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                               SEDEM_BINARY="$<TARGET_FILE:sedem>")
-add_dependencies(sedem_tests sedem)
-# Labels by suite: validation (PHYSICS.md §14 checks), app (the sedem binary end to end), unit (the rest).
-set(SEDEM_VALIDATION_SUITES "Validation.*:Dynamics.*:Static.*:Piston.*:Studies.*")
-set(SEDEM_APP_SUITES "Cli.*:Resume.*:Faults.*:BadInputCli.*:Readme.*:Sweep.*")
-gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_VALIDATION_SUITES}" PROPERTIES LABELS "validation"
-                     DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(sedem_tests TEST_FILTER "${SEDEM_APP_SUITES}" PROPERTIES LABELS "app" DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(sedem_tests TEST_FILTER "-${SEDEM_VALIDATION_SUITES}:${SEDEM_APP_SUITES}" PROPERTIES LABELS "unit"
-                     DISCOVERY_TIMEOUT 60)
+foreach(folder ${SEDEM_TEST_FOLDERS})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  add_executable(sedem_${folder}_tests ${sources})
+  target_link_libraries(sedem_${folder}_tests PRIVATE sedem_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(sedem_${folder}_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                           SEDEM_BINARY="$<TARGET_FILE:sedem>")
+  add_dependencies(sedem_${folder}_tests sedem)
+  gtest_discover_tests(sedem_${folder}_tests PROPERTIES LABELS "${SEDEM_TEST_LABELS_${folder}}" DISCOVERY_TIMEOUT 60)
+endforeach()
+file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(SEDEM_SLOW_SOURCES)
   add_executable(sedem_slow_tests ${SEDEM_SLOW_SOURCES})

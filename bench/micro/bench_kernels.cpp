@@ -7,10 +7,10 @@
 
 #include <filesystem>
 
-#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
 #include "io/csv.hpp"
 #include "physics/contact/contact_law.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "validation/checks.hpp"
 

@@ -44,8 +44,8 @@ double corner_edge_part(double a, double b, double c, double depth) {
   const double t_asin = std::atan2(e, b * s_b + c * s_c);
   const double mixed = b * s_c + c * s_b;
   const double t_alg = mixed > 0 ? depth * (b * b - c * c) / mixed : 0.0;  // = b s_c - c s_b
-  const double tan_part = a * depth / (s_c + c);                         // a^2 (u_rim - u_corner) = a (s_c - c)
-  const double angle = std::atan2(tan_part, a * a + c * s_c);            // theta_rim - theta_corner
+  const double tan_part = a * depth / (s_c + c);                           // a^2 (u_rim - u_corner) = a (s_c - c)
+  const double angle = std::atan2(tan_part, a * a + c * s_c);              // theta_rim - theta_corner
   const double power_part = (t_atan - 0.5 * a * (3 - a * a) * t_asin - 0.5 * a * t_alg) / 3;
   return power_part - 0.5 * b * (angle - tan_part) + b * b * b / 6 * angle;
 }
@@ -205,8 +205,8 @@ Profile concentration_profile(const Particles& p, double width, double bin, std:
     const std::size_t first = lo > 0 ? static_cast<std::size_t>(lo / bin) : 0;
     const std::size_t last = hi < top ? std::min(bins - 1, static_cast<std::size_t>(hi / bin)) : bins - 1;
     const int s = i < p.species.size() ? p.species[i] : -1;
-    std::vector<double>* species = s >= 0 && s < species_count ? &profile.by_species[static_cast<std::size_t>(s)]
-                                                                : nullptr;
+    std::vector<double>* species =
+        s >= 0 && s < species_count ? &profile.by_species[static_cast<std::size_t>(s)] : nullptr;
     for (std::size_t k = first; k <= last; ++k) {
       const double v = sphere_slab_volume(zc, r, static_cast<double>(k) * bin, static_cast<double>(k + 1) * bin);
       profile.concentration[k] += v;
@@ -301,8 +301,7 @@ Diagnostics compute_diagnostics(const Particles& p, const std::vector<std::int32
   const double w = settings.width, d = settings.diameter;
   Diagnostics out;
 
-  const auto bins =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(std::max(settings.z_max, 0.0) / d)));
+  const auto bins = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(std::max(settings.z_max, 0.0) / d)));
   const double h = sediment_height(concentration_profile(p, w, d, bins, 0), settings.c_star);
   out.sediment_height = h;
 
@@ -312,8 +311,7 @@ Diagnostics compute_diagnostics(const Particles& p, const std::vector<std::int32
   const double margin = settings.periodic ? 0.0 : 2 * d;
   const Region bulk{margin, w - margin, margin, w - margin, 3 * d, h - 3 * d};
   const double bulk_volume = bulk.volume();
-  out.porosity_bulk =
-      bulk_volume > 0 ? 1 - solid_volume(p, bulk, settings.periodic) / bulk_volume : kNaN;
+  out.porosity_bulk = bulk_volume > 0 ? 1 - solid_volume(p, bulk, settings.periodic) / bulk_volume : kNaN;
 
   double layer_top = 0;
   std::vector<double> suspended;
@@ -336,9 +334,9 @@ Diagnostics compute_diagnostics(const Particles& p, const std::vector<std::int32
   out.clusters = find_clusters(n, above, pairs);
 
   const double threshold = coarse_threshold(p);
-  out.segregation_index = std::isinf(threshold) ? kNaN
-                                                : coarse_fraction(p, threshold, 0, 0.5 * h) -
-                                                      coarse_fraction(p, threshold, 0.5 * h, h);
+  out.segregation_index = std::isinf(threshold)
+                              ? kNaN
+                              : coarse_fraction(p, threshold, 0, 0.5 * h) - coarse_fraction(p, threshold, 0.5 * h, h);
   return out;
 }
 

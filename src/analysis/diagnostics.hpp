@@ -36,10 +36,10 @@ double solid_volume(const Particles& p, const Region& region, bool full_width);
 // volume in each slab it meets; parts below 0 or above the top slab are not counted. by_species has species_count
 // rows, row s from the particles with p.species = s (others count only in the total).
 struct Profile {
-  double bin = 0;                                     // slab thickness [m]
-  std::vector<double> z;                              // slab centres [m]
-  std::vector<double> concentration;                  // solid volume fraction, all species [1]
-  std::vector<std::vector<double>> by_species;        // [species][slab] [1]
+  double bin = 0;                               // slab thickness [m]
+  std::vector<double> z;                        // slab centres [m]
+  std::vector<double> concentration;            // solid volume fraction, all species [1]
+  std::vector<std::vector<double>> by_species;  // [species][slab] [1]
 };
 Profile concentration_profile(const Particles& p, double width, double bin, std::size_t bins, int species_count);
 
@@ -51,9 +51,9 @@ double sediment_height(const Profile& profile, double c_star);
 // Connected components of the graph over the selected particles whose edges are the given contacts (pairs with
 // an unselected end are ignored). Components of one particle are not clusters.
 struct Clusters {
-  std::int64_t count = 0;        // components of >= 2 particles (flakes)
-  double mean_size = 0;          // mean particles per flake; 0 without flakes
-  std::int64_t largest = 0;      // particles in the largest flake; 0 without flakes
+  std::int64_t count = 0;    // components of >= 2 particles (flakes)
+  double mean_size = 0;      // mean particles per flake; 0 without flakes
+  std::int64_t largest = 0;  // particles in the largest flake; 0 without flakes
 };
 Clusters find_clusters(std::size_t n, const std::vector<std::uint8_t>& selected,
                        const std::vector<std::pair<std::uint32_t, std::uint32_t>>& contacts);
@@ -70,23 +70,23 @@ double coarse_fraction(const Particles& p, double threshold, double z0, double z
 
 // Everything the time series reports.
 struct DiagnosticSettings {
-  double width = 0;                // W [m]
-  bool periodic = false;           // periodic lateral sides (no side-wall exclusion for the bulk)
-  double diameter = 0;             // d, slab thickness and the bulk margins' unit [m] (largest diameter)
-  double c_star = 0.3;             // C* of the sediment height [1]
-  double z_max = 0;                // top of the profile used for H_sed [m] (>= highest particle top)
+  double width = 0;       // W [m]
+  bool periodic = false;  // periodic lateral sides (no side-wall exclusion for the bulk)
+  double diameter = 0;    // d, slab thickness and the bulk margins' unit [m] (largest diameter)
+  double c_star = 0.3;    // C* of the sediment height [1]
+  double z_max = 0;       // top of the profile used for H_sed [m] (>= highest particle top)
 };
 
 struct Diagnostics {
-  double sediment_height = 0;        // H_sed [m]
-  double paper_layer_height = 0;     // top (z + r) of the particles with more than 5 contacts [m]; 0 if none
-  double suspension_interface = 0;   // 99th percentile of z among particles with centres above H_sed [m], nearest
-                                     // rank (the ceil(0.99 m)-th smallest of m); 0 if none
-  double porosity_bulk = 0;          // [2d, W-2d]^2 x [3d, H_sed - 3d] (no lateral margin if periodic); NaN if empty
-  double porosity_full = 0;          // [0, W]^2 x [0, H_sed]; NaN if H_sed = 0
-  Clusters clusters;                 // flakes among the particles with centres above H_sed
-  double segregation_index = 0;      // coarse fraction in the lower half of the sediment minus that in the upper
-                                     // half; NaN for a single size or an empty half
+  double sediment_height = 0;       // H_sed [m]
+  double paper_layer_height = 0;    // top (z + r) of the particles with more than 5 contacts [m]; 0 if none
+  double suspension_interface = 0;  // 99th percentile of z among particles with centres above H_sed [m], nearest
+                                    // rank (the ceil(0.99 m)-th smallest of m); 0 if none
+  double porosity_bulk = 0;         // [2d, W-2d]^2 x [3d, H_sed - 3d] (no lateral margin if periodic); NaN if empty
+  double porosity_full = 0;         // [0, W]^2 x [0, H_sed]; NaN if H_sed = 0
+  Clusters clusters;                // flakes among the particles with centres above H_sed
+  double segregation_index = 0;     // coarse fraction in the lower half of the sediment minus that in the upper
+                                    // half; NaN for a single size or an empty half
 };
 
 // contacts: per particle, its contact count (walls included); pairs: touching particle pairs. The profile for H_sed

@@ -48,8 +48,8 @@ void print_check(const Scenario& s) {
   const Material& m = *ref_material;
   const double c_domain = solid_volume / (s.width * s.width * s.height);
   const double c = s.fixed_concentration ? *s.fixed_concentration : c_domain;
-  const double mu = s.viscosity_model == "constant" ? s.viscosity
-                                                    : physics::krieger_dougherty(s.viscosity, c, s.concentration_cap);
+  const double mu =
+      s.viscosity_model == "constant" ? s.viscosity : physics::krieger_dougherty(s.viscosity, c, s.concentration_cap);
   const double drho = s.buoyancy ? m.density - s.fluid_density : m.density;
   const double v_st = physics::stokes_velocity(r_ref, drho, s.g, s.viscosity);
   const double v_t = physics::stokes_velocity(r_ref, drho, s.g, mu);
@@ -63,7 +63,8 @@ void print_check(const Scenario& s) {
   const double mass = m.density * (4.0 / 3.0) * units::pi * std::pow(r_min, 3);
   const double e_eff = physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
   const double k_h = physics::hertz_stiffness(e_eff, 0.5 * r_ref, s.hertz == "paper");
-  const double k_h_wall = physics::hertz_stiffness(s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e_eff, r_ref, s.hertz == "paper");
+  const double k_h_wall = physics::hertz_stiffness(
+      s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e_eff, r_ref, s.hertz == "paper");
   const double m_ref = m.density * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3);
   const double tc = v_st > 0 ? physics::hertz_contact_time(0.5 * m_ref, k_h, v_st) : 0.0;
   fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", tc,
@@ -91,24 +92,28 @@ void print_check(const Scenario& s) {
   constexpr double kBedRate = 6.5e6, kSuspensionRate = 2.4e7;
   const double ps = steps * static_cast<double>(total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
-  fmt::print("  estimated wall time on 1 thread: {} (suspension, {:.2g} particle-steps/s) to {} (settled bed, {:.2g} "
-             "particle-steps/s)\n",
-             format_duration(ps / kSuspensionRate), kSuspensionRate, format_duration(ps / kBedRate), kBedRate);
+  fmt::print(
+      "  estimated wall time on 1 thread: {} (suspension, {:.2g} particle-steps/s) to {} (settled bed, {:.2g} "
+      "particle-steps/s)\n",
+      format_duration(ps / kSuspensionRate), kSuspensionRate, format_duration(ps / kBedRate), kBedRate);
   if (m.dlvo) fmt::print("{}\n", physics::dlvo_report(*m.dlvo));
   if (s.piston_mode != "none") {
     // Before the piston meets the cake only R_m resists: v_p = -(P_press - P0) / (mu0 R_m) (§8).
-    const double v_free = s.filter_resistance > 0 ? (s.piston_pressure - s.outlet_pressure) / (s.viscosity * s.filter_resistance)
-                                                  : std::numeric_limits<double>::infinity();
-    fmt::print("  piston ({}): P_press = {:.4g} Pa, R_m = {:.4g} 1/m, free speed {:.4g} m/s: from z = {:.4g} mm to the "
-               "sediment's final height takes about {:.3g} s\n",
-               s.piston_mode, s.piston_pressure, s.filter_resistance, v_free, 1e3 * s.piston_start,
-               (s.piston_start - solid_volume / (s.width * s.width * 0.6)) / v_free);
+    const double v_free = s.filter_resistance > 0
+                              ? (s.piston_pressure - s.outlet_pressure) / (s.viscosity * s.filter_resistance)
+                              : std::numeric_limits<double>::infinity();
+    fmt::print(
+        "  piston ({}): P_press = {:.4g} Pa, R_m = {:.4g} 1/m, free speed {:.4g} m/s: from z = {:.4g} mm to the "
+        "sediment's final height takes about {:.3g} s\n",
+        s.piston_mode, s.piston_pressure, s.filter_resistance, v_free, 1e3 * s.piston_start,
+        (s.piston_start - solid_volume / (s.width * s.width * 0.6)) / v_free);
   }
   // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
   const double f_max = m.adhesion * r_ref + 10 * drho * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3) * s.g;
   const double e_min = 0.75 * f_max / (std::sqrt(0.5 * r_ref) * std::pow(0.01 * r_ref, 1.5));
-  fmt::print("  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
-             e_min, e_eff, e_eff < e_min ? "  WARNING: too soft" : "");
+  fmt::print(
+      "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
+      e_min, e_eff, e_eff < e_min ? "  WARNING: too soft" : "");
 }
 
 }  // namespace sedem::app

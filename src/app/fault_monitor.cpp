@@ -28,8 +28,8 @@ FaultMonitor::FaultMonitor(const Scenario& s, const System& sys)
   // on the adhesive binding energy (6 contacts per particle, overlaps of 1 % r).
   double potential = 0;
   for (std::size_t i = 0; i < p.size(); ++i) potential += std::abs(p.fz[i]) * std::max(p.z[i], 0.0);
-  energy_bound_ = 10 * (std::abs(e.gravitational) + potential + e.kinetic + 6.0 * static_cast<double>(p.size()) *
-                                                                             f_ad * 2 * r_max * 0.01 * r_max) +
+  energy_bound_ = 10 * (std::abs(e.gravitational) + potential + e.kinetic +
+                        6.0 * static_cast<double>(p.size()) * f_ad * 2 * r_max * 0.01 * r_max) +
                   1e-30;
 }
 
@@ -62,16 +62,18 @@ void FaultMonitor::check(const System& sys, const ContactSummary& c) const {
   if (!has_input_) {
     const double ke = sys.kinetic_energy();
     if (ke > energy_bound_)
-      fail(sys, fmt::format("kinetic energy {:.3g} J exceeds 10x what gravity and adhesion can supply ({:.3g} J)", ke,
-                            energy_bound_ / 10),
+      fail(sys,
+           fmt::format("kinetic energy {:.3g} J exceeds 10x what gravity and adhesion can supply ({:.3g} J)", ke,
+                       energy_bound_ / 10),
            "numerical instability: the time step is too large (lower collision_fraction or stiffness_fraction)");
   }
 }
 
 void FaultMonitor::fail(const System& sys, const std::string& what, const std::string& cause) {
-  throw RuntimeError(fmt::format("numerical fault at step {}, t = {:.6g} s: {}; likely cause: {}. The last good "
-                                 "checkpoint is kept: fix the scenario and start again, or resume it",
-                                 sys.steps(), sys.time(), what, cause));
+  throw RuntimeError(
+      fmt::format("numerical fault at step {}, t = {:.6g} s: {}; likely cause: {}. The last good "
+                  "checkpoint is kept: fix the scenario and start again, or resume it",
+                  sys.steps(), sys.time(), what, cause));
 }
 
 }  // namespace sedem::app

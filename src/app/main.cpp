@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "app/check.hpp"
 #include "app/mpi_run.hpp"
@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 fs::path plot_script() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& candidate : {exe.parent_path() / "python" / "sedem_plot.py",
-                                    exe.parent_path().parent_path() / "python" / "sedem_plot.py"})
+  for (const fs::path& candidate :
+       {exe.parent_path() / "python" / "sedem_plot.py", exe.parent_path().parent_path() / "python" / "sedem_plot.py"})
     if (fs::exists(candidate)) return candidate;
   return {};
 }
@@ -72,21 +72,23 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
   resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   resume->add_flag("--quiet,-q", quiet, "no progress line");
-  resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")->check(CLI::Range(1.0, 1e9));
+  resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")
+      ->check(CLI::Range(1.0, 1e9));
 
   sedem::app::SweepOptions sweep_options;
   auto* sweep = app.add_subcommand("sweep", "run a scenario over --set value lists x seeds and aggregate the results");
   sweep->add_option("file", sweep_options.scenario_file, "scenario file (TOML)")->required();
   sweep->add_option("--set", sweep_options.sets, "swept key and values, e.g. --set material.adhesion=0,100")
       ->allow_extra_args(false);
-  auto* seeds = sweep->add_option("--seeds", sweep_options.seeds, "run seeds 1..N of every point")
-                    ->check(CLI::PositiveNumber);
+  auto* seeds =
+      sweep->add_option("--seeds", sweep_options.seeds, "run seeds 1..N of every point")->check(CLI::PositiveNumber);
   sweep->add_option("--seed-list", sweep_options.seed_list, "run these seeds instead, e.g. 3,7,9")
       ->delimiter(',')
       ->excludes(seeds);
   sweep->add_option("--jobs", sweep_options.jobs, "members run at once (default 1)")->check(CLI::PositiveNumber);
-  sweep->add_option("--threads-per-job", sweep_options.threads_per_job,
-                    "OpenMP threads per member (default: cores / jobs)")
+  sweep
+      ->add_option("--threads-per-job", sweep_options.threads_per_job,
+                   "OpenMP threads per member (default: cores / jobs)")
       ->check(CLI::PositiveNumber);
   sweep->add_option("--output,-o", sweep_options.output_dir, "sweep directory")->required();
   sweep->add_flag("--force", sweep_options.force, "replace a sweep of another definition; use a non-empty directory");
@@ -114,8 +116,9 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   }
   if (ranks > 1 && !*run && !*resume) {
     if (rank == 0)
-      fmt::print(stderr, "sedem: error: only `sedem run` and `sedem resume` run over MPI ranks ({} were started); "
-                         "start the other commands without mpirun\n",
+      fmt::print(stderr,
+                 "sedem: error: only `sedem run` and `sedem resume` run over MPI ranks ({} were started); "
+                 "start the other commands without mpirun\n",
                  ranks);
     return 2;
   }
@@ -158,8 +161,10 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       for (const auto& m : e.messages()) fmt::print(stderr, "sedem: error: {}\n", m);
     return 2;
   } catch (const std::exception& e) {
-    if (ranks > 1) fmt::print(stderr, "sedem: error (rank {} of {}): {}\n", rank, ranks, e.what());
-    else fmt::print(stderr, "sedem: error: {}\n", e.what());
+    if (ranks > 1)
+      fmt::print(stderr, "sedem: error (rank {} of {}): {}\n", rank, ranks, e.what());
+    else
+      fmt::print(stderr, "sedem: error: {}\n", e.what());
     return 1;
   }
   return 0;

@@ -111,17 +111,16 @@ nlohmann::ordered_json Engine::rank_summary(double imbalance) const {
 #if SEDEM_HAVE_MPI
   if (domain) {
     const parallel::DomainStats ranks = domain->stats(local->live_state(), local->phase_times());
-    summary = {{"ranks", domain->size()},
-               {"particles_per_rank_min", ranks.min_owned},
-               {"particles_per_rank_max", ranks.max_owned},
-               {"ghosts_per_rank_max", ranks.max_ghosts},
-               {"phase_seconds_max",
-                {{"neighbors", ranks.phase_max[0]},
-                 {"forces", ranks.phase_max[1]},
-                 {"integration", ranks.phase_max[2]}}},
-               {"decompositions", ranks.rebalances},
-               {"migrations", ranks.migrated},
-               {"imbalance_threshold", imbalance}};
+    summary = {
+        {"ranks", domain->size()},
+        {"particles_per_rank_min", ranks.min_owned},
+        {"particles_per_rank_max", ranks.max_owned},
+        {"ghosts_per_rank_max", ranks.max_ghosts},
+        {"phase_seconds_max",
+         {{"neighbors", ranks.phase_max[0]}, {"forces", ranks.phase_max[1]}, {"integration", ranks.phase_max[2]}}},
+        {"decompositions", ranks.rebalances},
+        {"migrations", ranks.migrated},
+        {"imbalance_threshold", imbalance}};
   }
 #else
   (void)imbalance;

@@ -32,7 +32,7 @@ enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4 };
 // Where a run steps: its own System (serial), or this rank's share of it under an MPI decomposition. In the latter
 // case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output or a checkpoint is due.
 struct Engine {
-  System* local = nullptr;               // null: the RunLoop's System steps
+  System* local = nullptr;                // null: the RunLoop's System steps
   parallel::MpiDomain* domain = nullptr;  // null: a serial run
   // Flags decided before a step (rank 0: outputs and checkpoints; any rank: a stop signal) ...
   void propose(int flags) const;

@@ -48,11 +48,12 @@ double largest_radius(const Particles& p) {
 
 analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
-  const analysis::DiagnosticSettings settings{.width = sys.box().width,
-                                              .periodic = sys.box().periodic,
-                                              .diameter = 2 * largest_radius(p),
-                                              .c_star = 0.3,
-                                              .z_max = top_of_particles(p) + 2 * largest_radius(p)};  // a slab above the top
+  const analysis::DiagnosticSettings settings{
+      .width = sys.box().width,
+      .periodic = sys.box().periodic,
+      .diameter = 2 * largest_radius(p),
+      .c_star = 0.3,
+      .z_max = top_of_particles(p) + 2 * largest_radius(p)};  // a slab above the top
   return analysis::compute_diagnostics(p, c.contacts, c.pairs, settings);
 }
 
@@ -67,12 +68,13 @@ bool check_output(const fs::path& dir, bool force) {
   if (fs::is_empty(dir)) return false;
   const bool is_run = fs::exists(dir / "scenario.resolved.toml");
   if (!is_run)
-    throw InputError(fmt::format("--output {}: directory is not empty and holds no sedem run; choose another "
-                                 "directory",
-                                 dir.string()));
+    throw InputError(
+        fmt::format("--output {}: directory is not empty and holds no sedem run; choose another "
+                    "directory",
+                    dir.string()));
   if (!force)
-    throw InputError(fmt::format("--output {}: holds a finished or partial run; pass --force to replace it",
-                                 dir.string()));
+    throw InputError(
+        fmt::format("--output {}: holds a finished or partial run; pass --force to replace it", dir.string()));
   return true;
 }
 
@@ -179,7 +181,8 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
     pressure_sum[k] += pressure[i];
     members[k] += 1;
   }
-  const std::vector<double> sigma = analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
+  const std::vector<double> sigma =
+      analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
   std::vector<std::string> header = {"z", "concentration"};
   for (int k = 0; k < ns; ++k)
     header.push_back("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name));
@@ -200,8 +203,8 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
 std::string tracks_header() { return "time,id,x,y,z,vx,vy,vz\n"; }
 
 std::string track_row(double t, const Particles& p, std::size_t i) {
-  return io::csv_row(std::vector<double>{t, static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i],
-                                         p.vz[i]});
+  return io::csv_row(
+      std::vector<double>{t, static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i]});
 }
 
 void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
@@ -209,9 +212,9 @@ void write_particles_csv(const fs::path& path, const System& sys, const ContactS
   const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
   std::string text = "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n";
   for (std::size_t i = 0; i < p.size(); ++i)
-    text += fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i],
-                        p.species[i], p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i],
-                        pressure[i]);
+    text +=
+        fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i], p.species[i],
+                    p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i], pressure[i]);
   io::write_file_atomic(path, text);
 }
 

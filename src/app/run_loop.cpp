@@ -55,7 +55,8 @@ class RunLoop {
     while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
     if (resume_from) {
       progress_ = *resume_from;
-      for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k) pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
+      for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k)
+        pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
       pvd_.write();
     } else {
       timeseries_.write(series_.header());
@@ -90,7 +91,8 @@ class RunLoop {
           (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
           (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
         flags |= kOutputDue;
-      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval) flags |= kCheckpointDue;
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval)
+        flags |= kCheckpointDue;
       if (stop_signal() != 0) flags |= kStopDue;
       engine_.propose(flags);
       live.step();
@@ -114,7 +116,8 @@ class RunLoop {
       if (!options_.quiet && since >= s_.progress_interval) {
         const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
         const double sim_rate = (live.time() - last_time) / since;
-        const double eta = sim_rate > 0 ? (s_.duration - live.time()) / sim_rate : std::numeric_limits<double>::infinity();
+        const double eta =
+            sim_rate > 0 ? (s_.duration - live.time()) / sim_rate : std::numeric_limits<double>::infinity();
         fmt::print(stderr,
                    "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
                    "ETA {}{}\n",
@@ -259,9 +262,9 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const bool root = is_root();  // in a distributed run only rank 0 touches the output directory
   const bool replace = root ? check_output(dir, options.force) : false;
   if (options.threads > 0) omp_set_num_threads(options.threads);
-  Particles initial = build_particles(scenario);  // may throw InputError: nothing written or removed yet
-  tracked_slots(scenario, initial);                // likewise
-  System system = build_system(scenario, std::move(initial));     // likewise (e.g. a piston without any resistance)
+  Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
+  tracked_slots(scenario, initial);                            // likewise
+  System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   if (replace) fs::remove_all(dir);
   std::error_code ec;
@@ -280,8 +283,8 @@ int resume_run(const fs::path& dir, std::optional<double> until, const RunOption
   Scenario scenario = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
   if (until) {
     if (*until <= c.system.time)
-      throw InputError(fmt::format("--until {:g}: expected a time after the checkpoint's t = {:.6g} s", *until,
-                                   c.system.time));
+      throw InputError(
+          fmt::format("--until {:g}: expected a time after the checkpoint's t = {:.6g} s", *until, c.system.time));
     scenario.duration = *until;
   } else if (c.system.time >= scenario.duration) {
     throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it", dir.string(),

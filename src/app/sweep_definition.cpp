@@ -53,17 +53,18 @@ std::vector<Parameter> parse_parameters(const std::vector<std::string>& sets) {
       continue;
     }
     if (std::any_of(params.begin(), params.end(), [&](const Parameter& q) { return q.key == p.key; })) {
-      errors.push_back(fmt::format("--set {}: key {} is already swept by an earlier --set: expected each key once",
-                                   text, p.key));
+      errors.push_back(
+          fmt::format("--set {}: key {} is already swept by an earlier --set: expected each key once", text, p.key));
       continue;
     }
     bool is_ok = true;
     std::set<std::string> seen;
     for (const auto& v : p.values) {
       if (v.empty()) {
-        errors.push_back(fmt::format("--set {}: the list has an empty value: expected key=value1,value2,... with no "
-                                     "empty entries",
-                                     text));
+        errors.push_back(
+            fmt::format("--set {}: the list has an empty value: expected key=value1,value2,... with no "
+                        "empty entries",
+                        text));
         is_ok = false;
         break;
       }
@@ -204,8 +205,10 @@ namespace {
 std::string definition_difference(const Json& old_def, const Json& new_def) {
   std::vector<std::string> what;
   auto differs = [&](const char* key) { return !old_def.contains(key) || old_def[key] != new_def[key]; };
-  if (differs("scenario")) what.push_back("another scenario file");
-  else if (differs("scenario_text")) what.push_back("the scenario file has changed since");
+  if (differs("scenario"))
+    what.push_back("another scenario file");
+  else if (differs("scenario_text"))
+    what.push_back("the scenario file has changed since");
   if (differs("parameters")) what.push_back("other --set lists");
   if (differs("seeds")) what.push_back("other seeds");
   return what.empty() ? "another definition" : fmt::format("{}", fmt::join(what, ", "));
@@ -223,9 +226,10 @@ DirPlan check_sweep_dir(const fs::path& dir, const Json& definition, bool force)
   const fs::path file = dir / kDefinitionFile;
   if (!fs::exists(file)) {
     if (force) return {};
-    throw InputError(fmt::format("--output {}: directory is not empty and holds no sweep (no {}); choose another "
-                                 "directory, or pass --force to run the sweep in it",
-                                 dir.string(), kDefinitionFile));
+    throw InputError(
+        fmt::format("--output {}: directory is not empty and holds no sweep (no {}); choose another "
+                    "directory, or pass --force to run the sweep in it",
+                    dir.string(), kDefinitionFile));
   }
   Json old;
   try {
@@ -238,9 +242,10 @@ DirPlan check_sweep_dir(const fs::path& dir, const Json& definition, bool force)
   const Json old_def = old.contains("definition") ? old["definition"] : Json::object();
   if (old_def == definition) return {.resume = true, .remove_old = false};
   if (force) return {.resume = false, .remove_old = true};
-  throw InputError(fmt::format("--output {}: holds a sweep of another definition ({}); pass --force to replace it "
-                               "(its members are deleted), or choose another directory",
-                               dir.string(), definition_difference(old_def, definition)));
+  throw InputError(
+      fmt::format("--output {}: holds a sweep of another definition ({}); pass --force to replace it "
+                  "(its members are deleted), or choose another directory",
+                  dir.string(), definition_difference(old_def, definition)));
 }
 
 }  // namespace sweep_detail
@@ -253,8 +258,10 @@ std::vector<std::string> split_set_values(std::string_view list) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     const char c = list[i];
     if (quote) {
-      if (c == '\\' && quote == '"') ++i;  // an escaped character inside a basic string
-      else if (c == quote) quote = 0;
+      if (c == '\\' && quote == '"')
+        ++i;  // an escaped character inside a basic string
+      else if (c == quote)
+        quote = 0;
     } else if (c == '"' || c == '\'') {
       quote = c;
     } else if (c == '[' || c == '{') {

@@ -79,7 +79,8 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 // Starts `exe args...` with stdout and stderr appended to `log`; returns the pid. Throws RuntimeError when the

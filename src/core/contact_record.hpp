@@ -7,8 +7,8 @@ namespace sedem {
 // A contact seen from particle i (for analysis: stress, force networks).
 struct ContactRecord {
   std::uint32_t i = 0;
-  std::int32_t j = -1;   // the other particle, or -1 for a plane
-  int wall = -1;         // the plane (Wall) for a particle-plane contact, -1 for a pair
+  std::int32_t j = -1;            // the other particle, or -1 for a plane
+  int wall = -1;                  // the plane (Wall) for a particle-plane contact, -1 for a pair
   double nx = 0, ny = 0, nz = 0;  // unit normal from j (or the plane) to i
   double overlap = 0;             // delta [m]
   double lx = 0, ly = 0, lz = 0;  // branch vector to i's centre from j's centre (minimum image) or from the

@@ -8,11 +8,11 @@
 namespace sedem {
 
 struct Particles {
-  std::vector<double> x, y, z;        // position [m]
-  std::vector<double> vx, vy, vz;     // velocity [m/s]
-  std::vector<double> fx, fy, fz;     // total force [N]
-  std::vector<double> radius, mass;   // [m], [kg]
-  std::vector<double> inv_mass;       // [1/kg]
+  std::vector<double> x, y, z;       // position [m]
+  std::vector<double> vx, vy, vz;    // velocity [m/s]
+  std::vector<double> fx, fy, fz;    // total force [N]
+  std::vector<double> radius, mass;  // [m], [kg]
+  std::vector<double> inv_mass;      // [1/kg]
   std::vector<std::int64_t> id;
   std::vector<std::int32_t> species;
   std::vector<double> x_built, y_built, z_built;  // position at the last pair-list build [m] (engine only)

@@ -131,16 +131,17 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
       physics::ContactHistory& h = walls_[w];
       if (dist >= ri) {  // apart: reset the history (written only if set)
         if (h.unloading[i]) h.unloading[i] = 0;
-        if (!h.xi_x.empty() && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0)) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+        if (!h.xi_x.empty() && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0))
+          h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
         continue;
       }
       double none_x = 0, none_y = 0, none_z = 0;
       const bool spring = !h.xi_x.empty();
       const bool at_piston = w == kPiston;  // the piston face moves; its dead band covers its reply to a switch
-      const auto c = physics::contact_force({nx, ny, nz, ri - dist}, {vxi, vyi, vzi - (at_piston ? piston_velocity : 0.0)},
-                                            dt, m.tables.wall(p_, i, static_cast<Wall>(w)), at_piston ? piston_law : m.law,
-                                            {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
-                                             spring ? h.xi_z[i] : none_z, h.unloading[i]});
+      const auto c = physics::contact_force(
+          {nx, ny, nz, ri - dist}, {vxi, vyi, vzi - (at_piston ? piston_velocity : 0.0)}, dt,
+          m.tables.wall(p_, i, static_cast<Wall>(w)), at_piston ? piston_law : m.law,
+          {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y, spring ? h.xi_z[i] : none_z, h.unloading[i]});
       fx += c.fx;
       fy += c.fy;
       fz += c.fz;
@@ -196,9 +197,21 @@ void for_each_contact(const State& st, const Model& m, const std::function<void(
       std::uint8_t unloading = st.history.unloading[k];
       const auto c = evaluate_pair(g, p.vx[i], p.vy[i], p.vz[i], p, j, 0.0, pp, frozen, {xi_x, xi_y, xi_z, unloading});
       const double dist = std::sqrt(g.d2), inv = 1.0 / dist;
-      visit({.i = static_cast<std::uint32_t>(i), .j = static_cast<std::int32_t>(j), .wall = -1, .nx = g.dx * inv,
-             .ny = g.dy * inv, .nz = g.dz * inv, .overlap = g.touch - dist, .lx = g.dx, .ly = g.dy, .lz = g.dz,
-             .elastic = c.elastic, .normal = c.elastic - pp.adhesion_force, .fx = c.fx, .fy = c.fy, .fz = c.fz});
+      visit({.i = static_cast<std::uint32_t>(i),
+             .j = static_cast<std::int32_t>(j),
+             .wall = -1,
+             .nx = g.dx * inv,
+             .ny = g.dy * inv,
+             .nz = g.dz * inv,
+             .overlap = g.touch - dist,
+             .lx = g.dx,
+             .ly = g.dy,
+             .lz = g.dz,
+             .elastic = c.elastic,
+             .normal = c.elastic - pp.adhesion_force,
+             .fx = c.fx,
+             .fy = c.fy,
+             .fz = c.fz});
     }
     for (int q = 0; q < m.planes.active_count; ++q) {
       const int w = m.planes.active[q];
@@ -213,9 +226,21 @@ void for_each_contact(const State& st, const Model& m, const std::function<void(
       const double wall_vz = w == kPiston ? st.piston.velocity : 0.0;
       const auto c = physics::contact_force({nx, ny, nz, p.radius[i] - dist}, {p.vx[i], p.vy[i], p.vz[i] - wall_vz},
                                             0.0, pp, frozen, {xi_x, xi_y, xi_z, unloading});
-      visit({.i = static_cast<std::uint32_t>(i), .j = -1, .wall = w, .nx = nx, .ny = ny, .nz = nz,
-             .overlap = p.radius[i] - dist, .lx = dist * nx, .ly = dist * ny, .lz = dist * nz,
-             .elastic = c.elastic, .normal = c.elastic - pp.adhesion_force, .fx = c.fx, .fy = c.fy, .fz = c.fz});
+      visit({.i = static_cast<std::uint32_t>(i),
+             .j = -1,
+             .wall = w,
+             .nx = nx,
+             .ny = ny,
+             .nz = nz,
+             .overlap = p.radius[i] - dist,
+             .lx = dist * nx,
+             .ly = dist * ny,
+             .lz = dist * nz,
+             .elastic = c.elastic,
+             .normal = c.elastic - pp.adhesion_force,
+             .fx = c.fx,
+             .fy = c.fy,
+             .fz = c.fz});
     }
   }
 }

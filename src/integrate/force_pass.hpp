@@ -17,12 +17,12 @@ namespace sedem {
 
 // Per-particle contact information computed on demand from the current state (for output and analysis).
 struct ContactSummary {
-  std::vector<std::int32_t> contacts;   // contacts of each particle, walls included
-  std::vector<double> elastic_sum;      // sum of |f_el| over its contacts [N]
-  std::int64_t pair_contacts = 0;       // particle-particle contacts, each counted once
-  std::int64_t wall_contacts = 0;       // particle-plane contacts
-  double floor_force = 0;               // total normal force on the bottom plane [N] (f_el - F_ad summed)
-  double max_overlap_ratio = 0;         // max delta / r over all contacts
+  std::vector<std::int32_t> contacts;  // contacts of each particle, walls included
+  std::vector<double> elastic_sum;     // sum of |f_el| over its contacts [N]
+  std::int64_t pair_contacts = 0;      // particle-particle contacts, each counted once
+  std::int64_t wall_contacts = 0;      // particle-plane contacts
+  double floor_force = 0;              // total normal force on the bottom plane [N] (f_el - F_ad summed)
+  double max_overlap_ratio = 0;        // max delta / r over all contacts
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // touching particle pairs (i < j), in index order
 };
 

@@ -55,9 +55,9 @@ System::System(const SystemConfig& c, Particles particles) {
   const double sauter_radius = r2 > 0 ? r3 / r2 : 0.0;  // r_s of Kozeny–Carman: r, or r32 for several sizes
   model_.piston = walls::Piston(c.piston, c.box, sauter_radius, model_.tables.min_restitution());
   st_.piston = model_.piston.initial_state();
-  const double concentration =
-      c.fixed_concentration ? *c.fixed_concentration
-                            : solid_volume / (c.box.width * c.box.width * (piston ? c.piston.start : c.height));
+  const double concentration = c.fixed_concentration
+                                   ? *c.fixed_concentration
+                                   : solid_volume / (c.box.width * c.box.width * (piston ? c.piston.start : c.height));
   double m_min = kInf;
   double tau_factor_min = kInf;  // min m / (6 pi r): tau_min = tau_factor_min / mu(C)
   for (std::size_t i = 0; i < n; ++i) {
@@ -98,10 +98,11 @@ System::System(const SystemConfig& c, Particles particles) {
   if (piston) {
     update_cake();
     if (!(st_.piston.resistance > 0))
-      throw InputError(fmt::format("[piston] filter_resistance = {:g}: with no cake yet (cake height {:g} m) the total "
-                                   "resistance R_tot is 0 and the piston speed is unbounded; expected R_m > 0 (1/m), "
-                                   "e.g. 4.4e11 for the paper case",
-                                   c.piston.filter_resistance, st_.piston.cake_height));
+      throw InputError(
+          fmt::format("[piston] filter_resistance = {:g}: with no cake yet (cake height {:g} m) the total "
+                      "resistance R_tot is 0 and the piston speed is unbounded; expected R_m > 0 (1/m), "
+                      "e.g. 4.4e11 for the paper case",
+                      c.piston.filter_resistance, st_.piston.cake_height));
   }
   if (dt_control_.adaptive()) {
     st_.dt = 0;
@@ -212,7 +213,7 @@ void System::step() {
   };
 
   // Half-kick and drift; track the largest displacement since the last list build.
-  const double trigger = 0.25 * model_.skin * model_.skin;  // (skin/2)^2
+  const double trigger = 0.25 * model_.skin * model_.skin;                     // (skin/2)^2
   const std::uint8_t* ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();  // ghosts move with their owners
   auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
     if (ghost && ghost[i]) return;
@@ -225,8 +226,14 @@ void System::step() {
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
     if (box.periodic) {
-      if (p.x[i] < 0) p.x[i] += box.width; else if (p.x[i] >= box.width) p.x[i] -= box.width;
-      if (p.y[i] < 0) p.y[i] += box.width; else if (p.y[i] >= box.width) p.y[i] -= box.width;
+      if (p.x[i] < 0)
+        p.x[i] += box.width;
+      else if (p.x[i] >= box.width)
+        p.x[i] -= box.width;
+      if (p.y[i] < 0)
+        p.y[i] += box.width;
+      else if (p.y[i] >= box.width)
+        p.y[i] -= box.width;
     }
     const double ux = wrap_delta(p.x[i] - p.x_built[i], box), uy = wrap_delta(p.y[i] - p.y_built[i], box),
                  uz = p.z[i] - p.z_built[i];
@@ -239,8 +246,10 @@ void System::step() {
   times_.integration += seconds_since(t0);
 
   if (domain_) domain_->max(&max_shift2, 1);  // every process rebuilds at the same steps (those of a serial run)
-  if (max_shift2 > trigger) rebuild();
-  else if (domain_) domain_->update_ghosts(st_.particles);
+  if (max_shift2 > trigger)
+    rebuild();
+  else if (domain_)
+    domain_->update_ghosts(st_.particles);
   compute_forces(dt);
 
   t0 = std::chrono::steady_clock::now();
@@ -326,8 +335,8 @@ void System::restore(const State& s) {
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
   const std::size_t entries = s.pairs.neighbors.size();
-  const bool pairs_ok = s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() &&
-                        s.history.complete(entries);
+  const bool pairs_ok =
+      s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() && s.history.complete(entries);
   bool walls_ok = true;
   for (int w = 0; w < kWallCount; ++w) walls_ok = walls_ok && s.walls[w].fits(st_.walls[w], n);
   bool particles_ok = s.particles.size() == n;

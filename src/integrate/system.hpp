@@ -25,7 +25,7 @@ struct SystemConfig {
   walls::PistonConfig piston;
   double g = 9.81, tilt = 0;  // gravity [m/s^2] and its tilt from -z towards +x [rad]
   bool exact_drag = false;
-  double switch_band = 0;     // v_h / v_t of the L/U dead band; 0: the paper's literal switch
+  double switch_band = 0;  // v_h / v_t of the L/U dead band; 0: the paper's literal switch
   bool regularized_friction = false;
   double regularization_velocity = 1e-3;  // [m/s]
   double skin = 0;                        // [m]
@@ -59,7 +59,7 @@ class System {
   double piston_area() const { return model_.piston.area(); }  // S = W^2 [m^2]
   // Permeability k_D(phi) of a packing of porosity phi (Kozeny–Carman on the Sauter radius) [m^2].
   double cake_permeability(double porosity) const { return model_.piston.cake_permeability(porosity); }
-  double switch_velocity() const { return model_.law.switch_velocity; }  // v_h [m/s]
+  double switch_velocity() const { return model_.law.switch_velocity; }   // v_h [m/s]
   double reference_settling_velocity() const { return model_.v_settle; }  // v_t of the largest particle [m/s]
   double skin() const { return model_.skin; }
   double max_radius() const { return model_.max_radius; }
@@ -89,7 +89,7 @@ class System {
   // Test and analysis hooks.
   void set_fixed_dt(double dt);
   Particles& mutable_particles() { return st_.particles; }  // callers must call refresh() after moving particles
-  void refresh();  // rebuild the list and recompute forces at the current state
+  void refresh();                                     // rebuild the list and recompute forces at the current state
   void set_frozen(bool frozen) { frozen_ = frozen; }  // particles keep their positions (the piston still moves)
   ExternalLoads& external_loads() { return loads_; }  // extra force per particle [N] (empty = none)
 
@@ -103,9 +103,9 @@ class System {
   void compute_forces(double dt);
   void rebuild(bool count = true);
   void choose_dt();
-  void update_motion_bounds();  // largest |v - v_l| and |a| for the dt criteria
-  void update_cake();           // h_L, phi_L and R_tot from the current particles
-  void move_piston(double dt);  // the piston's step, then C and mu(C)
+  void update_motion_bounds();            // largest |v - v_l| and |a| for the dt criteria
+  void update_cake();                     // h_L, phi_L and R_tot from the current particles
+  void move_piston(double dt);            // the piston's step, then C and mu(C)
   walls::PistonLoad piston_load() const;  // F_part and k_p at the current positions
 
   Model model_;

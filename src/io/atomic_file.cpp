@@ -100,15 +100,16 @@ AtomicStream::AtomicStream(std::filesystem::path path)
 AtomicStream::AtomicStream(std::filesystem::path path, std::uint64_t resume_bytes)
     : path_(std::move(path)), part_path_(with_suffix(path_, ".part")) {
   std::error_code ec;
-  if (!std::filesystem::exists(part_path_) && std::filesystem::exists(path_)) std::filesystem::rename(path_, part_path_, ec);
+  if (!std::filesystem::exists(part_path_) && std::filesystem::exists(path_))
+    std::filesystem::rename(path_, part_path_, ec);
   if (ec) throw_errno("reopen", path_, ec.value());
   fd_ = ::open(part_path_.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd_ < 0) throw_errno("reopen", part_path_, errno);
   struct stat st {};
   if (::fstat(fd_, &st) != 0) throw_errno("stat", part_path_, errno);
   if (static_cast<std::uint64_t>(st.st_size) < resume_bytes)
-    throw RuntimeError(fmt::format("cannot resume {}: it holds {} bytes, the checkpoint expects {}", part_path_.string(),
-                                   st.st_size, resume_bytes));
+    throw RuntimeError(fmt::format("cannot resume {}: it holds {} bytes, the checkpoint expects {}",
+                                   part_path_.string(), st.st_size, resume_bytes));
   if (::ftruncate(fd_, static_cast<off_t>(resume_bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
     throw_errno("truncate", part_path_, errno);
   written_ = resume_bytes;

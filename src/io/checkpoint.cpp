@@ -18,12 +18,18 @@ namespace {
 
 template <class T>
 hid_t h5_type() {
-  if constexpr (std::is_same_v<T, double>) return H5T_NATIVE_DOUBLE;
-  else if constexpr (std::is_same_v<T, std::int64_t>) return H5T_NATIVE_INT64;
-  else if constexpr (std::is_same_v<T, std::uint64_t>) return H5T_NATIVE_UINT64;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return H5T_NATIVE_INT32;
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return H5T_NATIVE_UINT32;
-  else return H5T_NATIVE_UINT8;
+  if constexpr (std::is_same_v<T, double>)
+    return H5T_NATIVE_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return H5T_NATIVE_INT64;
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return H5T_NATIVE_UINT64;
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return H5T_NATIVE_INT32;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return H5T_NATIVE_UINT32;
+  else
+    return H5T_NATIVE_UINT8;
 }
 
 // An HDF5 handle closed by the given function when it goes out of scope.
@@ -66,8 +72,12 @@ class Writer {
     if (n > 0) check(H5Dwrite(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0, name);
   }
   template <class T>
-  void scalar(const std::string& name, T value) { vector(name, std::vector<T>{value}); }
-  void text(const std::string& name, const std::string& s) { vector(name, std::vector<std::uint8_t>(s.begin(), s.end())); }
+  void scalar(const std::string& name, T value) {
+    vector(name, std::vector<T>{value});
+  }
+  void text(const std::string& name, const std::string& s) {
+    vector(name, std::vector<std::uint8_t>(s.begin(), s.end()));
+  }
 
  private:
   static void check(bool ok, const std::string& name) {
@@ -140,10 +150,10 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
 
   const RunProgress& r = c.progress;
   w.group("progress");
-  w.vector<double>("progress/times", {r.next_series, r.next_track, r.next_snapshot, r.last_series_time,
-                                      r.wall_seconds, r.output_seconds});
-  w.vector<std::uint64_t>("progress/counts", {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes,
-                                              r.tracks_bytes});
+  w.vector<double>("progress/times", {r.next_series, r.next_track, r.next_snapshot, r.last_series_time, r.wall_seconds,
+                                      r.output_seconds});
+  w.vector<std::uint64_t>("progress/counts",
+                          {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
   w.vector("progress/pvd_times", r.pvd_times);
   w.text("progress/pvd_files", join(r.pvd_files));
 
@@ -157,16 +167,14 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.group("system/pairs");
   w.vector("system/pairs/offsets", s.pairs.offsets);
   w.vector("system/pairs/neighbors", s.pairs.neighbors);
-  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
-    w.vector(std::string("system/pairs/") + name, s.history.*field);
-  });
+  physics::ContactHistory::for_each_field(
+      [&](const char* name, auto field, auto) { w.vector(std::string("system/pairs/") + name, s.history.*field); });
   w.group("system/walls");
   for (int k = 0; k < kWallCount; ++k) {
     const std::string g = fmt::format("system/walls/{}", k);
     w.group(g);
-    physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
-      w.vector(g + "/" + name, s.walls[k].*field);
-    });
+    physics::ContactHistory::for_each_field(
+        [&](const char* name, auto field, auto) { w.vector(g + "/" + name, s.walls[k].*field); });
   }
   const walls::PistonState& ps = s.piston;
   w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
@@ -235,15 +243,14 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
     using T = typename std::remove_reference_t<decltype(s.history.*field)>::value_type;
     s.history.*field = r.vector<T>(std::string("system/pairs/") + name);
-    for (int k = 0; k < kWallCount; ++k)
-      s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
+    for (int k = 0; k < kWallCount; ++k) s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
   });
   const auto piston = r.vector<double>("system/piston");
   const auto piston_counters = r.vector<std::int64_t>("system/piston_counters");
   if (piston.size() != 7 || piston_counters.size() != 2)
     throw RuntimeError(fmt::format("checkpoint {}: system/piston datasets have the wrong size", path.string()));
-  s.piston = {piston[0], piston[1], piston[2], piston[3], piston_counters[0], piston[4], piston[5], piston[6],
-              piston_counters[1]};
+  s.piston = {piston[0], piston[1], piston[2], piston[3],         piston_counters[0],
+              piston[4], piston[5], piston[6], piston_counters[1]};
   Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
     if ((roles & Particles::kSaved) && (s.particles.*field).size() != n)
       throw RuntimeError(fmt::format("checkpoint {}: system/{} has {} values for {} particles", path.string(), name,

@@ -15,12 +15,12 @@ inline constexpr std::int64_t kCheckpointFormat = 2;  // 2: piston plane (walls/
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {
   double next_series = 0, next_track = 0, next_snapshot = 0;  // next output times [s]
-  double last_series_time = -1;                              // time of the last time-series row [s]
-  std::int64_t snapshot_index = 0;                           // number of the next snapshot file
-  std::uint64_t timeseries_bytes = 0, tracks_bytes = 0;      // length of timeseries.csv / tracks.csv so far
-  std::vector<double> pvd_times;                             // snapshots written so far [s]
+  double last_series_time = -1;                               // time of the last time-series row [s]
+  std::int64_t snapshot_index = 0;                            // number of the next snapshot file
+  std::uint64_t timeseries_bytes = 0, tracks_bytes = 0;       // length of timeseries.csv / tracks.csv so far
+  std::vector<double> pvd_times;                              // snapshots written so far [s]
   std::vector<std::string> pvd_files;
-  double wall_seconds = 0, output_seconds = 0;               // spent so far [s]
+  double wall_seconds = 0, output_seconds = 0;  // spent so far [s]
 };
 
 struct Checkpoint {

@@ -29,11 +29,20 @@ std::string xml_escaped(std::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -118,9 +127,9 @@ void write_vtp(const std::filesystem::path& path, const Particles& p, const std:
   std::vector<std::string> lines;
   std::uint64_t appended_bytes = 0;
   for (const auto& b : blocks) {
-    lines.push_back(fmt::format(
-        R"(        <DataArray type="{}" Name="{}" NumberOfComponents="{}" format="appended" offset="{}"/>)", b.type,
-        xml_escaped(b.name), b.components, appended_bytes));
+    lines.push_back(
+        fmt::format(R"(        <DataArray type="{}" Name="{}" NumberOfComponents="{}" format="appended" offset="{}"/>)",
+                    b.type, xml_escaped(b.name), b.components, appended_bytes));
     appended_bytes += sizeof(std::uint64_t) + b.bytes;
   }
   const auto point_data = std::span(lines).first(point_data_count);

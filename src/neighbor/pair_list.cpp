@@ -89,12 +89,16 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
       if (jz < 0 || jz >= g.nz) continue;
       for (int dy = -1; dy <= 1; ++dy) {
         int jy = iy + dy;
-        if (box.periodic) jy = (jy + g.ny) % g.ny;
-        else if (jy < 0 || jy >= g.ny) continue;
+        if (box.periodic)
+          jy = (jy + g.ny) % g.ny;
+        else if (jy < 0 || jy >= g.ny)
+          continue;
         for (int dx = -1; dx <= 1; ++dx) {
           int jx = ix + dx;
-          if (box.periodic) jx = (jx + g.nx) % g.nx;
-          else if (jx < 0 || jx >= g.nx) continue;
+          if (box.periodic)
+            jx = (jx + g.nx) % g.nx;
+          else if (jx < 0 || jx >= g.nx)
+            continue;
           const auto cj = static_cast<std::uint32_t>((static_cast<std::size_t>(jz) * g.ny + jy) * g.nx + jx);
           if (std::find(out.begin(), out.begin() + count, cj) == out.begin() + count) out[count++] = cj;
         }

@@ -8,14 +8,14 @@ namespace sedem::physics {
 
 // DLVO parameters for K_ad (PHYSICS.md §5). Information route to the adhesion coefficient.
 struct DlvoParams {
-  double hamaker = 1e-20;             // A [J]
-  double separation = 4e-10;          // H0 [m]
-  double valence = 2;                 // z [1]
-  double surface_potential = 0.025;   // psi0 [V]
-  double temperature = 293;           // T [K]
-  double salt_concentration = 1e-3;   // c [mol/L]
-  double permittivity = 80;           // relative permittivity eps [1]
-  std::string form = "consistent";    // "consistent" | "literal" (eq. 4 as printed)
+  double hamaker = 1e-20;            // A [J]
+  double separation = 4e-10;         // H0 [m]
+  double valence = 2;                // z [1]
+  double surface_potential = 0.025;  // psi0 [V]
+  double temperature = 293;          // T [K]
+  double salt_concentration = 1e-3;  // c [mol/L]
+  double permittivity = 80;          // relative permittivity eps [1]
+  std::string form = "consistent";   // "consistent" | "literal" (eq. 4 as printed)
 };
 
 // Inverse Debye length kappa [1/m] of a symmetric z:z electrolyte, kappa^2 = 2 n z^2 e^2/(eps eps0 k_B T),

@@ -10,8 +10,8 @@ SystemConfig system_config(const Scenario& s) {
   c.box = {s.width, s.lateral == "periodic"};
   c.height = s.height;
   auto species_material = [](const Material& m) {
-    return physics::SpeciesMaterial{m.density, m.youngs_modulus, m.poisson_ratio, m.restitution_energy, m.friction,
-                                    m.adhesion};
+    return physics::SpeciesMaterial{m.density,  m.youngs_modulus, m.poisson_ratio, m.restitution_energy,
+                                    m.friction, m.adhesion};
   };
   if (s.species.empty()) c.material.species.push_back(species_material(s.material));
   for (const Species& sp : s.species) c.material.species.push_back(species_material(sp.material));

@@ -24,8 +24,7 @@ struct Placed {
 // Uniform hash grid over the insertion region for the overlap test against already placed spheres.
 class PlacementGrid {
  public:
-  PlacementGrid(double width, double height, double cell, bool periodic)
-      : width_(width), periodic_(periodic) {
+  PlacementGrid(double width, double height, double cell, bool periodic) : width_(width), periodic_(periodic) {
     nx_ = std::max(1, static_cast<int>(width / cell));
     nz_ = std::max(1, static_cast<int>(height / cell));
     cell_x_ = width / nx_;
@@ -129,10 +128,10 @@ Particles random_placement(const Scenario& s) {
                                    s.source_file, it.r, s.width, s.height));
     while (true) {
       if (++attempts > s.max_attempts)
-        throw InputError(fmt::format(
-            "{}: [insertion] random placement gave up after {} attempts with {} of {} particles placed; "
-            "lower the volume fraction, enlarge the box, or raise [insertion] max_attempts",
-            s.source_file, s.max_attempts, placed.size(), items.size()));
+        throw InputError(
+            fmt::format("{}: [insertion] random placement gave up after {} attempts with {} of {} particles placed; "
+                        "lower the volume fraction, enlarge the box, or raise [insertion] max_attempts",
+                        s.source_file, s.max_attempts, placed.size(), items.size()));
       const Placed c{rng.uniform(lo_xy, hi_xy), rng.uniform(lo_xy, hi_xy), rng.uniform(it.r, s.height - it.r), it.r};
       if (grid.fits(c, s.gap)) {
         grid.add(c);
@@ -168,15 +167,17 @@ Particles file_placement(const Scenario& s) {
       errors.push_back(fmt::format("{}: species = {}: expected an index in [0, {}] ([[species]] entries)", where,
                                    species[i], nspecies - 1));
     if (!(2 * placed[i].r < s.width))
-      errors.push_back(fmt::format("{}: radius = {:g} m: particle diameter {:g} m does not fit in the box; expected a "
-                                   "diameter below [domain] width = {:g} m",
-                                   where, placed[i].r, 2 * placed[i].r, s.width));
+      errors.push_back(
+          fmt::format("{}: radius = {:g} m: particle diameter {:g} m does not fit in the box; expected a "
+                      "diameter below [domain] width = {:g} m",
+                      where, placed[i].r, 2 * placed[i].r, s.width));
     // Centres must lie inside the box; touching a wall (a small overlap, as in a settled bed) is allowed.
     const double w = s.width;
     if (!(placed[i].x >= 0 && placed[i].x <= w && placed[i].y >= 0 && placed[i].y <= w && placed[i].z > 0))
-      errors.push_back(fmt::format("{}: particle centre at ({:g}, {:g}, {:g}) m: expected inside the box "
-                                   "[0, {:g}]^2 x (0, inf) m",
-                                   where, placed[i].x, placed[i].y, placed[i].z, w));
+      errors.push_back(
+          fmt::format("{}: particle centre at ({:g}, {:g}, {:g}) m: expected inside the box "
+                      "[0, {:g}]^2 x (0, inf) m",
+                      where, placed[i].x, placed[i].y, placed[i].z, w));
     if (errors.size() >= 20) break;
   }
   if (!errors.empty()) throw InputError(errors);

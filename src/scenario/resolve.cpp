@@ -20,8 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double max_particles = 1e8;        // per species on one machine (24 GiB at ~200 B/particle)
-constexpr double insertion_warning = 0.35;   // above this random sequential insertion may stall [1]
+constexpr double max_particles = 1e8;       // per species on one machine (24 GiB at ~200 B/particle)
+constexpr double insertion_warning = 0.35;  // above this random sequential insertion may stall [1]
 
 // Smallest and largest radius a distribution can produce [m].
 std::pair<double, double> radius_bounds(const SizeDistribution& d) {
@@ -142,7 +142,8 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
     const toml::table* pt = root.get_as<toml::table>("piston");
     const toml::node* thickness = pt ? pt->get("filter_thickness") : nullptr;
     const toml::node* permeability = pt ? pt->get("filter_permeability") : nullptr;
-    if (thickness && pt->contains("filter_resistance")) contradiction(is, *pt, "piston", "filter_resistance", "filter_thickness");
+    if (thickness && pt->contains("filter_resistance"))
+      contradiction(is, *pt, "piston", "filter_resistance", "filter_thickness");
     if ((thickness != nullptr) != (permeability != nullptr))
       is.error(thickness ? thickness : permeability,
                "[piston] filter_thickness and filter_permeability: give both (R_m = h_f/k_f) or neither");

@@ -13,61 +13,61 @@ namespace sedem {
 using physics::DlvoParams;  // [material.dlvo]; defined with the DLVO formulas, below the scenario
 
 struct Material {
-  double density = 2500;              // rho_p [kg/m^3]
-  double youngs_modulus = 1e11;       // E [Pa]
-  double poisson_ratio = 0.2;         // nu [1]
-  double restitution_energy = 0.9;    // B [1], energy ratio per collision
-  double friction = 0.1;              // k_fr [1]
-  double adhesion = 0;                // K_ad [N/m]
-  std::optional<DlvoParams> dlvo;     // if set, adhesion was computed from it
+  double density = 2500;            // rho_p [kg/m^3]
+  double youngs_modulus = 1e11;     // E [Pa]
+  double poisson_ratio = 0.2;       // nu [1]
+  double restitution_energy = 0.9;  // B [1], energy ratio per collision
+  double friction = 0.1;            // k_fr [1]
+  double adhesion = 0;              // K_ad [N/m]
+  std::optional<DlvoParams> dlvo;   // if set, adhesion was computed from it
 };
 
 // Size distribution of one species.
 struct SizeDistribution {
-  std::string kind = "mono";          // "mono" | "discrete" | "lognormal"
-  double radius = 5e-5;               // mono [m]
-  std::vector<double> radii;          // discrete [m]
-  std::vector<double> fractions;      // discrete: volume fractions of the species' volume (sum 1)
-  double median = 5e-5;               // lognormal median radius [m]
-  double sigma_ln = 0.3;              // lognormal sigma of ln r [1]
-  double min_factor = 0.5;            // lognormal truncation, lower bound / median [1]
-  double max_factor = 2.0;            // lognormal truncation, upper bound / median [1]
+  std::string kind = "mono";      // "mono" | "discrete" | "lognormal"
+  double radius = 5e-5;           // mono [m]
+  std::vector<double> radii;      // discrete [m]
+  std::vector<double> fractions;  // discrete: volume fractions of the species' volume (sum 1)
+  double median = 5e-5;           // lognormal median radius [m]
+  double sigma_ln = 0.3;          // lognormal sigma of ln r [1]
+  double min_factor = 0.5;        // lognormal truncation, lower bound / median [1]
+  double max_factor = 2.0;        // lognormal truncation, upper bound / median [1]
 };
 
 struct Species {
   std::string name;
   SizeDistribution distribution;
-  double volume_fraction = 0;         // of the box W^2 * L0; used when count == 0
-  std::int64_t count = 0;             // number of particles; 0 = derive from volume_fraction
-  Material material;                  // resolved: global [material] with per-species overrides
+  double volume_fraction = 0;  // of the box W^2 * L0; used when count == 0
+  std::int64_t count = 0;      // number of particles; 0 = derive from volume_fraction
+  Material material;           // resolved: global [material] with per-species overrides
 };
 
 struct Scenario {
-  std::string source_file;            // path of the TOML file (for messages)
+  std::string source_file;  // path of the TOML file (for messages)
 
   // [run]
-  double duration = 1.0;              // [s]
+  double duration = 1.0;  // [s]
   std::uint64_t seed = 1;
-  std::string output = "output";      // output directory
+  std::string output = "output";  // output directory
 
   // [domain]
-  double width = 1e-3;                // W [m], box is [0,W]^2 x [0, inf)
-  double height = 1e-2;               // L0 [m], initial suspension height
-  std::string lateral = "walls";      // "walls" | "periodic"
-  double side_wall_friction = 0;      // [1]; 0 = frictionless side walls (eq. 9)
+  double width = 1e-3;            // W [m], box is [0,W]^2 x [0, inf)
+  double height = 1e-2;           // L0 [m], initial suspension height
+  std::string lateral = "walls";  // "walls" | "periodic"
+  double side_wall_friction = 0;  // [1]; 0 = frictionless side walls (eq. 9)
 
   // [fluid]
-  double fluid_density = 1000;        // [kg/m^3]
-  double viscosity = 1e-3;            // mu0 [Pa s]
+  double fluid_density = 1000;                        // [kg/m^3]
+  double viscosity = 1e-3;                            // mu0 [Pa s]
   std::string viscosity_model = "krieger-dougherty";  // | "constant"
-  std::optional<double> fixed_concentration;  // C_KD; empty = "domain" average
-  double concentration_cap = 0.55;    // [1]
-  double fluid_velocity_z = 0;        // v_l [m/s] (0 in sedimentation)
+  std::optional<double> fixed_concentration;          // C_KD; empty = "domain" average
+  double concentration_cap = 0.55;                    // [1]
+  double fluid_velocity_z = 0;                        // v_l [m/s] (0 in sedimentation)
 
   // [gravity]
-  double g = 9.81;                    // [m/s^2]
+  double g = 9.81;  // [m/s^2]
   bool buoyancy = true;
-  double tilt = 0;                    // rotation of gravity about the y axis [rad] (incline tests)
+  double tilt = 0;  // rotation of gravity about the y axis [rad] (incline tests)
 
   // [material] and [[species]]
   Material material;
@@ -89,44 +89,44 @@ struct Scenario {
   double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"
 
   // [walls]
-  double bottom_friction = -1;            // [1]; resolved from material.friction if < 0
-  double bottom_adhesion = -1;            // [N/m]; resolved from material.adhesion if < 0
-  bool rigid_walls = false;               // E*_wall = E/(1-nu^2) instead of same-material
+  double bottom_friction = -1;  // [1]; resolved from material.friction if < 0
+  double bottom_adhesion = -1;  // [N/m]; resolved from material.adhesion if < 0
+  bool rigid_walls = false;     // E*_wall = E/(1-nu^2) instead of same-material
 
   // [time_step]
-  std::string dt_mode = "adaptive";       // | "fixed"
-  double dt_value = 0;                    // fixed dt [s]
-  double collision_fraction = 0.02;       // k_c [1]
-  double stiffness_fraction = 0.2;        // c_s [1]
-  double drag_fraction = 0.05;            // [1]
-  double max_growth = 0.02;               // dt may rise by this fraction per step [1]
-  bool exact_drag = false;                // split exact drag v <- v_l + (v-v_l) exp(-dt/tau)
+  std::string dt_mode = "adaptive";  // | "fixed"
+  double dt_value = 0;               // fixed dt [s]
+  double collision_fraction = 0.02;  // k_c [1]
+  double stiffness_fraction = 0.2;   // c_s [1]
+  double drag_fraction = 0.05;       // [1]
+  double max_growth = 0.02;          // dt may rise by this fraction per step [1]
+  bool exact_drag = false;           // split exact drag v <- v_l + (v-v_l) exp(-dt/tau)
 
   // [neighbor]
-  double skin = -1;                       // Verlet skin [m]; resolved to 0.2 * d_max if < 0
+  double skin = -1;  // Verlet skin [m]; resolved to 0.2 * d_max if < 0
 
   // [output]
-  double timeseries_interval = 1e-3;      // [s]
-  double snapshot_interval = 0;           // [s]; 0 = only initial and final
-  std::vector<std::int64_t> track;        // particle ids
-  double track_interval = 1e-3;           // [s]
-  double progress_interval = 2.0;         // wall seconds between progress lines
-  double checkpoint_interval = 600.0;     // wall seconds between checkpoints
-  double max_overlap = 0.05;              // fault when an overlap exceeds this fraction of the smaller radius
-  std::vector<double> profile_times;      // [s] times of profiles/profile_<t>.csv (one is also written at the end)
-  std::int64_t profile_bins = 50;         // slabs of a profile over the height of the packing
+  double timeseries_interval = 1e-3;   // [s]
+  double snapshot_interval = 0;        // [s]; 0 = only initial and final
+  std::vector<std::int64_t> track;     // particle ids
+  double track_interval = 1e-3;        // [s]
+  double progress_interval = 2.0;      // wall seconds between progress lines
+  double checkpoint_interval = 600.0;  // wall seconds between checkpoints
+  double max_overlap = 0.05;           // fault when an overlap exceeds this fraction of the smaller radius
+  std::vector<double> profile_times;   // [s] times of profiles/profile_<t>.csv (one is also written at the end)
+  std::int64_t profile_bins = 50;      // slabs of a profile over the height of the packing
 
   // [piston] (PHYSICS.md §8): a plane at z_p with normal -z, driven by P_press through the cake and the filter
-  std::string piston_mode = "none";       // "none" | "darcy" (massless, quasi-static) | "massive"
-  double piston_pressure = 1e6;           // P_press [Pa]
-  double outlet_pressure = 0;             // P0 [Pa]
-  double piston_start = -1;               // z_p(0) [m]; resolved to L0 if < 0
-  double filter_resistance = 4.4e11;      // R_m = h_f / k_f [1/m] (inferred for the paper case, §8)
-  double filter_thickness = 0;            // h_f [m]; with filter_permeability replaces filter_resistance
-  double filter_permeability = 0;         // k_f [m^2]
-  double piston_friction = -1;            // [1]; resolved from material.friction if < 0
-  double piston_mass = 0;                 // M_p [kg] ("massive")
-  std::int64_t cake_interval = 50;        // steps between updates of the cake height and porosity in R_tot
+  std::string piston_mode = "none";   // "none" | "darcy" (massless, quasi-static) | "massive"
+  double piston_pressure = 1e6;       // P_press [Pa]
+  double outlet_pressure = 0;         // P0 [Pa]
+  double piston_start = -1;           // z_p(0) [m]; resolved to L0 if < 0
+  double filter_resistance = 4.4e11;  // R_m = h_f / k_f [1/m] (inferred for the paper case, §8)
+  double filter_thickness = 0;        // h_f [m]; with filter_permeability replaces filter_resistance
+  double filter_permeability = 0;     // k_f [m^2]
+  double piston_friction = -1;        // [1]; resolved from material.friction if < 0
+  double piston_mass = 0;             // M_p [kg] ("massive")
+  std::int64_t cake_interval = 50;    // steps between updates of the cake height and porosity in R_tot
 };
 
 }  // namespace sedem

@@ -159,9 +159,9 @@ std::string toml_text(const M& v) {
   } else if constexpr (std::is_same_v<M, std::string>) {
     std::string t = "\"";
     for (const unsigned char c : v)
-      t += c == '"' || c == '\\' ? fmt::format("\\{}", char(c))
+      t += c == '"' || c == '\\'   ? fmt::format("\\{}", char(c))
            : c < 0x20 || c == 0x7f ? fmt::format("\\u{:04x}", c)
-                                 : std::string(1, char(c));
+                                   : std::string(1, char(c));
     return t + "\"";
   } else if constexpr (std::is_floating_point_v<M>) {
     char buffer[32];  // shortest fixed and scientific texts that read back to v, exponent as in 5e-5; keep the shorter

@@ -93,8 +93,9 @@ Schema make_schema() {
       {"contact",
        {{choice("hertz", &S::hertz, {"standard", "paper"}, "Hertz stiffness; \"paper\" is sqrt(2) stiffer (E1)"),
          field("switch_band", &S::switch_band, "1", non_negative, "loading/unloading dead band v_h/v_t; 0 = literal"),
-         field("chatter_guard", &S::chatter_guard, "1", non_negative,
-               "dead band at least this times the kick (1-B) f_el dt/m* of one switch (5 brings softened beds to rest); 0 = off"),
+         field(
+             "chatter_guard", &S::chatter_guard, "1", non_negative,
+             "dead band at least this times the kick (1-B) f_el dt/m* of one switch (5 brings softened beds to rest); 0 = off"),
          field("tangential_damping", &S::tangential_damping, "1", non_negative, "tangential damping ratio zeta_t"),
          choice("friction_model", &S::friction_model, {"spring", "regularized"}, "friction law (PHYSICS §6)"),
          field("regularization_velocity", &S::regularization_velocity, "m/s", positive,
@@ -121,8 +122,7 @@ Schema make_schema() {
          field("snapshot_interval", &S::snapshot_interval, "s", non_negative, "snapshot interval; 0 = first and last"),
          field("track", &S::track, "1", non_negative, "ids of particles whose trajectories are written"),
          field("track_interval", &S::track_interval, "s", positive, "trajectory sampling interval"),
-         field("progress_interval", &S::progress_interval, "s", positive,
-               "wall-clock seconds between progress lines"),
+         field("progress_interval", &S::progress_interval, "s", positive, "wall-clock seconds between progress lines"),
          field("checkpoint_interval", &S::checkpoint_interval, "s", positive,
                "wall-clock seconds between checkpoints (also written at the end and on SIGINT/SIGTERM)"),
          field("max_overlap", &S::max_overlap, "1", positive,
@@ -140,7 +140,8 @@ Schema make_schema() {
              .when(piston_on, on_text)
              .default_note("auto: [domain] height"),
          field("filter_resistance", &S::filter_resistance, "1/m", non_negative,
-               "filter resistance R_m = h_f/k_f; excludes filter_thickness").when(piston_on, on_text),
+               "filter resistance R_m = h_f/k_f; excludes filter_thickness")
+             .when(piston_on, on_text),
          field("filter_thickness", &S::filter_thickness, "m", positive,
                "filter thickness h_f (with filter_permeability: R_m = h_f/k_f)")
              .when([](const S& s) { return s.piston_mode != "none" && s.filter_thickness > 0; }, on_text)

@@ -10,7 +10,7 @@
 
 namespace sedem::loader_detail {
 
-constexpr double packing_limit = 0.64;       // random close packing: a larger solids fraction cannot be inserted [1]
+constexpr double packing_limit = 0.64;  // random close packing: a larger solids fraction cannot be inserted [1]
 
 struct Schema {
   std::vector<std::pair<std::string, TableSchema<Scenario>>> tables;  // file order; material, species have their own

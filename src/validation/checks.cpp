@@ -1,7 +1,7 @@
 // Analytic physics checks (PHYSICS.md §12, §14). Each builds a tiny system, runs it with a stated dt and
 // compares one measured quantity with its closed-form reference. Tolerances are the ones of §14.
-#include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
+#include "scenario/build_system.hpp"
 
 #include <array>
 #include <cmath>
@@ -68,8 +68,9 @@ Collision collide(bool wall, double restitution, double speed, double youngs_mod
   const double r = s.species[0].distribution.radius;
   const double w = s.width, zc = 0.5 * s.height;
   const double gap = 1e-3 * r;
-  Particles p = wall ? make_particles({{{0.5 * w, 0.5 * w, r + gap}}}, r)
-                     : make_particles({{{0.5 * w - r - gap / 2, 0.5 * w, zc}}, {{0.5 * w + r + gap / 2, 0.5 * w, zc}}}, r);
+  Particles p =
+      wall ? make_particles({{{0.5 * w, 0.5 * w, r + gap}}}, r)
+           : make_particles({{{0.5 * w - r - gap / 2, 0.5 * w, zc}}, {{0.5 * w + r + gap / 2, 0.5 * w, zc}}}, r);
   if (wall) {
     p.vz[0] = -speed;
   } else {
@@ -77,7 +78,8 @@ Collision collide(bool wall, double restitution, double speed, double youngs_mod
     p.vx[1] = -0.5 * speed;
   }
   const double m = s.material.density * volume(r);
-  const double tc = wall ? contact_time(m, wall_k_hertz(s, r), speed) : contact_time(0.5 * m, pair_k_hertz(s, r), speed);
+  const double tc =
+      wall ? contact_time(m, wall_k_hertz(s, r), speed) : contact_time(0.5 * m, pair_k_hertz(s, r), speed);
   System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(tc / steps_per_contact);
   // Surface gap (negative while overlapping); contact start and end are interpolated within the step.
@@ -167,8 +169,8 @@ std::vector<CheckResult> check_settling(double fixed_concentration, bool buoyanc
   for (double t_over_tau : {10.0, 20.0}) {
     while (sys.time() < t_over_tau * tau - 1e-12 * tau) sys.step();
     const double expected = -v_t * (1 - std::exp(-sys.time() / tau));
-    out.push_back({fmt::format("{} v(t={}tau)", label, t_over_tau), "v_z [m/s]", expected, sys.particles().vz[0],
-                   1e-4});
+    out.push_back(
+        {fmt::format("{} v(t={}tau)", label, t_over_tau), "v_z [m/s]", expected, sys.particles().vz[0], 1e-4});
   }
   return out;
 }
@@ -216,7 +218,8 @@ CheckResult check_restitution(bool wall, double restitution, double speed, doubl
 std::vector<CheckResult> check_contact_time(bool wall, double speed, double youngs_modulus) {
   Scenario s = contact_scenario(1.0, youngs_modulus);
   const double r = 5e-5, m = s.material.density * volume(r);
-  const double tc = wall ? contact_time(m, wall_k_hertz(s, r), speed) : contact_time(0.5 * m, pair_k_hertz(s, r), speed);
+  const double tc =
+      wall ? contact_time(m, wall_k_hertz(s, r), speed) : contact_time(0.5 * m, pair_k_hertz(s, r), speed);
   std::vector<CheckResult> out;
   for (double steps : {100.0, 200.0}) {
     const Collision c = collide(wall, 1.0, speed, youngs_modulus, steps);
@@ -255,8 +258,9 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
   const double delta = std::pow(f_ad / k_h, 2.0 / 3.0);
   const double w = s.width, zc = 0.5 * s.height;
   // In the pair case each sphere is pulled outward with F, so the contact carries F.
-  Particles p = wall ? make_particles({{{0.5 * w, 0.5 * w, r - delta}}}, r)
-                     : make_particles({{{0.5 * w, 0.5 * w, zc - r + delta / 2}}, {{0.5 * w, 0.5 * w, zc + r - delta / 2}}}, r);
+  Particles p =
+      wall ? make_particles({{{0.5 * w, 0.5 * w, r - delta}}}, r)
+           : make_particles({{{0.5 * w, 0.5 * w, zc - r + delta / 2}}, {{0.5 * w, 0.5 * w, zc + r - delta / 2}}}, r);
   System sys = build_system(s, std::move(p));
   const double m = s.material.density * volume(r);
   const double k_n = 1.5 * k_h * std::sqrt(delta);

@@ -10,23 +10,23 @@
 namespace sedem::validation {
 
 struct CheckResult {
-  std::string name;       // e.g. "V5 restitution pair B=0.9 v0=1e-2"
-  std::string quantity;   // what was measured, with unit
+  std::string name;      // e.g. "V5 restitution pair B=0.9 v0=1e-2"
+  std::string quantity;  // what was measured, with unit
   double reference = 0;
   double measured = 0;
-  double tolerance = 0;   // on |measured - reference| / |reference| (relative) unless absolute is set
+  double tolerance = 0;  // on |measured - reference| / |reference| (relative) unless absolute is set
   bool absolute = false;
   bool pass() const;
   double error() const;
 };
 
 // Reference quantities of a sphere of radius r in scenario s (its global material), for checks and tests.
-double volume(double r);                                           // [m^3]
-double buoyant_weight(const Scenario& s, double r);                // (rho_p - rho_f) V g [N]
-double relaxation_time(const Scenario& s, double r, double mu);    // tau = m / (6 pi mu r) [s]
-double same_material_e_eff(const Scenario& s);                     // E* of two bodies of the material [Pa]
-double pair_k_hertz(const Scenario& s, double r);                  // k_H of two equal spheres [N/m^1.5]
-double wall_k_hertz(const Scenario& s, double r);                  // k_H sphere-plane [N/m^1.5]
+double volume(double r);                                         // [m^3]
+double buoyant_weight(const Scenario& s, double r);              // (rho_p - rho_f) V g [N]
+double relaxation_time(const Scenario& s, double r, double mu);  // tau = m / (6 pi mu r) [s]
+double same_material_e_eff(const Scenario& s);                   // E* of two bodies of the material [Pa]
+double pair_k_hertz(const Scenario& s, double r);                // k_H of two equal spheres [N/m^1.5]
+double wall_k_hertz(const Scenario& s, double r);                // k_H sphere-plane [N/m^1.5]
 // Copies s.material to every species and to the floor's friction and adhesion (after a check changed it).
 void sync_material(Scenario& s);
 
@@ -35,16 +35,16 @@ Scenario base_scenario(double radius = 5e-5);
 // Particles at the given positions with the scenario's species 0 radius.
 Particles make_particles(const std::vector<std::array<double, 3>>& positions, double radius);
 
-CheckResult check_kernels();                                     // V1: k_H pair and wall
+CheckResult check_kernels();  // V1: k_H pair and wall
 std::vector<CheckResult> check_settling(double fixed_concentration, bool buoyancy = true,
-                                        bool exact_drag = false);  // V2
-std::vector<CheckResult> check_static_column(double youngs_modulus);  // V4
+                                        bool exact_drag = false);                                   // V2
+std::vector<CheckResult> check_static_column(double youngs_modulus);                                // V4
 CheckResult check_restitution(bool wall, double restitution, double speed, double youngs_modulus);  // V5
 std::vector<CheckResult> check_contact_time(bool wall, double speed, double youngs_modulus);        // V5 t_c
-CheckResult check_friction_slide(double tilt_deg);               // V7 acceleration at 10 deg
+CheckResult check_friction_slide(double tilt_deg);                                 // V7 acceleration at 10 deg
 CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus);  // V8
-CheckResult check_adhesive_equilibrium();                        // V9 (B = 1)
-CheckResult check_chatter(double switch_band);                   // V11: std/mean of f_el
+CheckResult check_adhesive_equilibrium();                                          // V9 (B = 1)
+CheckResult check_chatter(double switch_band);                                     // V11: std/mean of f_el
 
 // The fast subset run by `sedem validate`.
 std::vector<CheckResult> fast_checks();

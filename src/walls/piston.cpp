@@ -15,7 +15,11 @@
 namespace sedem::walls {
 
 Piston::Piston(const PistonConfig& config, const Box& box, double sauter_radius, double min_restitution)
-    : config_(config), width_(box.width), area_(box.width * box.width), sauter_radius_(sauter_radius), min_restitution_(min_restitution) {}
+    : config_(config),
+      width_(box.width),
+      area_(box.width * box.width),
+      sauter_radius_(sauter_radius),
+      min_restitution_(min_restitution) {}
 
 PistonState Piston::initial_state() const {
   PistonState ps;
@@ -27,8 +31,7 @@ double Piston::cake_permeability(double porosity) const {
   return physics::kozeny_carman(sauter_radius_, std::clamp(porosity, 1e-6, 1.0 - 1e-12));
 }
 
-void Piston::update_cake(PistonState& ps, const Particles& p, double max_radius, int species,
-                         std::int64_t step) const {
+void Piston::update_cake(PistonState& ps, const Particles& p, double max_radius, int species, std::int64_t step) const {
   // h_L is the sediment height of §10 (C(z) >= 0.3 on slabs of one largest diameter) below the piston.
   const double width = width_;
   const double bin = 2 * max_radius;
@@ -54,9 +57,10 @@ void Piston::update_cake(PistonState& ps, const Particles& p, double max_radius,
 
 void Piston::move(PistonState& ps, double dt, double time, double mu0, const PistonLoad& drifted_load) {
   if (!(ps.resistance > 0))
-    throw RuntimeError(fmt::format("piston at t = {:g} s: total resistance R_tot = {:g} (no cake and R_m = 0); the "
-                                   "piston speed is unbounded",
-                                   time, ps.resistance));
+    throw RuntimeError(
+        fmt::format("piston at t = {:g} s: total resistance R_tot = {:g} (no cake and R_m = 0); the "
+                    "piston speed is unbounded",
+                    time, ps.resistance));
   const double area = area_;
   const double damping = mu0 * ps.resistance * area;  // liquid drag on the piston [N s/m]
   if (config_.mode == PistonMode::kMassive) {
@@ -80,9 +84,8 @@ void Piston::move(PistonState& ps, double dt, double time, double mu0, const Pis
   // (1 - B) F_part, to which the piston replies with the speed (1 - B) F_part / (k_p dt + mu0 R_tot S). The reply
   // reverses the overlap rate of every piston contact and switches them back: a period-2 chatter like E12's. Their
   // dead band is therefore at least twice that speed.
-  band_ = config_.switch_band
-              ? 2 * (1 - min_restitution_) * std::abs(ps.particle_force) / (dt * ps.stiffness + damping)
-              : 0.0;
+  band_ = config_.switch_band ? 2 * (1 - min_restitution_) * std::abs(ps.particle_force) / (dt * ps.stiffness + damping)
+                              : 0.0;
 }
 
 }  // namespace sedem::walls

@@ -13,25 +13,25 @@ enum class PistonMode { kNone, kDarcy, kMassive };
 
 struct PistonConfig {
   PistonMode mode = PistonMode::kNone;
-  double pressure = 0;           // P_press [Pa]
-  double outlet_pressure = 0;    // P0 [Pa]
-  double filter_resistance = 0;  // R_m [1/m]
-  double mass = 0;               // M of a massive piston [kg]
-  double start = 0;              // z_p(0) [m]
+  double pressure = 0;              // P_press [Pa]
+  double outlet_pressure = 0;       // P0 [Pa]
+  double filter_resistance = 0;     // R_m [1/m]
+  double mass = 0;                  // M of a massive piston [kg]
+  double start = 0;                 // z_p(0) [m]
   std::int64_t cake_interval = 50;  // steps between cake updates
-  bool switch_band = true;       // false with the paper's literal L/U switch (no dead band)
+  bool switch_band = true;          // false with the paper's literal L/U switch (no dead band)
 };
 
 // The piston and the cake it squeezes. Forces are those of the last force evaluation.
 struct PistonState {
-  double position = 0;        // z_p [m]
-  double velocity = 0;        // v_p [m/s] of the last step (the liquid velocity v_l in the drag)
-  double particle_force = 0;  // F_part = sum over piston contacts of (f_el - F_ad) [N], pushing the piston up
-  double stiffness = 0;       // k_p = sum dF/d delta over piston contacts [N/m]
-  std::int64_t contacts = 0;  // particles touching the piston
-  double cake_height = 0;     // h_L: the sediment height (§10) [m]
-  double cake_porosity = 0;   // phi_L = 1 - V_s,cake / (S h_L) [1]; 0 without a cake
-  double resistance = 0;      // R_tot = h_L / k_D(phi_L) + R_m [1/m] (cake term omitted while h_L < 2 r_max)
+  double position = 0;          // z_p [m]
+  double velocity = 0;          // v_p [m/s] of the last step (the liquid velocity v_l in the drag)
+  double particle_force = 0;    // F_part = sum over piston contacts of (f_el - F_ad) [N], pushing the piston up
+  double stiffness = 0;         // k_p = sum dF/d delta over piston contacts [N/m]
+  std::int64_t contacts = 0;    // particles touching the piston
+  double cake_height = 0;       // h_L: the sediment height (§10) [m]
+  double cake_porosity = 0;     // phi_L = 1 - V_s,cake / (S h_L) [1]; 0 without a cake
+  double resistance = 0;        // R_tot = h_L / k_D(phi_L) + R_m [1/m] (cake term omitted while h_L < 2 r_max)
   std::int64_t cake_step = -1;  // step of the last cake update
 };
 

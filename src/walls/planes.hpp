@@ -30,13 +30,32 @@ inline void plane_geometry(const Particles& p, std::size_t i, Wall w, const Box&
                            double& dist, double& nx, double& ny, double& nz) {
   nx = ny = nz = 0;
   switch (w) {
-    case kBottom: dist = p.z[i]; nz = 1; break;
-    case kXLow: dist = p.x[i]; nx = 1; break;
-    case kXHigh: dist = box.width - p.x[i]; nx = -1; break;
-    case kYLow: dist = p.y[i]; ny = 1; break;
-    case kYHigh: dist = box.width - p.y[i]; ny = -1; break;
-    case kPiston: dist = piston_position - p.z[i]; nz = -1; break;
-    default: dist = 1e300;
+    case kBottom:
+      dist = p.z[i];
+      nz = 1;
+      break;
+    case kXLow:
+      dist = p.x[i];
+      nx = 1;
+      break;
+    case kXHigh:
+      dist = box.width - p.x[i];
+      nx = -1;
+      break;
+    case kYLow:
+      dist = p.y[i];
+      ny = 1;
+      break;
+    case kYHigh:
+      dist = box.width - p.y[i];
+      ny = -1;
+      break;
+    case kPiston:
+      dist = piston_position - p.z[i];
+      nz = -1;
+      break;
+    default:
+      dist = 1e300;
   }
 }
 

@@ -34,8 +34,7 @@ inline pid_t start_program(std::vector<std::string> all, const std::filesystem::
 }
 
 // Starts `sedem args...` (SEDEM_BINARY) with stdout and stderr in `log`; returns the pid.
-inline pid_t start(const std::vector<std::string>& args, const std::filesystem::path& log,
-                   Log mode = Log::kTruncate) {
+inline pid_t start(const std::vector<std::string>& args, const std::filesystem::path& log, Log mode = Log::kTruncate) {
   std::vector<std::string> all{SEDEM_BINARY};
   all.insert(all.end(), args.begin(), args.end());
   return start_program(std::move(all), log, mode);

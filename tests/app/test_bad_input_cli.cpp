@@ -84,8 +84,8 @@ TEST(BadInputCli, RunAndCheckExitTwoWithTheExpectedMessageAndWriteNothing) {
     const fs::path out = tmp / ("out_" + std::to_string(index++));
     ASSERT_FALSE(fs::exists(out));
 
-    const auto r = sedem(tmp / "cwd", "run '" + file.string() + "' --output '" + out.string() + "' --quiet",
-                         tmp / "logs");
+    const auto r =
+        sedem(tmp / "cwd", "run '" + file.string() + "' --output '" + out.string() + "' --quiet", tmp / "logs");
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_NE(r.err.find(expected), std::string::npos) << "expected on stderr: " << expected << "\ngot:\n" << r.err;
     EXPECT_FALSE(fs::exists(out)) << "the output directory was created";

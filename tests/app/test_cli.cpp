@@ -72,8 +72,8 @@ TEST_F(Cli, RunWritesEveryOutput) {
   const fs::path out = dir_ / "run";
   const auto r = sedem("run " + scenario_.string() + " --output " + out.string() + " --quiet");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"scenario.resolved.toml", "timeseries.csv", "particles_final.csv", "tracks.csv",
-                        "summary.json", "snapshots.pvd", "snapshots/snapshot_000000.vtp"})
+  for (const char* f : {"scenario.resolved.toml", "timeseries.csv", "particles_final.csv", "tracks.csv", "summary.json",
+                        "snapshots.pvd", "snapshots/snapshot_000000.vtp"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     const std::string name = e.path().filename().string();

@@ -79,9 +79,8 @@ TEST_F(Faults, BlowUpNamesStepTimeParticleAndCause) {
 TEST_F(Faults, SoftAdhesiveContactsAreReportedAsTooSoft) {
   const fs::path out = dir_ / "run";
   // K_ad = 100 N/m needs E >= 4e9 Pa (PHYSICS §9); at E = 1e6 Pa adhesion pulls spheres deep into each other.
-  const int status = sedem({"run", demo_, "-o", out.string(), "-q", "--set", "material.adhesion=100", "--set",
-                            "run.duration=0.2"},
-                           log_);
+  const int status = sedem(
+      {"run", demo_, "-o", out.string(), "-q", "--set", "material.adhesion=100", "--set", "run.duration=0.2"}, log_);
   const std::string msg = read(log_);
   EXPECT_EQ(status, 1) << msg;
   EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
@@ -100,10 +99,10 @@ TEST_F(Faults, FullDiskStopsCleanlyAndKeepsTheCheckpoint) {
   const fs::path out = dir_ / "run";
   // Files may not grow beyond 300 kB: every checkpoint (~150 kB for these 191 particles) fits, but the time series,
   // sampled every 1e-5 s (~5000 rows of ~115 bytes, 575 kB), outgrows the limit during the run.
-  const int status = sedem({"run", demo_, "-o", out.string(), "-q", "--set", "run.duration=0.05", "--set",
-                            "output.checkpoint_interval=0.01", "--set", "output.timeseries_interval=1e-5", "--set",
-                            "domain.height=1e-3", "--set", "output.track=[0]"},
-                           log_, 300000);
+  const int status = sedem(
+      {"run", demo_, "-o", out.string(), "-q", "--set", "run.duration=0.05", "--set", "output.checkpoint_interval=0.01",
+       "--set", "output.timeseries_interval=1e-5", "--set", "domain.height=1e-3", "--set", "output.track=[0]"},
+      log_, 300000);
   const std::string msg = read(log_);
   EXPECT_EQ(status, 1) << msg;
   EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;

@@ -39,9 +39,8 @@ int run(const std::vector<std::string>& args, const fs::path& log) { return wait
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("sedem_resume_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("sedem_resume_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     log_ = dir_ / "log.txt";
@@ -51,12 +50,19 @@ class Resume : public ::testing::Test {
   }
   // The demo's suspension, short: a few seconds of wall time, checkpoints every 0.1 s of wall time.
   std::vector<std::string> run_args(const fs::path& out, double duration, int threads = 1) const {
-    return {"run",   (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string(),
-            "--output", out.string(),
-            "--set", "run.duration=" + std::to_string(duration),
-            "--set", "output.checkpoint_interval=0.1",
-            "--set", "output.snapshot_interval=0.01",
-            "--quiet", "--threads", std::to_string(threads)};
+    return {"run",
+            (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string(),
+            "--output",
+            out.string(),
+            "--set",
+            "run.duration=" + std::to_string(duration),
+            "--set",
+            "output.checkpoint_interval=0.1",
+            "--set",
+            "output.snapshot_interval=0.01",
+            "--quiet",
+            "--threads",
+            std::to_string(threads)};
   }
   void expect_same_results(const fs::path& a, const fs::path& b) const {
     for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv", "snapshots.pvd"})

@@ -35,7 +35,6 @@ using sedem::test::start;
 using sedem::test::wait_status;
 using Row = std::map<std::string, std::string>;
 
-
 // A CSV file without quoted cells as rows of column -> text.
 std::vector<Row> read_csv(const fs::path& path) {
   std::stringstream in(read(path));
@@ -96,8 +95,8 @@ snapshot_interval = 5e-3
 
 TEST_F(Sweep, GridOfTwoValuesAndTwoSeedsAggregatesAndResumes) {
   const fs::path out = dir_ / "grid";
-  const std::vector<std::string> args = {"--set", "material.youngs_modulus=1e6,2e6", "--seeds", "2", "--jobs", "2",
-                                         "--output", out.string()};
+  const std::vector<std::string> args = {
+      "--set", "material.youngs_modulus=1e6,2e6", "--seeds", "2", "--jobs", "2", "--output", out.string()};
   ASSERT_EQ(sweep(args), 0) << read(log_);
   const std::string log = read(log_);
   EXPECT_NE(log.find("sweep: 4 members (2 points x 2 seeds), 2 jobs x 1 thread"), std::string::npos) << log;
@@ -133,9 +132,9 @@ TEST_F(Sweep, GridOfTwoValuesAndTwoSeedsAggregatesAndResumes) {
     for (const char* key : {"kinetic_energy", "max_speed", "steps"}) {
       double sum = 0;
       for (const char* seed : {"seed_1", "seed_2"})
-        sum += nlohmann::json::parse(read(out / ("material.youngs_modulus=" + value) / seed / "summary.json"))
-                   ["final"][key]
-                       .get<double>();
+        sum += nlohmann::json::parse(
+                   read(out / ("material.youngs_modulus=" + value) / seed / "summary.json"))["final"][key]
+                   .get<double>();
       const double mean = std::stod(point.at(std::string(key) + "_mean"));
       EXPECT_NEAR(mean, sum / 2, 1e-9 * std::abs(sum)) << key << " at E = " << value;
       EXPECT_TRUE(point.count(std::string(key) + "_std") && point.count(std::string(key) + "_ci95")) << key;
@@ -204,8 +203,8 @@ TEST_F(Sweep, FailedMemberIsReportedAndTheOthersAggregated) {
 TEST_F(Sweep, SigtermStopsTheMembersAndTheSameCommandContinuesThem) {
   const fs::path out = dir_ / "stopped";
   // About 1 s of CPU time: long enough to be caught running.
-  const std::vector<std::string> args = {"sweep",  scenario_.string(), "--set", "run.duration=0.2",
-                                         "--seeds", "1", "--output", out.string()};
+  const std::vector<std::string> args = {"sweep", scenario_.string(), "--set",     "run.duration=0.2", "--seeds",
+                                         "1",     "--output",         out.string()};
   const fs::path member = out / "run.duration=0.2" / "seed_1";
   const pid_t pid = start(args, log_);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);

@@ -29,9 +29,10 @@ const std::string python = "/usr/bin/python3";
 const std::string script = std::string(SEDEM_SOURCE_DIR) + "/python/sedem_plot.py";
 
 // The figures of a run directory with every input, piston included.
-const std::vector<std::string> kRunFigures = {"packing_side", "energy_coordination", "chronogram_species",
-                                              "chronogram_contacts", "height", "fractions", "profiles",
-                                              "trajectories", "piston"};
+const std::vector<std::string> kRunFigures = {
+    "packing_side", "energy_coordination", "chronogram_species", "chronogram_contacts",
+    "height",       "fractions",           "profiles",           "trajectories",
+    "piston"};
 
 int run(const std::string& command) {
   const int status = std::system(command.c_str());
@@ -39,10 +40,10 @@ int run(const std::string& command) {
 }
 
 struct FakeRun {
-  bool piston = true;        // piston columns in timeseries.csv
-  bool new_columns = true;   // the §10 diagnostics columns (absent in older runs)
-  bool profiles = true;      // profiles/profile_<t>.csv
-  bool snapshots = true;     // snapshots.pvd + snapshots/*.vtp
+  bool piston = true;       // piston columns in timeseries.csv
+  bool new_columns = true;  // the §10 diagnostics columns (absent in older runs)
+  bool profiles = true;     // profiles/profile_<t>.csv
+  bool snapshots = true;    // snapshots.pvd + snapshots/*.vtp
   int particles = 40;
 };
 
@@ -95,8 +96,8 @@ void write_fake_run(const fs::path& dir, const FakeRun& o) {
     }
     if (o.piston) {
       const double zp = std::max(height - 2.5e-3 * t, h), touch = t > 1.2 ? 1 - std::exp(-(t - 1.2) / 0.2) : 0;
-      ts << fmt::format(",{},-2.5e-3,{},{},{},{},0.45,{}", zp, std::round(12 * touch), 9e5 * touch,
-                        1e6 - 9e5 * touch, h, 1e-9 * t);
+      ts << fmt::format(",{},-2.5e-3,{},{},{},{},0.45,{}", zp, std::round(12 * touch), 9e5 * touch, 1e6 - 9e5 * touch,
+                        h, 1e-9 * t);
     }
     ts << "\n";
   }
@@ -222,9 +223,9 @@ TEST_F(PlotTest, WritesBothFiguresFromAFakeRun) {
   const auto run_dir = dir_ / "run";
   fs::create_directories(run_dir);
   std::ofstream(run_dir / "particles_final.csv") << "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n"
-                                                     "0,0,5e-05,5e-04,5e-04,5e-05,0,0,0,1,10\n"
-                                                     "1,0,5e-05,6e-04,5e-04,1.5e-04,0,0,0,2,20\n"
-                                                     "2,1,2.5e-05,4e-04,5e-04,5e-05,0,0,0,1,5\n";
+                                                    "0,0,5e-05,5e-04,5e-04,5e-05,0,0,0,1,10\n"
+                                                    "1,0,5e-05,6e-04,5e-04,1.5e-04,0,0,0,2,20\n"
+                                                    "2,1,2.5e-05,4e-04,5e-04,5e-05,0,0,0,1,5\n";
   // Columns deliberately out of the documented order, with an extra text one: the script must select by name.
   std::ofstream(run_dir / "timeseries.csv") << "steps,mean_coordination,extra,time,dt,kinetic_energy,max_speed,"
                                                "contacts\n"

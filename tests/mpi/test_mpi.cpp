@@ -121,7 +121,7 @@ TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {
   expect_same(serial, run("four", 4, file, {}));
   const auto j = summary(serial);
   EXPECT_GT(j["final"]["contacts"].get<double>(), 1500);  // the bed is in contact throughout
-  EXPECT_GT(j["neighbor_builds"].get<int>(), 20);          // and rebuilt (history carried by id) while loaded
+  EXPECT_GT(j["neighbor_builds"].get<int>(), 20);         // and rebuilt (history carried by id) while loaded
 }
 
 TEST_F(Mpi, PeriodicBedMatchesSerial) {
@@ -138,9 +138,9 @@ TEST_F(Mpi, MigrationUnderPistonLoadMatchesSerial) {
   // The fast piston case at 10x the pressure: the piston drives the liquid (and the particles) down through the
   // cuts and reaches the cake; its force is a reduction over ranks in id order.
   const fs::path file = kSource / "examples/piston-fast.toml";
-  const std::vector<std::string> sets = {"run.duration=0.07", "piston.pressure=1e5", "material.youngs_modulus=1e6",
-                                         "material.adhesion=0", "contact.chatter_guard=1",
-                                         "output.snapshot_interval=0.035"};
+  const std::vector<std::string> sets = {"run.duration=0.07",           "piston.pressure=1e5",
+                                         "material.youngs_modulus=1e6", "material.adhesion=0",
+                                         "contact.chatter_guard=1",     "output.snapshot_interval=0.035"};
   const fs::path serial = run("serial", 0, file, sets);
   const fs::path two = run("two", 2, file, sets);
   const fs::path four = run("four", 4, file, sets);
@@ -157,8 +157,8 @@ TEST_F(Mpi, CheckpointOf2RanksResumesOn1And4) {
   const std::vector<std::string> sets = {"run.duration=0.03", "output.timeseries_interval=2e-3",
                                          "output.snapshot_interval=0.01"};
   const fs::path whole = run("whole", 0, file, sets);
-  const fs::path first = run("first", 2, file, {"run.duration=0.015", "output.timeseries_interval=2e-3",
-                                                "output.snapshot_interval=0.01"});
+  const fs::path first =
+      run("first", 2, file, {"run.duration=0.015", "output.timeseries_interval=2e-3", "output.snapshot_interval=0.01"});
   fs::copy(first, dir_ / "on1", fs::copy_options::recursive);
   fs::copy(first, dir_ / "on4", fs::copy_options::recursive);
   const fs::path log1 = dir_ / "on1.log", log4 = dir_ / "on4.log";
@@ -179,8 +179,9 @@ TEST_F(Mpi, OnlyRunAndResumeAreDistributed) {
 
 TEST_F(Mpi, BadInputIsReportedOnceAndNothingIsWritten) {
   const fs::path log = dir_ / "bad.log", out = dir_ / "bad";
-  EXPECT_EQ(sedem(2, {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set",
-                      "material.restitution_energy=2"},
+  EXPECT_EQ(sedem(2,
+                  {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set",
+                   "material.restitution_energy=2"},
                   log),
             2);
   const std::string text = sedem::test::read(log);

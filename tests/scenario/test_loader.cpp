@@ -296,7 +296,9 @@ TEST(Loader, ResolvedTomlRoundTripsEveryField) {
 // Found by the fuzzer: control characters, DEL included, must be escaped so the resolved file loads back.
 TEST(Loader, ResolvedTomlEscapesControlCharactersInNames) {
   const Scenario first = load(minimal, {"species.0.name=\"a\\u007fb\\u0001c\""}).scenario;
-  ASSERT_EQ(first.species[0].name, std::string("a\x7f" "b\x01" "c"));
+  ASSERT_EQ(first.species[0].name, std::string("a\x7f"
+                                               "b\x01"
+                                               "c"));
   const std::string resolved = to_resolved_toml(first);
   EXPECT_EQ(load(resolved).scenario.species[0].name, first.species[0].name) << resolved;
 }
@@ -321,7 +323,9 @@ volume_fraction = 0.1
   EXPECT_NE(error_of(R"([[species]]
 radius = 1e-110
 volume_fraction = 0.1
-)").find("particles per species"), std::string::npos);
+)")
+                .find("particles per species"),
+            std::string::npos);
 }
 
 TEST(Loader, RichScenarioValuesArrive) {

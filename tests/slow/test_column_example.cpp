@@ -4,10 +4,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "scenario/build_system.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
 
@@ -24,7 +24,8 @@ TEST(SlowExamples, ColumnReproducesV4Overlaps) {
   const double r = p.radius[0];
   const double w_b = (m.density - s.fluid_density) * (4.0 / 3.0) * units::pi * r * r * r * s.g;
   const double e_eff = physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
-  const double k_wall = physics::hertz_stiffness(e_eff, r, false), k_pair = physics::hertz_stiffness(e_eff, r / 2, false);
+  const double k_wall = physics::hertz_stiffness(e_eff, r, false),
+               k_pair = physics::hertz_stiffness(e_eff, r / 2, false);
   const int n = static_cast<int>(p.size());
   // §14 V4: floor 2.909e-11 m, contact 1-2 3.4166e-11 m, each within 0.5 %; floor force 10 w_b within 1e-6.
   EXPECT_NEAR(r - p.z[0], std::pow(n * w_b / k_wall, 2.0 / 3.0), 5e-3 * 2.909e-11);

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
+#include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
 
 namespace sedem::validation {

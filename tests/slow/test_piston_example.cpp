@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "scenario/build_system.hpp"
 #include "integrate/system.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
 
@@ -37,15 +37,16 @@ TEST(SlowExamples, PistonFastFollowsV23) {
   }
   const walls::PistonState& p = sys.piston();
   const double t0 = 9 * s.viscosity * s.height / (2 * 5e-5 * 5e-5 * 1500 * s.g);
-  std::printf("V23 piston-fast: free speed %.4g m/s (expected %.4g), contact at t = %.4g s = %.3g t0 (paper 2.9 t0), "
-              "P_part end %.4g Pa of %.4g, v_p end %.3g m/s, cake concentration first %.3f -> end %.3f (x%.2f)\n",
-              v_before, v_free, t_contact, t_contact / t0, p.particle_force / area, s.piston_pressure, p.velocity,
-              cake_c_first, 1 - p.cake_porosity, (1 - p.cake_porosity) / cake_c_first);
+  std::printf(
+      "V23 piston-fast: free speed %.4g m/s (expected %.4g), contact at t = %.4g s = %.3g t0 (paper 2.9 t0), "
+      "P_part end %.4g Pa of %.4g, v_p end %.3g m/s, cake concentration first %.3f -> end %.3f (x%.2f)\n",
+      v_before, v_free, t_contact, t_contact / t0, p.particle_force / area, s.piston_pressure, p.velocity, cake_c_first,
+      1 - p.cake_porosity, (1 - p.cake_porosity) / cake_c_first);
   EXPECT_NEAR(v_before / v_free, 1.0, 0.05);  // before contact: the free speed (mu(C) does not enter Darcy's law)
   ASSERT_GT(t_contact, 0) << "the piston never met the layer";
-  EXPECT_GT(p_part_max, 0.5 * s.piston_pressure);        // P_part rises towards P_press
+  EXPECT_GT(p_part_max, 0.5 * s.piston_pressure);            // P_part rises towards P_press
   EXPECT_LT(std::abs(p.velocity), 0.05 * std::abs(v_free));  // and the piston slows to a near stop
-  EXPECT_GT(1 - p.cake_porosity, cake_c_first);             // the cake is denser than when it formed
+  EXPECT_GT(1 - p.cake_porosity, cake_c_first);              // the cake is denser than when it formed
   EXPECT_LT(sys.contact_summary().max_overlap_ratio, 0.03);  // measured 2.0 % r (1.3 % r before the piston)
 }
 

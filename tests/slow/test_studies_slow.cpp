@@ -18,7 +18,8 @@ namespace {
 // V15 at the fast example's adhesive parameters (examples/sedimentation-adhesive-fast.toml): S2 with side walls,
 // W = 1 mm, L0 = 2 mm, C = 0.1 (N = 382), E = 5e8 Pa, K_ad = 100 (5e8/1e11)^0.4 = 12.01 N/m (capture-preserving,
 // delta_eq ≈ 1 % r). Until every particle has landed (≈ 0.25 s). Criteria of §14: never-grounded particles never
-// touch each other, and their velocity spread stays <= 1e-12 v_t (particles that touched a side wall excluded; none do).
+// touch each other, and their velocity spread stays <= 1e-12 v_t (particles that touched a side wall excluded; none
+// do).
 TEST(StudiesSlow, V15NoMonodisperseCoagulation) {
   const MaterialSpec m{.youngs_modulus = 5e8, .friction = 0.1, .adhesion = scaled_adhesion(5e8)};
   const Scenario s = mono_scenario(1e-3, 2e-3, 0.1, m, 1515);
@@ -37,12 +38,13 @@ TEST(StudiesSlow, V15NoMonodisperseCoagulation) {
   o.done = [&](const System&) { return ground.suspended_count() == 0; };
   const Outcome r = run_study(s, o);
   const std::size_t walled = std::count(ground.walled.begin(), ground.walled.end(), std::uint8_t{1});
-  std::printf("[V15 slow] N = %zu, all down at %.3f s, %lld samples, suspended at 0.08 s: %zu, side-wall contacts %zu, "
-              "suspended contacts %lld, velocity spread %.3g v_t, dt %.3g..%.3g s, resting max overlap %.3g r, "
-              "%.0f s wall\n",
-              r.particles.size(), r.time, static_cast<long long>(ground.samples), suspended_early, walled,
-              static_cast<long long>(ground.suspended_contacts), spread / r.v_t, r.min_dt, r.max_dt,
-              r.max_overlap_ratio, r.wall_seconds);
+  std::printf(
+      "[V15 slow] N = %zu, all down at %.3f s, %lld samples, suspended at 0.08 s: %zu, side-wall contacts %zu, "
+      "suspended contacts %lld, velocity spread %.3g v_t, dt %.3g..%.3g s, resting max overlap %.3g r, "
+      "%.0f s wall\n",
+      r.particles.size(), r.time, static_cast<long long>(ground.samples), suspended_early, walled,
+      static_cast<long long>(ground.suspended_contacts), spread / r.v_t, r.min_dt, r.max_dt, r.max_overlap_ratio,
+      r.wall_seconds);
   std::fflush(stdout);
   EXPECT_EQ(ground.suspended_contacts, 0);
   EXPECT_LE(spread, 1e-12 * r.v_t);
@@ -77,12 +79,12 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
     const double ratio = (r.d.sediment_height / height) / (c_actual / (1 - r.d.porosity_full));
     // Full width over the bulk's height range (interior_porosity without lateral margins).
     const double phi_width = interior_porosity(r.particles, width, /*periodic=*/true, r.d.sediment_height);
-    std::printf("[V17/V18 slow] k_fr = %.1f seed %llu: N = %zu, t = %.3f s, H_sed = %.4g mm, phi_bulk = %.4f, "
-                "phi_full = %.4f, full width over [3d, H_sed-3d] = %.4f, H_sed/L0 over C/(1-phi_full) = %.4f, max overlap "
-                "%.3g r, %.0f s wall\n",
-                friction, static_cast<unsigned long long>(seed), r.particles.size(), r.time,
-                1e3 * r.d.sediment_height, r.d.porosity_bulk, r.d.porosity_full, phi_width, ratio, r.max_overlap_ratio,
-                r.wall_seconds);
+    std::printf(
+        "[V17/V18 slow] k_fr = %.1f seed %llu: N = %zu, t = %.3f s, H_sed = %.4g mm, phi_bulk = %.4f, "
+        "phi_full = %.4f, full width over [3d, H_sed-3d] = %.4f, H_sed/L0 over C/(1-phi_full) = %.4f, max overlap "
+        "%.3g r, %.0f s wall\n",
+        friction, static_cast<unsigned long long>(seed), r.particles.size(), r.time, 1e3 * r.d.sediment_height,
+        r.d.porosity_bulk, r.d.porosity_full, phi_width, ratio, r.max_overlap_ratio, r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << "seed " << seed << ": not at rest";
     EXPECT_NEAR(ratio, 1.0, 0.02) << "V18, seed " << seed;
@@ -92,9 +94,10 @@ void porosity_study(double friction, double lo, double hi, std::uint64_t seed0) 
     width_full.push_back(phi_width);
   }
   const MeanSe b = mean_se(bulk), f = mean_se(full), w = mean_se(width_full);
-  std::printf("[V17 slow] k_fr = %.1f: phi_bulk = %.4f +- %.4f (se), full width over the bulk's heights %.4f +- %.4f "
-              "(wall excess %.4f), phi_full over [0, H_sed] %.4f +- %.4f (excess %.4f)\n",
-              friction, b.mean, b.se, w.mean, w.se, w.mean - b.mean, f.mean, f.se, f.mean - b.mean);
+  std::printf(
+      "[V17 slow] k_fr = %.1f: phi_bulk = %.4f +- %.4f (se), full width over the bulk's heights %.4f +- %.4f "
+      "(wall excess %.4f), phi_full over [0, H_sed] %.4f +- %.4f (excess %.4f)\n",
+      friction, b.mean, b.se, w.mean, w.se, w.mean - b.mean, f.mean, f.se, f.mean - b.mean);
   std::fflush(stdout);
   EXPECT_GE(b.mean, lo);
   EXPECT_LE(b.mean, hi);
@@ -126,12 +129,13 @@ TEST(StudiesSlow, V19BidisperseSegregates) {
   const double bottom = coarse_fraction(p, 0, 0.3 * h), top = coarse_fraction(p, 0.75 * h, h);
   std::size_t above = 0;
   for (std::size_t i = 0; i < p.size(); ++i) above += p.z[i] > h + p.radius[i];
-  std::printf("[V19 slow] N = %zu, t = %.3f s, H_sed = %.4g mm, coarse fraction bottom 30 %% %.3f, top 25 %% %.3f, "
-              "thirds %.3f %.3f %.3f, segregation index %.3f, phi_full %.4f, above H_sed %zu, max overlap %.3g r_min, "
-              "%.0f s wall\n",
-              p.size(), r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3), coarse_fraction(p, h / 3, 2 * h / 3),
-              coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index, r.d.porosity_full, above, r.max_overlap_ratio,
-              r.wall_seconds);
+  std::printf(
+      "[V19 slow] N = %zu, t = %.3f s, H_sed = %.4g mm, coarse fraction bottom 30 %% %.3f, top 25 %% %.3f, "
+      "thirds %.3f %.3f %.3f, segregation index %.3f, phi_full %.4f, above H_sed %zu, max overlap %.3g r_min, "
+      "%.0f s wall\n",
+      p.size(), r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3), coarse_fraction(p, h / 3, 2 * h / 3),
+      coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index, r.d.porosity_full, above, r.max_overlap_ratio,
+      r.wall_seconds);
   std::fflush(stdout);
   EXPECT_LT(r.time, o.duration) << "not at rest";
   EXPECT_LE(above, 2u);
@@ -147,8 +151,9 @@ TEST(StudiesSlow, V19BidisperseSegregates) {
 // 3.35 s); |coarse fraction - 0.5| <= 0.2 in each third of the deposit (H_dep, as in the fast test).
 TEST(StudiesSlow, V20AdhesiveBidisperseDoesNotSegregate) {
   const double width = 5e-4, height = 6e-3;
-  const Scenario s = bidisperse_scenario(
-      width, height, 0.025, {.youngs_modulus = 1e6, .friction = 0.1, .adhesion = overlap_scaled_adhesion(1e6)}, 2, true);
+  const Scenario s =
+      bidisperse_scenario(width, height, 0.025,
+                          {.youngs_modulus = 1e6, .friction = 0.1, .adhesion = overlap_scaled_adhesion(1e6)}, 2, true);
   const DepositRun run = run_deposit(s, 0.05, 5e-3, 3.35);
   const Particles& p = run.r.particles;
   const double t_fines = height / (run.r.v_t / 4);
@@ -159,12 +164,13 @@ TEST(StudiesSlow, V20AdhesiveBidisperseDoesNotSegregate) {
   const double thirds[3] = {coarse_fraction(p, 0, h / 3), coarse_fraction(p, h / 3, 2 * h / 3),
                             coarse_fraction(p, 2 * h / 3, h)};
   std::size_t suspended_end = run.suspended.empty() ? p.size() : run.suspended.back();
-  std::printf("[V20 slow] N = %zu, all down at %.3f s (fines alone %.3f s), still suspended at the end %zu; suspended "
-              "flakes max mean size %.2f at %.3f s; H_dep = %.4g mm (H_sed %.4g), coarse fraction thirds %.3f %.3f "
-              "%.3f, top 25 %% %.3f, segregation index %.3f, phi_interior %.4f, max overlap %.3g r_min, %.0f s wall\n",
-              p.size(), run.t_down, t_fines, suspended_end, max_mean, t_max_mean, 1e3 * h,
-              1e3 * run.r.d.sediment_height, thirds[0], thirds[1], thirds[2], coarse_fraction(p, 0.75 * h, h),
-              run.r.d.segregation_index, run.porosity_interior, run.max_overlap, run.r.wall_seconds);
+  std::printf(
+      "[V20 slow] N = %zu, all down at %.3f s (fines alone %.3f s), still suspended at the end %zu; suspended "
+      "flakes max mean size %.2f at %.3f s; H_dep = %.4g mm (H_sed %.4g), coarse fraction thirds %.3f %.3f "
+      "%.3f, top 25 %% %.3f, segregation index %.3f, phi_interior %.4f, max overlap %.3g r_min, %.0f s wall\n",
+      p.size(), run.t_down, t_fines, suspended_end, max_mean, t_max_mean, 1e3 * h, 1e3 * run.r.d.sediment_height,
+      thirds[0], thirds[1], thirds[2], coarse_fraction(p, 0.75 * h, h), run.r.d.segregation_index,
+      run.porosity_interior, run.max_overlap, run.r.wall_seconds);
   std::fflush(stdout);
   EXPECT_GT(max_mean, 2.0);
   for (double c : thirds) EXPECT_NEAR(c, 0.5, 0.2);
@@ -192,8 +198,8 @@ struct SweepResult {
 SweepResult sweep_run(const char* name, double youngs_modulus, double adhesion, double extra, double zeta = 0.1,
                       double dt_scale = 1, double band_scale = 1) {
   const double width = 5e-4;
-  Scenario s = mono_scenario(width, 4e-3, 0.1, {.youngs_modulus = youngs_modulus, .friction = 0.1, .adhesion = adhesion},
-                             21, true);
+  Scenario s = mono_scenario(width, 4e-3, 0.1,
+                             {.youngs_modulus = youngs_modulus, .friction = 0.1, .adhesion = adhesion}, 21, true);
   s.tangential_damping = zeta;
   s.collision_fraction *= dt_scale;
   s.stiffness_fraction *= dt_scale;
@@ -210,12 +216,12 @@ SweepResult sweep_run(const char* name, double youngs_modulus, double adhesion, 
   out.post_z = (run.zcm_down - run.zcm_end) / run.zcm_down;
   out.post_h = (run.h_down - run.h.back()) / run.h_down;
   out.overlap = run.max_overlap;
-  std::printf("[V21 slow] %-22s E = %.0e K_ad = %.4g N/m: down at %.3f s, end %.3f s, H_dep %.4g mm, H_sed %.4g mm, "
-              "phi_interior %.4f; after the last landing: mean height %+.2f %%, H_dep %+.2f %%, over the last 0.2 s "
-              "H %+.3f %% z %+.3f %%; max overlap %.3g r; %.0f s wall\n",
-              name, youngs_modulus, adhesion, run.t_down, run.r.time, 1e3 * run.h_dep, 1e3 * run.r.d.sediment_height,
-              out.phi, -100 * out.post_z, -100 * out.post_h, -100 * out.late_h, -100 * out.late_z, out.overlap,
-              run.r.wall_seconds);
+  std::printf(
+      "[V21 slow] %-22s E = %.0e K_ad = %.4g N/m: down at %.3f s, end %.3f s, H_dep %.4g mm, H_sed %.4g mm, "
+      "phi_interior %.4f; after the last landing: mean height %+.2f %%, H_dep %+.2f %%, over the last 0.2 s "
+      "H %+.3f %% z %+.3f %%; max overlap %.3g r; %.0f s wall\n",
+      name, youngs_modulus, adhesion, run.t_down, run.r.time, 1e3 * run.h_dep, 1e3 * run.r.d.sediment_height, out.phi,
+      -100 * out.post_z, -100 * out.post_h, -100 * out.late_h, -100 * out.late_z, out.overlap, run.r.wall_seconds);
   std::fflush(stdout);
   EXPECT_LT(std::abs(out.late_h), 5e-3) << name << ": the deposit height still changes";
   EXPECT_LT(std::abs(out.late_z), 2e-3) << name << ": the deposit still compacts";
@@ -265,10 +271,11 @@ MeanSe porosity_over_seeds(const Variant22& v) {
     o.min_time = 0.15;
     o.rest_speed = 1e-2;
     const Outcome r = run_study(s, o);
-    std::printf("[V22 slow] %-12s seed %llu: t = %.3f s, dt %.3g..%.3g s, phi_bulk %.4f, max overlap %.3g r, %.0f s "
-                "wall\n",
-                v.name, static_cast<unsigned long long>(seed), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk,
-                r.max_overlap_ratio, r.wall_seconds);
+    std::printf(
+        "[V22 slow] %-12s seed %llu: t = %.3f s, dt %.3g..%.3g s, phi_bulk %.4f, max overlap %.3g r, %.0f s "
+        "wall\n",
+        v.name, static_cast<unsigned long long>(seed), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk,
+        r.max_overlap_ratio, r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << v.name << " seed " << seed << ": not at rest";
     EXPECT_LT(r.max_overlap_ratio, 0.01) << v.name;

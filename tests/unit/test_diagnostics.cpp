@@ -182,8 +182,8 @@ TEST(DiagnosticsVolume, BoxFacesThroughTheCentreGiveExactFractions) {
   expect_rel(sphere_box_volume(xc, yc, zc, r, {-big, big, -big, yc, -big, zc}), v / 4, 1e-14);
   // Octants: all eight.
   for (int m = 0; m < 8; ++m) {
-    const Region octant{m & 1 ? xc : -big, m & 1 ? big : xc, m & 2 ? yc : -big, m & 2 ? big : yc,
-                        m & 4 ? zc : -big, m & 4 ? big : zc};
+    const Region octant{m & 1 ? xc : -big, m & 1 ? big : xc,  m & 2 ? yc : -big,
+                        m & 2 ? big : yc,  m & 4 ? zc : -big, m & 4 ? big : zc};
     expect_rel(sphere_box_volume(xc, yc, zc, r, octant), v / 8, 1e-14);
   }
   // Faces tangent to the sphere from outside and from inside.
@@ -197,8 +197,8 @@ TEST(DiagnosticsVolume, BoxGenericCutAgainstMonteCarlo) {
   const Region box{-0.3, 0.8, 0.2, 5, -5, 0.45};
   const double v = sphere_box_volume(0, 0, 0, r, box);
   // Uniform points in box ∩ [-1, 1]^3.
-  const Region sample{std::max(box.x0, -r), std::min(box.x1, r), std::max(box.y0, -r), std::min(box.y1, r),
-                      std::max(box.z0, -r), std::min(box.z1, r)};
+  const Region sample{std::max(box.x0, -r), std::min(box.x1, r),  std::max(box.y0, -r),
+                      std::min(box.y1, r),  std::max(box.z0, -r), std::min(box.z1, r)};
   Rng rng(20240611);
   constexpr int kPoints = 1000000;
   int inside = 0;
@@ -216,11 +216,11 @@ TEST(DiagnosticsVolume, BoxGenericCutAgainstMonteCarlo) {
 TEST(DiagnosticsVolume, BoxAgainstQuadratureAndAdditivity) {
   const double r = kR, xc = 2e-4, yc = 3e-4, zc = 1e-4, v = ball(r);
   const std::vector<Region> boxes{
-      {xc - 0.35 * r, xc + 0.6 * r, yc - 2 * r, yc + 0.45 * r, zc - 0.7 * r, zc + 2 * r},   // 4 faces, 2 in x
-      {xc + 0.3 * r, xc + 2 * r, yc + 0.25 * r, yc + 2 * r, zc + 0.4 * r, zc + 2 * r},      // corner in the sphere
+      {xc - 0.35 * r, xc + 0.6 * r, yc - 2 * r, yc + 0.45 * r, zc - 0.7 * r, zc + 2 * r},       // 4 faces, 2 in x
+      {xc + 0.3 * r, xc + 2 * r, yc + 0.25 * r, yc + 2 * r, zc + 0.4 * r, zc + 2 * r},          // corner in the sphere
       {xc - 0.5 * r, xc + 0.55 * r, yc - 0.6 * r, yc + 0.4 * r, zc - 0.45 * r, zc + 0.65 * r},  // six faces
-      {xc + 0.6 * r, xc + 2 * r, yc + 0.6 * r, yc + 2 * r, zc - 2 * r, zc + 2 * r},         // edge, corner outside
-      {xc - 0.7 * r, xc + 2 * r, yc - 0.8 * r, yc + 2 * r, zc - 0.75 * r, zc + 2 * r},      // three near the rim
+      {xc + 0.6 * r, xc + 2 * r, yc + 0.6 * r, yc + 2 * r, zc - 2 * r, zc + 2 * r},             // edge, corner outside
+      {xc - 0.7 * r, xc + 2 * r, yc - 0.8 * r, yc + 2 * r, zc - 0.75 * r, zc + 2 * r},          // three near the rim
   };
   for (const Region& b : boxes) {
     const double reference = reference_box_volume(xc, yc, zc, r, b);
@@ -324,9 +324,9 @@ TEST(DiagnosticsProfile, SlabsCuttingOneSphere) {
   const Profile prof = concentration_profile(p, w, bin, 4, 1);
   // Slab bounds relative to the bottom of the sphere (0.3 r): the sphere fills [0.3 r, 2.3 r).
   const double s = w * w * bin;
-  expect_rel(prof.concentration[0] * s, cap(r, 0.5 * r), 1e-12);                          // [0, 0.8 r)
-  expect_rel(prof.concentration[1] * s, cap(r, 1.3 * r) - cap(r, 0.5 * r), 1e-12);         // [0.8 r, 1.6 r)
-  expect_rel(prof.concentration[2] * s, ball(r) - cap(r, 1.3 * r), 1e-12);  // [1.6 r, 2.4 r)
+  expect_rel(prof.concentration[0] * s, cap(r, 0.5 * r), 1e-12);                    // [0, 0.8 r)
+  expect_rel(prof.concentration[1] * s, cap(r, 1.3 * r) - cap(r, 0.5 * r), 1e-12);  // [0.8 r, 1.6 r)
+  expect_rel(prof.concentration[2] * s, ball(r) - cap(r, 1.3 * r), 1e-12);          // [1.6 r, 2.4 r)
   EXPECT_EQ(prof.concentration[3], 0.0);
   expect_rel(prof.by_species[0][1], prof.concentration[1], 1e-15);
   // A profile that stops inside the sphere counts only the part below its top.
@@ -361,13 +361,13 @@ TEST(DiagnosticsClusters, JoinedClustersCountOnceAndSinglesNotAtAll) {
   selected[7] = 0;
   selected[9] = 0;
   const std::vector<std::pair<std::uint32_t, std::uint32_t>> contacts{
-      {0, 1}, {1, 2}, {2, 0},  // cluster A (a triangle)
-      {3, 4},                  // cluster B
-      {2, 3},                  // one contact joins A and B: one flake of 5
-      {7, 0},                  // unselected end: ignored
-      {8, 9},                  // 9 unselected: 8 stays single
-      {10, 11}, {11, 10},      // a pair, listed twice
-      {12, 12},                // a self-contact is not a flake
+      {0, 1},   {1, 2},   {2, 0},  // cluster A (a triangle)
+      {3, 4},                      // cluster B
+      {2, 3},                      // one contact joins A and B: one flake of 5
+      {7, 0},                      // unselected end: ignored
+      {8, 9},                      // 9 unselected: 8 stays single
+      {10, 11}, {11, 10},          // a pair, listed twice
+      {12, 12},                    // a self-contact is not a flake
   };
   const Clusters c = find_clusters(n, selected, contacts);  // 5 and 6 are isolated
   EXPECT_EQ(c.count, 2);
@@ -456,15 +456,15 @@ TEST(DiagnosticsCompute, SimpleCubicSedimentWithSuspension) {
     const auto s = [&](std::uint32_t k) { return static_cast<std::uint32_t>(sediment + k); };
     const std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs{
         {0, 1}, {s(0), s(1)}, {s(1), s(2)}, {s(5), s(6)}, {s(9), 3}};  // two flakes above H_sed
-    DiagnosticSettings set{.width = n * a, .periodic = periodic, .diameter = a, .c_star = kPi / 12,
-                           .z_max = base + 50 * a};
+    DiagnosticSettings set{
+        .width = n * a, .periodic = periodic, .diameter = a, .c_star = kPi / 12, .z_max = base + 50 * a};
     // C* = pi/12 is half of the lattice's pi/6: the crossing lies halfway to the empty slab above, at L a, so both
     // porosity regions span whole cells.
     Diagnostics d = compute_diagnostics(p, contacts, pairs, set);
     expect_rel(d.sediment_height, layers * a, 1e-12);
     expect_rel(d.porosity_full, 1 - kPi / 6, 1e-12);
     expect_rel(d.porosity_bulk, 1 - kPi / 6, 1e-12);
-    expect_rel(d.paper_layer_height, (layers - 2) * a, 1e-14);  // the top of layer L-3
+    expect_rel(d.paper_layer_height, (layers - 2) * a, 1e-14);       // the top of layer L-3
     expect_rel(d.suspension_interface, base + 0.5 * 98 * a, 1e-14);  // nearest rank: the 99th of 100
     EXPECT_EQ(d.clusters.count, 2);
     EXPECT_EQ(d.clusters.largest, 3);

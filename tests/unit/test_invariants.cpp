@@ -7,9 +7,9 @@
 #include <cstring>
 #include <vector>
 
-#include "scenario/build_system.hpp"
 #include "core/random.hpp"
 #include "integrate/system.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "validation/checks.hpp"
 

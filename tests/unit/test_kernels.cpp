@@ -47,7 +47,7 @@ TEST(Kernels, UnequalPairAndUnlikeMaterials) {
 
 TEST(Kernels, SphereWall) {
   const double e = 1e11, nu = 0.2, r = 5e-5;
-  const double e_star = effective_youngs(e, nu, e, nu);  // same-material wall
+  const double e_star = effective_youngs(e, nu, e, nu);                 // same-material wall
   EXPECT_NEAR(hertz_stiffness(e_star, r, false), 4.9105e8, 0.00005e8);  // §12
   expect_rel(hertz_stiffness(e_star, r, false) / hertz_stiffness(e_star, r / 2, false), std::sqrt(2.0));
 }
@@ -57,7 +57,7 @@ TEST(Kernels, FluidAndPermeability) {
   expect_rel(krieger_dougherty(1.0, 0.1), std::pow(1 - 0.1 / 0.6, -1.5));
   expect_rel(krieger_dougherty(1.0, 0.9), std::pow(1 - 0.55 / 0.6, -1.5));  // capped at 0.55 (factor 41.6)
   EXPECT_NEAR(krieger_dougherty(1.0, 0.9), 41.57, 0.01);
-  EXPECT_NEAR(kozeny_carman(5e-5, 0.4), 1.1852e-11, 0.00005e-11);  // §12
+  EXPECT_NEAR(kozeny_carman(5e-5, 0.4), 1.1852e-11, 0.00005e-11);              // §12
   expect_rel(kozeny_carman(5e-5, 0.4), (1e-4 * 1e-4) * 0.064 / (150 * 0.36));  // Blake–Kozeny form
   EXPECT_NEAR(stokes_velocity(5e-5, 1500, 9.81, 1e-3), 8.1750e-3, 0.00005e-3);
 }
@@ -72,7 +72,8 @@ TEST(Kernels, ContactForceIsOddBitForBit) {
   const double n[3] = {0.6, 0.0, 0.8}, v[3] = {1e-3, -2e-3, 5e-4};
   for (int step = 0; step < 5; ++step) {
     const auto fi = contact_force({n[0], n[1], n[2], 1e-8}, {v[0], v[1], v[2]}, 1e-8, p, s, {a[0], a[1], a[2], ua});
-    const auto fj = contact_force({-n[0], -n[1], -n[2], 1e-8}, {-v[0], -v[1], -v[2]}, 1e-8, p, s, {b[0], b[1], b[2], ub});
+    const auto fj =
+        contact_force({-n[0], -n[1], -n[2], 1e-8}, {-v[0], -v[1], -v[2]}, 1e-8, p, s, {b[0], b[1], b[2], ub});
     EXPECT_EQ(fi.fx, -fj.fx);
     EXPECT_EQ(fi.fy, -fj.fy);
     EXPECT_EQ(fi.fz, -fj.fz);

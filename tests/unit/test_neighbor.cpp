@@ -13,7 +13,6 @@
 #include "core/random.hpp"
 #include "neighbor/pair_list.hpp"
 #include "physics/contact/contact_history.hpp"
-#include "physics/contact/contact_history.hpp"
 
 namespace sedem::neighbor {
 namespace {

@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
-#include "scenario/build_system.hpp"
 #include "analysis/diagnostics.hpp"
 #include "core/particles.hpp"
 #include "integrate/system.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/scenario.hpp"
 #include "validation/checks.hpp"
@@ -139,15 +139,15 @@ struct RunOptions {
 };
 
 struct Outcome {
-  analysis::Diagnostics d;        // at the end
-  ContactSummary contacts;        // at the end
-  Particles particles;            // at the end
-  double time = 0;                // simulated time reached [s]
+  analysis::Diagnostics d;  // at the end
+  ContactSummary contacts;  // at the end
+  Particles particles;      // at the end
+  double time = 0;          // simulated time reached [s]
   std::int64_t steps = 0;
-  double v_t = 0;                 // reference settling velocity of the largest particle [m/s]
-  double max_overlap_ratio = 0;   // largest delta / r_min at the end (callers track it during the run) [1]
-  double solid_volume = 0;        // sum of particle volumes [m^3]
-  double wall_seconds = 0;        // wall-clock time of the run [s]
+  double v_t = 0;                // reference settling velocity of the largest particle [m/s]
+  double max_overlap_ratio = 0;  // largest delta / r_min at the end (callers track it during the run) [1]
+  double solid_volume = 0;       // sum of particle volumes [m^3]
+  double wall_seconds = 0;       // wall-clock time of the run [s]
   double min_dt = std::numeric_limits<double>::infinity(), max_dt = 0;
 };
 
@@ -191,8 +191,8 @@ inline Outcome run_study(const Scenario& s, const RunOptions& o) {
 // contact graph at each sample; also which ever touched a side wall. V15 and V20 call sample() every few steps: a
 // contact lasts >= 1/k_c = 50 steps (the collision criterion of §9), so a sample every <= 20 steps sees every one.
 struct GroundTracker {
-  std::vector<std::uint8_t> grounded, walled;                   // ever, per particle
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;   // touching pairs of the last sample
+  std::vector<std::uint8_t> grounded, walled;                  // ever, per particle
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // touching pairs of the last sample
   std::int64_t suspended_contacts = 0;  // pair contacts seen between two never-grounded particles (summed over samples)
   std::int64_t samples = 0;
 
@@ -271,17 +271,17 @@ inline double interior_porosity(const Particles& p, double width, bool periodic,
 // `extra` seconds after that (or at t_max).
 struct DepositRun {
   Outcome r;
-  double t_down = -1;                   // first sample with every particle grounded [s]; -1 if never
-  double h_dep = 0;                     // final deposit top, deposit_height over all particles [m]
-  double porosity_interior = 0;         // interior_porosity below h_dep [1]
-  double h_down = 0, h_peak = 0;        // H_dep of the grounded particles at t_down, and its largest value [m]
-  double zcm_down = 0, zcm_end = 0;     // mean centre height of all particles at t_down and at the end [m]
-  double max_overlap = 0;               // largest delta / r_min over the samples (contact_summary) [1]
-  std::vector<double> t, h;             // H_dep(t) of the grounded particles
-  std::vector<double> zcm;              // mean centre height of all particles
-  std::vector<double> cluster_mean;     // mean size of the flakes among the never-grounded particles (0: none)
+  double t_down = -1;                // first sample with every particle grounded [s]; -1 if never
+  double h_dep = 0;                  // final deposit top, deposit_height over all particles [m]
+  double porosity_interior = 0;      // interior_porosity below h_dep [1]
+  double h_down = 0, h_peak = 0;     // H_dep of the grounded particles at t_down, and its largest value [m]
+  double zcm_down = 0, zcm_end = 0;  // mean centre height of all particles at t_down and at the end [m]
+  double max_overlap = 0;            // largest delta / r_min over the samples (contact_summary) [1]
+  std::vector<double> t, h;          // H_dep(t) of the grounded particles
+  std::vector<double> zcm;           // mean centre height of all particles
+  std::vector<double> cluster_mean;  // mean size of the flakes among the never-grounded particles (0: none)
   std::vector<std::int64_t> cluster_count;
-  std::vector<std::size_t> suspended;   // never-grounded particles at each sample
+  std::vector<std::size_t> suspended;  // never-grounded particles at each sample
 };
 
 inline double mean_height(const Particles& p) {

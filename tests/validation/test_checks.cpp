@@ -7,8 +7,8 @@ namespace sedem::validation {
 namespace {
 
 void expect_pass(const CheckResult& r) {
-  EXPECT_TRUE(r.pass()) << r.name << ": " << r.quantity << " measured " << r.measured << ", reference "
-                        << r.reference << ", error " << r.error() << " > tolerance " << r.tolerance;
+  EXPECT_TRUE(r.pass()) << r.name << ": " << r.quantity << " measured " << r.measured << ", reference " << r.reference
+                        << ", error " << r.error() << " > tolerance " << r.tolerance;
 }
 
 TEST(Validation, V1Kernels) { expect_pass(check_kernels()); }

@@ -9,11 +9,11 @@
 #include <utility>
 #include <vector>
 
-#include "scenario/build_system.hpp"
 #include "core/random.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
+#include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
 
 namespace sedem::validation {
@@ -27,7 +27,6 @@ double mass(const Scenario& s, double r) { return s.material.density * volume(r)
 double stokes_speed(const Scenario& s, double r, double mu) {
   return 2 * r * r * (s.material.density - s.fluid_density) * s.g / (9 * mu);
 }
-
 
 Scenario scenario(double restitution, double friction, double adhesion, double youngs_modulus) {
   Scenario s = base_scenario(kR);

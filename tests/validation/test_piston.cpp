@@ -6,9 +6,9 @@
 #include <cmath>
 #include <vector>
 
-#include "scenario/build_system.hpp"
 #include "core/error.hpp"
 #include "integrate/system.hpp"
+#include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
 
 namespace sedem {
@@ -115,7 +115,7 @@ TEST(Piston, V13FreeLayerStopsThePistonAndCarriesItsPressure) {
   const walls::PistonState& p = sys.piston();
   const double area = sys.piston_area();
   ASSERT_GT(p.contacts, 0);
-  EXPECT_NEAR(p.particle_force / area / 100.0, 1.0, 5e-3);  // P_part -> P_press
+  EXPECT_NEAR(p.particle_force / area / 100.0, 1.0, 5e-3);        // P_part -> P_press
   EXPECT_LT(std::abs(p.velocity), 1e-3 * 100 / (1e-3 * 4.4e10));  // stopped: < 1e-3 of the free speed
   double weights = 0;
   const Scenario s = free_layer_scenario(2e-7);

@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "scenario/build_system.hpp"
 #include "analysis/stress.hpp"
 #include "core/units.hpp"
 #include "integrate/system.hpp"
 #include "physics/contact/effective.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "validation/checks.hpp"
 
@@ -21,8 +21,6 @@ namespace {
 
 constexpr double kPi = units::pi;
 constexpr double kR = 5e-5;  // seed radius [m]
-
-
 
 // ---------------------------------------------------------------------------------------------------------------
 // V4 with B = 0.9: the S1 column (as check_static_column) relaxed under drag. Contact k (k = 1 the floor) carries
@@ -163,8 +161,8 @@ TEST(Static, V14SedimentForceBalanceAndSlabStress) {
     const double ref = mean_weight_above / area;
     worst = std::max(worst, std::abs(sigma[k] - ref) / ref);
     EXPECT_NEAR(sigma[k], ref, 0.05 * ref) << "slab " << k << " [" << z0 << ", " << z0 + h << ") m";
-    std::printf("V14 slab %zu: sigma_zz = %.6e Pa, slab mean of W(z) / area = %.6e Pa, W(centre) / area = %.6e Pa\n",
-                k, sigma[k], ref, centre_weight_above / area);
+    std::printf("V14 slab %zu: sigma_zz = %.6e Pa, slab mean of W(z) / area = %.6e Pa, W(centre) / area = %.6e Pa\n", k,
+                sigma[k], ref, centre_weight_above / area);
   }
   std::printf(
       "V14: %zu particles at rest at t = %.3f s (%lld steps), bed top %.3e m; floor force / sum w_b - 1 = "

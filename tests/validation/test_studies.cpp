@@ -33,7 +33,7 @@ TEST(Studies, V15NoMonodisperseCoagulation) {
   const MaterialSpec m{.youngs_modulus = 1e7, .friction = 0.1, .adhesion = overlap_scaled_adhesion(1e7)};
   const Scenario s = mono_scenario(6e-4, 1.5e-3, 0.1, m, 15);
   GroundTracker ground;
-  double spread = 0;                // max over samples of max_(i,j suspended) |v_i - v_j| (componentwise) [m/s]
+  double spread = 0;  // max over samples of max_(i,j suspended) |v_i - v_j| (componentwise) [m/s]
   std::size_t suspended_early = 0;
   double max_overlap = 0;
   RunOptions o;
@@ -50,11 +50,11 @@ TEST(Studies, V15NoMonodisperseCoagulation) {
   const Outcome r = run_study(s, o);
   const std::size_t n = r.particles.size();
   std::size_t walled = std::count(ground.walled.begin(), ground.walled.end(), std::uint8_t{1});
-  std::printf("[V15] N = %zu, %lld samples, suspended at t = %.2f s: %zu, at the end %zu; side-wall contacts %zu; "
-              "suspended contacts %lld; velocity spread %.3g v_t; transient max overlap %.3g r; %.1f s wall\n",
-              n, static_cast<long long>(ground.samples), 0.06, suspended_early, ground.suspended_count(),
-              walled, static_cast<long long>(ground.suspended_contacts), spread / r.v_t,
-              max_overlap, r.wall_seconds);
+  std::printf(
+      "[V15] N = %zu, %lld samples, suspended at t = %.2f s: %zu, at the end %zu; side-wall contacts %zu; "
+      "suspended contacts %lld; velocity spread %.3g v_t; transient max overlap %.3g r; %.1f s wall\n",
+      n, static_cast<long long>(ground.samples), 0.06, suspended_early, ground.suspended_count(), walled,
+      static_cast<long long>(ground.suspended_contacts), spread / r.v_t, max_overlap, r.wall_seconds);
   std::fflush(stdout);
   std::printf("[V15] resting max overlap %.3g r, t_end = %.3f s\n", r.max_overlap_ratio, r.time);
   std::fflush(stdout);
@@ -96,18 +96,18 @@ TEST(Studies, V17PorosityAndV18HeightConsistency) {
     const Scenario s = mono_scenario(width, height, 0.3, {.youngs_modulus = 1e6, .friction = friction[k]}, 17,
                                      /*periodic=*/true);
     RunOptions o;
-    o.duration = 0.6;       // the top particle lands at ≈ 0.17 s
+    o.duration = 0.6;  // the top particle lands at ≈ 0.17 s
     o.min_time = 0.15;
-    o.rest_speed = 1e-2;    // at rest: every particle slower than 1 % of v_t
+    o.rest_speed = 1e-2;  // at rest: every particle slower than 1 % of v_t
     const Outcome r = run_study(s, o);
     const double c_actual = r.solid_volume / (width * width * height);
     const double h_ratio = r.d.sediment_height / height, predicted = c_actual / (1 - r.d.porosity_full);
     phi[k] = r.d.porosity_bulk;
-    std::printf("[V17/V18] k_fr = %.1f: N = %zu, t = %.3f s, H_sed = %.4g mm, phi_bulk = %.4f, phi_full = %.4f, "
-                "H_sed/L0 = %.5f, C/(1-phi_full) = %.5f (%+.2f %%), max overlap %.3g r, %.1f s wall\n",
-                friction[k], r.particles.size(), r.time, 1e3 * r.d.sediment_height, r.d.porosity_bulk,
-                r.d.porosity_full, h_ratio, predicted, 100 * (h_ratio / predicted - 1), r.max_overlap_ratio,
-                r.wall_seconds);
+    std::printf(
+        "[V17/V18] k_fr = %.1f: N = %zu, t = %.3f s, H_sed = %.4g mm, phi_bulk = %.4f, phi_full = %.4f, "
+        "H_sed/L0 = %.5f, C/(1-phi_full) = %.5f (%+.2f %%), max overlap %.3g r, %.1f s wall\n",
+        friction[k], r.particles.size(), r.time, 1e3 * r.d.sediment_height, r.d.porosity_bulk, r.d.porosity_full,
+        h_ratio, predicted, 100 * (h_ratio / predicted - 1), r.max_overlap_ratio, r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << "the bed did not come to rest";
     EXPECT_NEAR(h_ratio / predicted, 1.0, 0.035) << "V18 at k_fr = " << friction[k];
@@ -151,10 +151,11 @@ TEST(Studies, V22SofteningAndTimeStepSensitivity) {
     o.rest_speed = 1e-2;
     const Outcome r = run_study(s, o);
     if (&v == &variants[0]) reference = r.d.porosity_bulk;
-    std::printf("[V22] %-26s N = %zu, t = %.3f s, dt %.3g..%.3g s, phi_bulk = %.4f (%+.4f), phi_full = %.4f, "
-                "max overlap %.3g r, %.1f s wall\n",
-                v.name, r.particles.size(), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk,
-                r.d.porosity_bulk - reference, r.d.porosity_full, r.max_overlap_ratio, r.wall_seconds);
+    std::printf(
+        "[V22] %-26s N = %zu, t = %.3f s, dt %.3g..%.3g s, phi_bulk = %.4f (%+.4f), phi_full = %.4f, "
+        "max overlap %.3g r, %.1f s wall\n",
+        v.name, r.particles.size(), r.time, r.min_dt, r.max_dt, r.d.porosity_bulk, r.d.porosity_bulk - reference,
+        r.d.porosity_full, r.max_overlap_ratio, r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(r.time, o.duration) << v.name << ": the bed did not come to rest";
     EXPECT_NEAR(r.d.porosity_bulk, reference, 0.035) << v.name;
@@ -192,12 +193,13 @@ TEST(Studies, V19BidisperseSegregates) {
     above += p.z[i] > h + p.radius[i];
     coarse += p.species[i] == 0;
   }
-  std::printf("[V19] N = %zu (%zu coarse), t = %.3f s, H_sed = %.4g mm, coarse fraction: bottom 30 %% %.3f, top 25 %% "
-              "%.3f, thirds %.3f %.3f %.3f, segregation index %.3f, phi_full %.4f, above H_sed %zu, max overlap %.3g "
-              "r_min, %.1f s wall\n",
-              p.size(), coarse, r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3),
-              coarse_fraction(p, h / 3, 2 * h / 3), coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index,
-              r.d.porosity_full, above, r.max_overlap_ratio, r.wall_seconds);
+  std::printf(
+      "[V19] N = %zu (%zu coarse), t = %.3f s, H_sed = %.4g mm, coarse fraction: bottom 30 %% %.3f, top 25 %% "
+      "%.3f, thirds %.3f %.3f %.3f, segregation index %.3f, phi_full %.4f, above H_sed %zu, max overlap %.3g "
+      "r_min, %.1f s wall\n",
+      p.size(), coarse, r.time, 1e3 * h, bottom, top, coarse_fraction(p, 0, h / 3),
+      coarse_fraction(p, h / 3, 2 * h / 3), coarse_fraction(p, 2 * h / 3, h), r.d.segregation_index, r.d.porosity_full,
+      above, r.max_overlap_ratio, r.wall_seconds);
   std::fflush(stdout);
   EXPECT_LT(r.time, o.duration) << "the bed did not come to rest";
   EXPECT_LE(above, 2u) << "fines still in suspension";
@@ -246,12 +248,13 @@ TEST(Studies, V20AdhesiveBidisperseDoesNotSegregate) {
   const double thirds[3] = {coarse_fraction(p, 0, h / 3), coarse_fraction(p, h / 3, 2 * h / 3),
                             coarse_fraction(p, 2 * h / 3, h)};
   const double top = coarse_fraction(p, 0.75 * h, h);
-  std::printf("[V20] K_ad = %.4g N/m, N = %zu, all down at %.3f s (fines alone: %.3f s); suspended flakes: mean size "
-              "%.2f at 0.1 s (%.0f %% of the suspended particles in flakes), max %.2f at %.3f s; H_dep = %.4g mm (H_sed %.4g mm), coarse fraction thirds %.3f %.3f "
-              "%.3f, top 25 %% %.3f, segregation index %.3f, phi_interior %.4f, max overlap %.3g r_min, %.1f s wall\n",
-              k_ad, p.size(), run.t_down, t_fines, mean_at_01, 100 * in_flakes_01, max_mean, t_max_mean, 1e3 * h,
-              1e3 * run.r.d.sediment_height, thirds[0], thirds[1], thirds[2], top, run.r.d.segregation_index,
-              run.porosity_interior, run.max_overlap, run.r.wall_seconds);
+  std::printf(
+      "[V20] K_ad = %.4g N/m, N = %zu, all down at %.3f s (fines alone: %.3f s); suspended flakes: mean size "
+      "%.2f at 0.1 s (%.0f %% of the suspended particles in flakes), max %.2f at %.3f s; H_dep = %.4g mm (H_sed %.4g mm), coarse fraction thirds %.3f %.3f "
+      "%.3f, top 25 %% %.3f, segregation index %.3f, phi_interior %.4f, max overlap %.3g r_min, %.1f s wall\n",
+      k_ad, p.size(), run.t_down, t_fines, mean_at_01, 100 * in_flakes_01, max_mean, t_max_mean, 1e3 * h,
+      1e3 * run.r.d.sediment_height, thirds[0], thirds[1], thirds[2], top, run.r.d.segregation_index,
+      run.porosity_interior, run.max_overlap, run.r.wall_seconds);
   std::fflush(stdout);
   ASSERT_GT(run.t_down, 0) << "not every particle landed before L0/v_fine";
   EXPECT_GT(max_mean, 2.0);
@@ -281,7 +284,9 @@ TEST(Studies, V21AdhesionSweepQualitative) {
   struct Point {
     double youngs_modulus, adhesion, extra;
   };
-  const Point points[4] = {{1e6, 0.0, 0.05}, {1e6, 0.003, 0.05}, {1e6, overlap_scaled_adhesion(1e6), 0.05},
+  const Point points[4] = {{1e6, 0.0, 0.05},
+                           {1e6, 0.003, 0.05},
+                           {1e6, overlap_scaled_adhesion(1e6), 0.05},
                            {1e7, overlap_scaled_adhesion(1e7), 0.15}};
   double phi[4] = {0, 0, 0, 0}, post_z = 0, post_h = 0;
   for (int k = 0; k < 4; ++k) {
@@ -293,12 +298,13 @@ TEST(Studies, V21AdhesionSweepQualitative) {
     phi[k] = run.porosity_interior;
     post_z = (run.zcm_down - run.zcm_end) / run.zcm_down;
     post_h = (run.h_down - run.h.back()) / run.h_down;
-    std::printf("[V21] E = %.0e K_ad = %.4g N/m: N = %zu, all down at %.3f s, end %.3f s; H_dep %.4g mm (at landing "
-                "%.4g, peak %.4g), mean height %.4g mm; after the last landing: mean height %+.2f %%, H_dep %+.2f %%; "
-                "H_sed %.4g mm; phi_interior %.4f, phi_bulk(H_sed) %.4f; max overlap %.3g r; %.1f s wall\n",
-                q.youngs_modulus, q.adhesion, run.r.particles.size(), run.t_down, run.r.time, 1e3 * run.h_dep,
-                1e3 * run.h_down, 1e3 * run.h_peak, 1e3 * run.zcm_end, -100 * post_z, -100 * post_h,
-                1e3 * run.r.d.sediment_height, phi[k], run.r.d.porosity_bulk, run.max_overlap, run.r.wall_seconds);
+    std::printf(
+        "[V21] E = %.0e K_ad = %.4g N/m: N = %zu, all down at %.3f s, end %.3f s; H_dep %.4g mm (at landing "
+        "%.4g, peak %.4g), mean height %.4g mm; after the last landing: mean height %+.2f %%, H_dep %+.2f %%; "
+        "H_sed %.4g mm; phi_interior %.4f, phi_bulk(H_sed) %.4f; max overlap %.3g r; %.1f s wall\n",
+        q.youngs_modulus, q.adhesion, run.r.particles.size(), run.t_down, run.r.time, 1e3 * run.h_dep, 1e3 * run.h_down,
+        1e3 * run.h_peak, 1e3 * run.zcm_end, -100 * post_z, -100 * post_h, 1e3 * run.r.d.sediment_height, phi[k],
+        run.r.d.porosity_bulk, run.max_overlap, run.r.wall_seconds);
     std::fflush(stdout);
     EXPECT_LT(run.max_overlap, 0.02);
   }

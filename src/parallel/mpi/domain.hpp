@@ -19,8 +19,8 @@ namespace sedem::parallel {
 // A node of the bisection tree: a box of the domain and, below it, either two children or one rank.
 struct RcbNode {
   std::array<double, 3> lo{}, hi{};
-  int axis = -1;     // 0 x, 1 y, 2 z; -1 for a leaf
-  double cut = 0;    // coordinates below go left
+  int axis = -1;   // 0 x, 1 y, 2 z; -1 for a leaf
+  double cut = 0;  // coordinates below go left
   int left = -1, right = -1;
   int first = 0, ranks = 1;  // the ranks [first, first + ranks) of this box
 };
@@ -28,10 +28,10 @@ struct RcbNode {
 struct DomainStats {
   std::int64_t owned = 0, ghosts = 0;  // of this rank
   std::int64_t min_owned = 0, max_owned = 0;
-  std::int64_t max_ghosts = 0;         // the most ghosts any rank holds
+  std::int64_t max_ghosts = 0;        // the most ghosts any rank holds
   std::array<double, 3> phase_max{};  // the slowest rank's neighbour, force and integration seconds
-  int rebalances = 0;                  // trees built (the first included)
-  std::int64_t migrated = 0;           // particles sent to another rank at list builds, all ranks, since attach
+  int rebalances = 0;                 // trees built (the first included)
+  std::int64_t migrated = 0;          // particles sent to another rank at list builds, all ranks, since attach
 };
 
 class MpiDomain final : public Domain {

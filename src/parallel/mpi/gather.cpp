@@ -52,8 +52,8 @@ Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::ui
   std::vector<double> mine;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!ghost.empty() && ghost[i]) continue;
-    mine.insert(mine.end(), {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.radius[i],
-                             static_cast<double>(p.species[i])});
+    mine.insert(mine.end(),
+                {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.radius[i], static_cast<double>(p.species[i])});
   }
   const std::vector<double> all = mpi_util::gather_to_all(comm_, size_, mine, "the particle gather");
   const std::size_t n = all.size() / 6;

@@ -71,8 +71,8 @@ void MpiDomain::attach(State& s, const Box& box, double halo) {
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i)
     if (p.id[i] != static_cast<std::int64_t>(i))
-      throw RuntimeError(fmt::format("distributed run: particle slot {} holds id {}; expected ids 0..N-1 in order", i,
-                                     p.id[i]));
+      throw RuntimeError(
+          fmt::format("distributed run: particle slot {} holds id {}; expected ids 0..N-1 in order", i, p.id[i]));
   width_ = box.width;
   periodic_ = box.periodic;
   halo_ = halo;
@@ -241,7 +241,8 @@ void MpiDomain::fill_history(State& s) {
          ++k) {
       const std::int64_t b = lp.id[list.neighbors[k]];
       while (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] < b) ++it;
-      if (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] == b) s.history.copy_entry(k, carried_, *it);
+      if (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] == b)
+        s.history.copy_entry(k, carried_, *it);
     }
   }
   for (std::size_t i = 0; i < m; ++i) {

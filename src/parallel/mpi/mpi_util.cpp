@@ -16,9 +16,10 @@ void check(int code, const char* what) {
 
 int to_int(std::size_t n, const char* what) {
   if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-    throw RuntimeError(fmt::format("MPI message of {} items in {} exceeds the 2^31 items of one MPI call (too many "
-                                   "particles for one rank or for the gathers to rank 0)",
-                                   n, what));
+    throw RuntimeError(
+        fmt::format("MPI message of {} items in {} exceeds the 2^31 items of one MPI call (too many "
+                    "particles for one rank or for the gathers to rank 0)",
+                    n, what));
   return static_cast<int>(n);
 }
 

@@ -44,10 +44,14 @@ class Reader {
 
 template <class T>
 MPI_Datatype mpi_type() {
-  if constexpr (std::is_same_v<T, double>) return MPI_DOUBLE;
-  else if constexpr (std::is_same_v<T, std::int64_t>) return MPI_INT64_T;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return MPI_INT32_T;
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return MPI_UINT32_T;
+  if constexpr (std::is_same_v<T, double>)
+    return MPI_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return MPI_INT64_T;
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return MPI_INT32_T;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return MPI_UINT32_T;
   else {
     static_assert(std::is_same_v<T, std::uint8_t>, "add the MPI type of this field");
     return MPI_UINT8_T;
@@ -69,9 +73,9 @@ void gather_to_root(MPI_Comm comm, int rank, int size, const std::vector<T>& min
       to_int(static_cast<std::size_t>(displs[r]) + static_cast<std::size_t>(counts[r]), "the gather to rank 0");
     }
   all.resize(rank == 0 ? static_cast<std::size_t>(displs[size]) : 0);
-  check(MPI_Gatherv(mine.data(), count, mpi_type<T>(), all.data(), counts.data(), displs.data(), mpi_type<T>(), 0,
-                    comm),
-        "MPI_Gatherv");
+  check(
+      MPI_Gatherv(mine.data(), count, mpi_type<T>(), all.data(), counts.data(), displs.data(), mpi_type<T>(), 0, comm),
+      "MPI_Gatherv");
 }
 
 // Sends out[r] to rank r and returns what every rank sent here, concatenated in rank order, with the byte offsets of

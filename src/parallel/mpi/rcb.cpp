@@ -69,8 +69,8 @@ void MpiDomain::ranks_near(double x, double y, double z, std::vector<int>& out) 
     double d2 = 0;
     for (int a = 0; a < 3; ++a) {
       double g = gap(c[a], node.lo[a], node.hi[a]);
-      if (a < 2 && periodic_) g = std::min({g, gap(c[a] - width_, node.lo[a], node.hi[a]),
-                                            gap(c[a] + width_, node.lo[a], node.hi[a])});
+      if (a < 2 && periodic_)
+        g = std::min({g, gap(c[a] - width_, node.lo[a], node.hi[a]), gap(c[a] + width_, node.lo[a], node.hi[a])});
       d2 += g * g;
     }
     if (d2 > halo_ * halo_) continue;
@@ -88,8 +88,7 @@ void MpiDomain::build_tree(const State& s) {
   const Particles& p = s.particles;
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (!s.is_ghost(i) && std::isfinite(p.x_built[i]) && std::isfinite(p.y_built[i]) &&
-        std::isfinite(p.z_built[i]))
+    if (!s.is_ghost(i) && std::isfinite(p.x_built[i]) && std::isfinite(p.y_built[i]) && std::isfinite(p.z_built[i]))
       mine.push_back(i);
   auto coord = [&](std::size_t i, int a) { return a == 0 ? p.x_built[i] : (a == 1 ? p.y_built[i] : p.z_built[i]); };
   // Extent of the particles: the search interval of the cuts (regions themselves extend to the domain's bounds).

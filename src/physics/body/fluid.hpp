@@ -9,11 +9,11 @@
 namespace sedem::physics {
 
 struct FluidConfig {
-  double viscosity = 0;          // mu0 [Pa s]
-  double concentration_cap = 0.55;  // C is capped here in mu(C) [1]
-  bool krieger = true;           // mu(C) = Krieger–Dougherty; false: mu = mu0
+  double viscosity = 0;              // mu0 [Pa s]
+  double concentration_cap = 0.55;   // C is capped here in mu(C) [1]
+  bool krieger = true;               // mu(C) = Krieger–Dougherty; false: mu = mu0
   bool domain_concentration = true;  // C follows the solids below the piston; false: fixed
-  double velocity_z = 0;         // v_l without a piston [m/s]
+  double velocity_z = 0;             // v_l without a piston [m/s]
 };
 
 class Fluid {
@@ -29,11 +29,11 @@ class Fluid {
     update_tau();
   }
 
-  double concentration() const { return concentration_; }  // C used in mu(C) [1]
-  double viscosity() const { return viscosity_; }          // mu(C) [Pa s]
+  double concentration() const { return concentration_; }      // C used in mu(C) [1]
+  double viscosity() const { return viscosity_; }              // mu(C) [Pa s]
   double base_viscosity() const { return config_.viscosity; }  // mu0 [Pa s]
-  double velocity_z() const { return velocity_z_; }        // v_l [m/s]
-  double tau_min() const { return tau_min_; }              // [s]; infinite without viscosity
+  double velocity_z() const { return velocity_z_; }            // v_l [m/s]
+  double tau_min() const { return tau_min_; }                  // [s]; infinite without viscosity
 
   // Under a piston at z_p moving at v_p over the section S: C from the solids below it, mu(C), tau_min; v_l = v_p
   // (the liquid leaves through the filter at the piston's speed).

@@ -14,9 +14,9 @@ namespace sedem::physics {
 
 // Effective parameters of one contact, built from the species tables and the two radii (§3).
 struct PairParams {
-  double k_hertz;         // k_H = (4/3) E* sqrt(R*) [N/m^1.5]  (x sqrt 2 with hertz = "paper")
-  double k_shear;         // 8 G* sqrt(R*) [N/m^1.5], so k_t = k_shear delta^1/2 = 8 G* sqrt(R* delta)
-  double c_shear;         // 2 zeta_t sqrt(m* k_shear) [kg s^-1 m^-1/4], so gamma_t = c_shear delta^1/4 = 2 zeta_t sqrt(m* k_t)
+  double k_hertz;  // k_H = (4/3) E* sqrt(R*) [N/m^1.5]  (x sqrt 2 with hertz = "paper")
+  double k_shear;  // 8 G* sqrt(R*) [N/m^1.5], so k_t = k_shear delta^1/2 = 8 G* sqrt(R* delta)
+  double c_shear;  // 2 zeta_t sqrt(m* k_shear) [kg s^-1 m^-1/4], so gamma_t = c_shear delta^1/4 = 2 zeta_t sqrt(m* k_t)
   double restitution;     // B [1]: the unloading branch is B k_H delta^1.5
   double friction;        // k_fr [1]
   double adhesion_force;  // F_ad = K_ad R_ad, R_ad = 2 R* [N]
@@ -25,8 +25,8 @@ struct PairParams {
 
 // Settings shared by every contact of a run.
 struct LawSettings {
-  double switch_velocity = 0;     // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
-  bool regularized_friction = false;  // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
+  double switch_velocity = 0;             // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
+  bool regularized_friction = false;      // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
   double regularization_velocity = 1e-3;  // v_eps [m/s]
 };
 
@@ -50,9 +50,9 @@ struct RelativeVelocity {
 };
 
 struct ContactForce {
-  double fx, fy, fz;   // force on i [N]
-  double elastic;      // f_el = beta k_H delta^1.5 [N]
-  double stiffness;    // k_n + k_t [N/m], for the stiffness time-step criterion (§9)
+  double fx, fy, fz;  // force on i [N]
+  double elastic;     // f_el = beta k_H delta^1.5 [N]
+  double stiffness;   // k_n + k_t [N/m], for the stiffness time-step criterion (§9)
 };
 
 // The Hertz loading force k_H delta^1.5 (sqrt_delta = sqrt(delta)), and the elastic normal force f_el = beta k_H
@@ -92,8 +92,8 @@ inline ContactForce contact_force(const ContactGeometry& g, const RelativeVeloci
   const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;  // tangential relative velocity
   const double f_max = p.friction * f_el;
   if (s.regularized_friction) {
-    const double scale = -f_max / std::sqrt(tx * tx + ty * ty + tz * tz +
-                                            s.regularization_velocity * s.regularization_velocity);
+    const double scale =
+        -f_max / std::sqrt(tx * tx + ty * ty + tz * tz + s.regularization_velocity * s.regularization_velocity);
     out.fx += scale * tx;
     out.fy += scale * ty;
     out.fz += scale * tz;
@@ -135,6 +135,5 @@ inline ContactForce contact_force(const ContactGeometry& g, const RelativeVeloci
   out.stiffness += k_t;
   return out;
 }
-
 
 }  // namespace sedem::physics

@@ -60,7 +60,7 @@ class MaterialTables {
   // F_g = mass * weight_factor * g_vec: (rho_p - rho_f) / rho_p with buoyancy, 1 without.
   const std::vector<double>& weight_factors() const { return weight_factor_; }
   double min_restitution() const { return min_restitution_; }  // smallest B of the species
-  double k_hertz_max() const { return k_hertz_max_; }           // stiffest k_H over pair types and planes
+  double k_hertz_max() const { return k_hertz_max_; }          // stiffest k_H over pair types and planes
 
  private:
   PairParams make_params(double e_eff, double g8_eff, double r_eff, double m_eff, double restitution, double friction,
@@ -77,13 +77,13 @@ class MaterialTables {
   }
 
   int ns_ = 1;
-  std::vector<double> e_eff_, g8_eff_, restitution_, friction_, adhesion_;  // ns x ns
+  std::vector<double> e_eff_, g8_eff_, restitution_, friction_, adhesion_;                        // ns x ns
   std::vector<double> wall_e_eff_, wall_g8_eff_, species_restitution_, density_, weight_factor_;  // ns
   std::array<double, kWallCount> wall_friction_{};
   double bottom_adhesion_ = 0, tangential_damping_ = 0, chatter_guard_ = 0, min_restitution_ = 1, k_hertz_max_ = 0;
   bool paper_hertz_ = false;
-  std::vector<double> species_radius_;                    // the radius of single-size species, 0 for distributions
-  std::vector<PairParams> pair_table_, wall_table_;       // for single-size species
+  std::vector<double> species_radius_;               // the radius of single-size species, 0 for distributions
+  std::vector<PairParams> pair_table_, wall_table_;  // for single-size species
 };
 
 }  // namespace sedem::physics
