@@ -28,7 +28,6 @@
 //             summary has the parts (cost_multi_direct is the first three terms without f) to try other values.
 //
 // usage: sedem_dt_distribution SCENARIO --out PREFIX [--set key=value]... [--until T] [--interval T] [--threads N]
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -48,6 +47,7 @@
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
+#include "parallel/team.hpp"
 
 namespace {
 
@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
   app.add_option("--cost-block", cost.block, "c_b [s]");
   CLI11_PARSE(app, argc, argv);
   try {
-    if (threads > 0) omp_set_num_threads(threads);
+    if (threads > 0) parallel::set_threads(threads);
     auto loaded = load_scenario(file, sets);
     for (const auto& w : loaded.warnings) fmt::print(stderr, "dt_distribution: warning: {}\n", w);
     const Scenario s = std::move(loaded.scenario);

@@ -4,7 +4,11 @@
 the LAMMPS/LIGGGHTS anchors (../shared/anchors/RESULTS.md).
 
 Usage: run_bench.py SEDEM_BINARY [--repeats 3] [--threads 1,2] [--out bench/results.csv] [--work DIR]
-                    [--cases settled_bed,suspension_2k,...]
+                    [--cases settled_bed,suspension_2k,...] [--baseline OTHER_SEDEM_BINARY]
+
+With --baseline the two binaries run the cases alternately (baseline, binary, baseline, ... in every pass) and the
+script prints and writes (to --out) their throughput side by side with the ratio binary / baseline of the best runs
+(the min-of-repeats in time) and of the medians: the check that a change costs no speed, measured in one run.
 
 Each run is one child process `sedem run FILE --threads T --quiet --output DIR --force`, alone on the machine.
 * Throughput is the engine's own figure from summary.json: N x steps / wall seconds of the run loop.
@@ -143,6 +147,7 @@ def main():
     parser.add_argument("--out", default=os.path.join(HERE, "results.csv"))
     parser.add_argument("--work", help="directory for generated start files (default: the binary's directory)")
     parser.add_argument("--cases", help="comma-separated subset of: " + ",".join(c[0] for c in CASES))
+    parser.add_argument("--baseline", help="a second sedem binary to run alternately with the first (see above)")
     args = parser.parse_args()
     binary = os.path.abspath(args.binary)
     work = os.path.abspath(args.work or os.path.dirname(binary))
@@ -162,6 +167,8 @@ def main():
         overrides = [f"insertion.file={ensure_input(n, work)}"] if n else []
         for t in (thread_list if which == "all" else [max(thread_list)]):
             plan.append((name, os.path.join(SCENARIOS, file), t, overrides))
+    if args.baseline:
+        return compare(binary, os.path.abspath(args.baseline), plan, args, env, t_start)
     runs = {}       # (name, threads) -> list of (summary, peak KiB, stepping KiB)
     baseline = {}   # threads -> list of peak KiB / stepping KiB
     with tempfile.TemporaryDirectory(prefix="sedem_bench_") as tmp:
@@ -257,6 +264,41 @@ def main():
     lig = ((1 - bed_share) * n_s2 / (2e-8 * ANCHORS[("suspension_2k", 2)][1]) +
            bed_share * n_s2 / (2e-8 * ANCHORS[("settled_bed", 2)][1]))
     print(f"LIGGGHTS on 2 procs, S2 first simulated second blended the same way: {lig:.4g} s wall")
+    print(f"wrote {args.out} ({time.monotonic() - t_start:.0f} s)")
+    return 0
+
+
+def compare(binary, baseline, plan, args, env, t_start):
+    """Both binaries on every case, alternately in each pass; the ratios binary / baseline."""
+    rates = {}  # (name, threads, which) -> particle-steps/s of each repeat
+    with tempfile.TemporaryDirectory(prefix="sedem_bench_") as tmp:
+        for rep in range(args.repeats):
+            for name, scenario, t, overrides in plan:
+                for which, exe in (("baseline", baseline), ("binary", binary)):
+                    summary, _, _, wall = run_once(exe, scenario, t, os.path.join(tmp, f"{name}_{t}_{which}"),
+                                                   overrides, env)
+                    rates.setdefault((name, t, which), []).append(summary["particle_steps_per_second"])
+                    print(f"  pass {rep + 1}/{args.repeats}  {name:16s} threads={t}  {which:8s} "
+                          f"{summary['particle_steps_per_second']:.4g} particle-steps/s ({wall:.1f} s)", flush=True)
+    rows = []
+    for name, _, t, _ in plan:
+        a, b = rates[(name, t, "baseline")], rates[(name, t, "binary")]
+        rows.append({"case": name, "threads": t, "baseline_best": fmt(max(a)), "baseline_median": fmt(statistics.median(a)),
+                     "binary_best": fmt(max(b)), "binary_median": fmt(statistics.median(b)),
+                     "ratio_of_best": fmt(max(b) / max(a), ".3f"),
+                     "ratio_of_medians": fmt(statistics.median(b) / statistics.median(a), ".3f")})
+    tmp_out = args.out + ".tmp"
+    with open(tmp_out, "w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp_out, args.out)
+    print(f"\nbaseline {baseline}\nbinary   {binary}\n")
+    print("| case | threads | baseline best / median | binary best / median | ratio of best | ratio of medians |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['case']} | {r['threads']} | {r['baseline_best']} / {r['baseline_median']} | {r['binary_best']} / "
+              f"{r['binary_median']} | {r['ratio_of_best']} | {r['ratio_of_medians']} |")
     print(f"wrote {args.out} ({time.monotonic() - t_start:.0f} s)")
     return 0
 

@@ -2,7 +2,6 @@
 // particles_final.csv, summary.json) and the policy for the output directory.
 #include "app/outputs.hpp"
 
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include "io/csv.hpp"
 #include "io/vtk.hpp"
 #include "physics/body/drag.hpp"
+#include "parallel/team.hpp"
 
 namespace sedem::app {
 namespace fs = std::filesystem;
@@ -236,7 +236,7 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
   j["compiler"] = SEDEM_COMPILER;
   j["scenario"] = s.source_file;
   j["particles"] = n;
-  j["threads"] = omp_get_max_threads();
+  j["threads"] = parallel::threads();
   if (!mpi.is_null()) j["mpi"] = mpi;
   j["steps"] = sys.steps();
   j["simulated_time"] = sys.time();

@@ -2,7 +2,6 @@
 // points `sedem run` and `sedem resume`.
 #include "app/run_loop.hpp"
 
-#include <omp.h>
 
 #include <chrono>
 #include <cmath>
@@ -24,6 +23,7 @@
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
+#include "parallel/team.hpp"
 
 namespace sedem::app {
 namespace fs = std::filesystem;
@@ -210,8 +210,8 @@ class RunLoop {
                  "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
                  "{}); results in {}\n",
                  n, sys_.steps(), sys_.time(), wall, rate,
-                 ranks > 1 ? fmt::format("{} ranks x {} threads", ranks, omp_get_max_threads())
-                           : fmt::format("{} threads", omp_get_max_threads()),
+                 ranks > 1 ? fmt::format("{} ranks x {} threads", ranks, parallel::threads())
+                           : fmt::format("{} threads", parallel::threads()),
                  dir_.string());
   }
 
@@ -261,7 +261,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
   const bool root = is_root();  // in a distributed run only rank 0 touches the output directory
   const bool replace = root ? check_output(dir, options.force) : false;
-  if (options.threads > 0) omp_set_num_threads(options.threads);
+  if (options.threads > 0) parallel::set_threads(options.threads);
   Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                            // likewise
   System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
@@ -290,7 +290,7 @@ int resume_run(const fs::path& dir, std::optional<double> until, const RunOption
     throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it", dir.string(),
                                  c.system.time));
   }
-  if (options.threads > 0) omp_set_num_threads(options.threads);
+  if (options.threads > 0) parallel::set_threads(options.threads);
   System sys = restore_system(scenario, c);
   if (until && is_root()) write_resolved_scenario(scenario, dir);  // the resolved scenario records the new duration
   return run_system(scenario, dir, options, std::move(sys), &c.progress);

@@ -2,7 +2,6 @@
 // `jobs` at a time as child processes, the aggregates); sweep_*.cpp hold the parts (see sweep_internal.hpp).
 #include "app/sweep.hpp"
 
-#include <omp.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +19,7 @@
 #include "app/sweep_internal.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "parallel/team.hpp"
 
 namespace sedem::app {
 namespace {
@@ -93,7 +93,7 @@ int run_sweep(const SweepOptions& o) {
     }
   const std::size_t to_run = members.size() - to_skip;
   const int jobs = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(o.jobs, to_run)));
-  const int threads = o.threads_per_job > 0 ? o.threads_per_job : std::max(1, omp_get_num_procs() / jobs);
+  const int threads = o.threads_per_job > 0 ? o.threads_per_job : std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / jobs);
   fmt::print(stderr, "sweep: {} ({} x {}), {} x {}\n", plural(members.size(), "member"), plural(point_count, "point"),
              plural(seeds.size(), "seed"), plural(static_cast<std::size_t>(jobs), "job"),
              plural(static_cast<std::size_t>(threads), "thread"));

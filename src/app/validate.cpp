@@ -1,17 +1,17 @@
 // Table printer for `sedem validate`.
 #include "app/validate.hpp"
 
-#include <omp.h>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
 #include "validation/checks.hpp"
+#include "parallel/team.hpp"
 
 namespace sedem::app {
 
 bool run_validation(int threads, std::ostream& out) {
-  if (threads > 0) omp_set_num_threads(threads);
+  if (threads > 0) parallel::set_threads(threads);
   const auto results = validation::fast_checks();
   fmt::print(out, "{:<44} {:<28} {:>13} {:>13} {:>10} {:>10}  {}\n", "check", "quantity", "reference", "measured",
              "error", "tolerance", "pass");

@@ -1,43 +1,71 @@
-// OpenMP loops over particles with a serial path for small systems (an OpenMP region costs a few
-// microseconds of thread wake-up, more than a step of a small system). Static schedules and
-// max-reductions only, so results are identical for every thread count.
+// Loops over particles on the thread team (parallel/team.hpp), with a serial path for small systems. Each loop is cut
+// into contiguous chunks of independent iterations, and reductions are maxima, so results are identical for every
+// thread count and every way the chunks fall to the members.
 #pragma once
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
+
+#include "parallel/team.hpp"
 
 namespace sedem::parallel {
 
 inline constexpr std::size_t kSerialBelow = 1024;
 
+// A loop of n iterations in `chunks` pieces: about four per member (a late member's share is taken by the others),
+// none smaller than 256 iterations.
+struct Chunking {
+  std::size_t n;
+  std::uint32_t chunks;
+  Chunking(std::size_t n_, int members) : n(n_) {
+    const std::size_t most = std::max<std::size_t>(1, n / 256);
+    chunks = static_cast<std::uint32_t>(std::min<std::size_t>(most, 4 * static_cast<std::size_t>(members)));
+  }
+  std::size_t begin(std::uint32_t c) const { return n * c / chunks; }
+  std::size_t end(std::uint32_t c) const { return n * (c + 1) / chunks; }
+};
+
 // Calls body(i) for i in [0, n).
 template <class Body>
 void for_each(std::size_t n, Body&& body) {
-  if (n < kSerialBelow) {
+  Team& team = Team::instance();
+  if (n < kSerialBelow || team.threads() <= 1) {
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) body(i);
+  const Chunking cut(n, team.threads());
+  team.run(cut.chunks, [&](std::uint32_t c, int) {
+    const std::size_t end = cut.end(c);
+    for (std::size_t i = cut.begin(c); i < end; ++i) body(i);
+  });
 }
 
-// Calls body(i, acc) for i in [0, n) and returns the elementwise maximum of the per-thread acc arrays
+// Calls body(i, acc) for i in [0, n) and returns the elementwise maximum of the per-member acc arrays
 // (each starts at `init`). The maximum does not depend on the order, so neither does the result.
 template <std::size_t K, class Body>
 std::array<double, K> max_reduce(std::size_t n, std::array<double, K> init, Body&& body) {
-  if (n < kSerialBelow) {
+  Team& team = Team::instance();
+  if (n < kSerialBelow || team.threads() <= 1) {
     for (std::size_t i = 0; i < n; ++i) body(i, init);
     return init;
   }
+  struct alignas(64) Slot {
+    std::array<double, K> acc;
+  };
+  const int members = team.threads();
+  Slot slots[Team::kMaxThreads];
+  for (int m = 0; m < members; ++m) slots[m].acc = init;
+  const Chunking cut(n, members);
+  team.run(cut.chunks, [&](std::uint32_t c, int m) {
+    std::array<double, K> acc = slots[m].acc;
+    const std::size_t end = cut.end(c);
+    for (std::size_t i = cut.begin(c); i < end; ++i) body(i, acc);
+    slots[m].acc = acc;
+  });
   std::array<double, K> result = init;
-#pragma omp parallel
-  {
-    std::array<double, K> acc = init;
-#pragma omp for schedule(static) nowait
-    for (std::size_t i = 0; i < n; ++i) body(i, acc);
-#pragma omp critical(sedem_max_reduce)
-    for (std::size_t k = 0; k < K; ++k) result[k] = std::max(result[k], acc[k]);
-  }
+  for (int m = 0; m < members; ++m)
+    for (std::size_t k = 0; k < K; ++k) result[k] = std::max(result[k], slots[m].acc[k]);
   return result;
 }
 

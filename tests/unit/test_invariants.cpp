@@ -1,7 +1,6 @@
 // Invariants of the engine: Newton's third law (in the contact law, bitwise, and in the assembled forces), zero
 // force when apart, results independent of the thread count, reproducible insertion for a seed.
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <cstring>
@@ -12,6 +11,7 @@
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "validation/checks.hpp"
+#include "parallel/team.hpp"
 
 namespace sedem {
 namespace {
@@ -208,26 +208,22 @@ TEST(Invariants, OneAndTwoThreadsGiveIdenticalBits) {
     }
     return p;
   }();
-  const int saved = omp_get_max_threads();
+  const int saved = parallel::threads();
   std::vector<Particles> results;
   std::vector<double> times;
   for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
+    parallel::set_threads(threads);
     System sys = build_system(s, start);
     for (int k = 0; k < 400; ++k) sys.step();
     EXPECT_GT(sys.contact_summary().pair_contacts, 50) << "contacts must form";
     EXPECT_GT(sys.neighbor_builds(), 2);
     int team = 0;
-#pragma omp parallel
-    {
-#pragma omp single
-      team = omp_get_num_threads();
-    }
+    team = parallel::Team::instance().threads();
     EXPECT_EQ(team, threads);
     results.push_back(sys.particles());
     times.push_back(sys.time());
   }
-  omp_set_num_threads(saved);
+  parallel::set_threads(saved);
   EXPECT_EQ(times[0], times[1]);
   const Particles& a = results[0];
   const Particles& b = results[1];
