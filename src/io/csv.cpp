@@ -48,11 +48,14 @@ std::vector<std::string_view> split_fields(std::string_view line) {
   }
 }
 
-// The field as it appears in the file, shortened so one bad row cannot flood the message.
+// The field as it appears in the file, shortened so one bad row cannot flood the message; control bytes and bytes
+// above 0x7e (a binary file) are shown as \xNN, never sent raw to the terminal.
 std::string as_shown(std::string_view field) {
   constexpr std::size_t max_chars = 40;
-  return field.size() <= max_chars ? fmt::format("\"{}\"", field)
-                                   : fmt::format("\"{}...\"", field.substr(0, max_chars));
+  std::string shown;
+  for (const unsigned char c : field.substr(0, max_chars))
+    shown += c < 0x20 || c > 0x7e ? fmt::format("\\x{:02x}", c) : std::string(1, static_cast<char>(c));
+  return fmt::format("\"{}{}\"", shown, field.size() > max_chars ? "..." : "");
 }
 
 // Parses the whole field; a leading '+' is accepted. nullopt with error set when it is not a number.
