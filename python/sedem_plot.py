@@ -96,6 +96,15 @@ def read_csv(path, wanted=None, required=(), growing=False):
     not a number."""
     if not os.path.isfile(path):
         raise Unavailable(f"{path}: file not found")
+    try:
+        return _read_csv(path, wanted, required, growing)
+    except UnicodeDecodeError as e:
+        raise InputProblem(f"{path}: not a text CSV file (byte {e.start} is not UTF-8)") from None
+    except OSError as e:
+        raise InputProblem(f"{path}: cannot read it: {e.strerror or e}") from None
+
+
+def _read_csv(path, wanted, required, growing):
     with open(path, newline="") as f:
         if growing:
             text = f.read()
@@ -128,8 +137,15 @@ def read_text_csv(path):
     """Reads a small CSV (sweep.csv, ensemble.csv) into (header, [ {column: text} ]); Unavailable if absent."""
     if not os.path.isfile(path):
         raise Unavailable(f"{path}: file not found")
-    with open(path, newline="") as f:
-        lines = [(i, row) for i, row in enumerate(csv.reader(f), start=1) if row and any(c.strip() for c in row)]
+    try:
+        with open(path, newline="") as f:
+            lines = [(i, row) for i, row in enumerate(csv.reader(f), start=1) if row and any(c.strip() for c in row)]
+    except UnicodeDecodeError as e:
+        raise InputProblem(f"{path}: not a text CSV file (byte {e.start} is not UTF-8)") from None
+    except csv.Error as e:
+        raise InputProblem(f"{path}: not a CSV file ({e})") from None
+    except OSError as e:
+        raise InputProblem(f"{path}: cannot read it: {e.strerror or e}") from None
     if not lines:
         raise InputProblem(f"{path}: empty file")
     header = [name.strip() for name in lines[0][1]]
@@ -1038,6 +1054,11 @@ def save_figure(fig, out_dir, stem, formats):
     return written
 
 
+def printable(text):
+    """The text with control characters (as from a binary file) escaped, so that none reaches the terminal raw."""
+    return "".join(c if c.isprintable() or c == "\n" else repr(c)[1:-1] for c in str(text))
+
+
 class Report:
     """Prints written files on stdout and notes and errors on stderr; remembers whether anything failed."""
 
@@ -1050,17 +1071,23 @@ class Report:
         print(path, flush=True)
 
     def note(self, text):
-        print(f"sedem_plot: note: {text}", file=sys.stderr, flush=True)
+        print(f"sedem_plot: note: {printable(text)}", file=sys.stderr, flush=True)
 
     def error(self, text):
         if text not in self.errors:
             self.errors.append(text)
-            print(f"sedem_plot: {text}", file=sys.stderr, flush=True)
+            print(f"sedem_plot: {printable(text)}", file=sys.stderr, flush=True)
 
 
 def draw_all(figures, inputs, out_dir, formats, report, prefix=""):
     """Draws each figure of the table: an Unavailable input skips it with a note, an InputProblem is an error."""
-    os.makedirs(out_dir, exist_ok=True)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise InputProblem(f"{out_dir}: exists and is not a directory: expected the figures directory (move the file "
+                           f"away)")
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        raise InputProblem(f"{out_dir}: cannot create the figures directory: {e.strerror or e}") from None
     for stem, draw in figures:
         name = prefix + stem
         try:
@@ -1073,7 +1100,12 @@ def draw_all(figures, inputs, out_dir, formats, report, prefix=""):
             report.error(str(e))
             plt.close("all")
             continue
-        for path in save_figure(fig, out_dir, stem, formats):
+        try:
+            written = save_figure(fig, out_dir, stem, formats)
+        except OSError as e:
+            report.error(f"{os.path.join(out_dir, stem)}: cannot write the figure: {e.strerror or e}")
+            continue
+        for path in written:
             report.file(path)
 
 

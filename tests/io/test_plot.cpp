@@ -346,6 +346,43 @@ TEST_F(PlotTest, SweepWithoutEnsembleAveragesSweepCsv) {
   EXPECT_NE(err().find("member material.adhesion=100/seed_2 left out"), std::string::npos) << err();
 }
 
+// Issue 19, item 12: binary or undecodable CSVs and a file named figures end in exit status 2 with a message naming
+// the file, not in a Python traceback; control bytes are not echoed raw.
+TEST_F(PlotTest, BinaryCsvsAndAFiguresFileExitTwoNamingTheFile) {
+  const auto run_dir = dir_ / "binary";
+  write_fake_run(run_dir, {.piston = false, .profiles = false, .snapshots = false});
+  const auto series = run_dir / "timeseries.csv";
+  const char binary[] = "time,\xff\xfe\x00\x1b[2J\x01\n\x80\x81,2\n";
+  std::ofstream(series, std::ios::binary) << std::string(binary, sizeof binary - 1);
+  EXPECT_EQ(run(plot(run_dir.string() + " --formats png")), 2) << err();
+  EXPECT_NE(err().find(series.string()), std::string::npos) << err();
+  EXPECT_EQ(err().find("Traceback"), std::string::npos) << err();
+  EXPECT_EQ(err().find('\x1b'), std::string::npos) << err();
+
+  const char nul[] = "time,kinetic_energy\n0,\x00\x1b\x01\n";
+  std::ofstream(series, std::ios::binary) << std::string(nul, sizeof nul - 1);
+  EXPECT_EQ(run(plot(run_dir.string() + " --formats png")), 2) << err();
+  EXPECT_NE(err().find(series.string()), std::string::npos) << err();
+  EXPECT_EQ(err().find("Traceback"), std::string::npos) << err();
+  EXPECT_EQ(err().find('\x1b'), std::string::npos) << err();
+
+  const auto sweep_dir = dir_ / "sweep";
+  write_fake_sweep(sweep_dir, "member", true);
+  const char sweep[] = "dir,seed\n\xff\x00\xfe,1\n";
+  std::ofstream(sweep_dir / "sweep.csv", std::ios::binary) << std::string(sweep, sizeof sweep - 1);
+  EXPECT_EQ(run(plot(sweep_dir.string() + " --formats png")), 2) << err();
+  EXPECT_NE(err().find((sweep_dir / "sweep.csv").string()), std::string::npos) << err();
+  EXPECT_EQ(err().find("Traceback"), std::string::npos) << err();
+
+  const auto file_dir = dir_ / "figures_file";
+  write_fake_run(file_dir, {.piston = false});
+  std::ofstream(file_dir / "figures") << "not a directory\n";
+  EXPECT_EQ(run(plot(file_dir.string() + " --formats png")), 2) << err();
+  EXPECT_NE(err().find((file_dir / "figures").string() + ": exists and is not a directory"), std::string::npos)
+      << err();
+  EXPECT_EQ(err().find("Traceback"), std::string::npos) << err();
+}
+
 TEST_F(PlotTest, MissingInputsExitWithStatusTwo) {
   EXPECT_EQ(run(plot((dir_ / "absent").string())), 2);
   EXPECT_NE(err().find("run directory not found"), std::string::npos) << err();
