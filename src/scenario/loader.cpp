@@ -171,20 +171,27 @@ LoadResult load_scenario_string(std::string_view toml_text_in, const std::string
   try {
     root = toml::parse(toml_text_in, source_name);
   } catch (const toml::parse_error& e) {
-    throw InputError(
-        fmt::format("{}:{}:{}: {}", source_name, e.source().begin.line, e.source().begin.column, e.description()));
+    const auto line = e.source().begin.line, column = e.source().begin.column;
+    std::string what;
+    for (const unsigned char c : e.description())
+      what += c < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", c) : std::string(1, static_cast<char>(c));
+    // An array left open makes the parser read the next key as a value ("expected 'true', saw 'tra'").
+    if (const auto [l, c] = open_array_before(toml_text_in, line); l > 0 && l < line)
+      what = fmt::format("unterminated array: the '[' at {}:{} has no closing ']' (the parser says: {})", l, c, what);
+    throw InputError(fmt::format("{}:{}:{}: {}{}", source_name, line, column, what,
+                                 excerpt(toml_text_in, line, column)));
   }
   Issues is{.source = source_name};
   for (const auto& o : overrides) apply_override(root, o, is);
   Scenario s = read_scenario(root, is);
+  record_locations(root, "", source_name, s.where);
   if (!is.errors.empty()) throw InputError(Issues::sorted(std::move(is.errors)));
   return {std::move(s), Issues::sorted(std::move(is.warnings))};
 }
 
 LoadResult load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw InputError(fmt::format("{}: cannot read the scenario file: no such file", path));
+  if (const std::string why = unreadable_file(path); !why.empty())
+    throw InputError(fmt::format("{}: cannot read the scenario file: {}", path, why));
   std::ifstream in(path, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();

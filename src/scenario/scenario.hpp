@@ -2,6 +2,7 @@
 // Built from TOML by scenario/loader.cpp; read by the engine and the writers. SI units throughout.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ struct Species {
 
 struct Scenario {
   std::string source_file;  // path of the TOML file (for messages)
+  // "file:line:column" (or "--set key=value") of each value given, by dotted key ("output.track",
+  // "species.0.radius"), for the messages of checks after loading; not part of the simulation.
+  std::map<std::string, std::string> where;
 
   // [run]
   double duration = 1.0;  // [s]
@@ -128,5 +132,11 @@ struct Scenario {
   double piston_mass = 0;             // M_p [kg] ("massive")
   std::int64_t cake_interval = 50;    // steps between updates of the cake height and porosity in R_tot
 };
+
+// Where the value of `key` was given ("file:line:column"), or the scenario file when it was not.
+inline std::string location(const Scenario& s, const std::string& key) {
+  const auto it = s.where.find(key);
+  return it != s.where.end() ? it->second : s.source_file;
+}
 
 }  // namespace sedem

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -39,6 +40,7 @@ struct Issues {
     warnings.push_back(entry(n ? n->source() : toml::source_region{}, what));
   }
   void error_text(std::string text) { errors.push_back({UINT32_MAX, 0, std::move(text)}); }
+  void warn_text(std::string text) { warnings.push_back({UINT32_MAX, 0, std::move(text)}); }
 
   Entry entry(const toml::source_region& r, std::string_view what) const {
     if (!r.path) return {UINT32_MAX, 0, fmt::format("{}: {}", source, what)};
@@ -283,6 +285,20 @@ void read_table(const toml::table& tbl, const std::string& label, const TableSch
     }
   }
 }
+
+// Why `path` cannot be read as a file ("no such file", "is a directory; expected a file", ...), empty if it can.
+std::string unreadable_file(const std::string& path);
+
+// The compiler-style excerpt of a located problem: the line's text (control bytes shown as '?') and a caret under
+// `column`, each line indented, e.g. "\n    2 | duration = = 1\n      |            ^".
+std::string excerpt(std::string_view text, std::uint32_t line, std::uint32_t column);
+
+// The opening '[' (line, column) of an array value still open at the start of `line`, or {0, 0}.
+std::pair<std::uint32_t, std::uint32_t> open_array_before(std::string_view text, std::uint32_t line);
+
+// Records "file:line:column" of every value under `n`, by dotted key, into `where`.
+void record_locations(const toml::node& n, const std::string& key, const std::string& source,
+                      std::map<std::string, std::string>& where);
 
 // The node as a table; otherwise an error "... = value: expected a table" and nullptr.
 const toml::table* sub_table(const toml::node& n, const std::string& label, std::string_view key, Issues& is);
