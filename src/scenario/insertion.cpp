@@ -2,8 +2,12 @@
 #include "scenario/insertion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <string>
+#include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -14,6 +18,9 @@
 
 namespace sedem {
 namespace {
+
+constexpr std::int64_t max_rejections = 10000000;  // lognormal draws in a row outside the truncation
+constexpr std::size_t max_reported = 20;            // problems of an insertion file listed in one error
 
 double sphere_volume(double r) { return (4.0 / 3.0) * units::pi * r * r * r; }
 
@@ -144,6 +151,9 @@ Particles random_placement(const Scenario& s) {
   return from_list(placed, species);
 }
 
+void overlapping_rows(const std::vector<Placed>& placed, const std::vector<std::size_t>& line, const Scenario& s,
+                      std::vector<std::string>& errors);
+
 Particles column_placement(const Scenario& s) {
   const double r = s.species.front().distribution.radius;
   std::vector<Placed> placed;
@@ -178,10 +188,88 @@ Particles file_placement(const Scenario& s) {
           fmt::format("{}: particle centre at ({:g}, {:g}, {:g}) m: expected inside the box "
                       "[0, {:g}]^2 x (0, inf) m",
                       where, placed[i].x, placed[i].y, placed[i].z, w));
-    if (errors.size() >= 20) break;
+    // A particle through the floor or a side wall beyond [output] max_overlap would fault at the first step.
+    const double r = placed[i].r, limit = s.max_overlap * r;
+    double through = r - placed[i].z;
+    std::string_view wall = "the floor";
+    using Wall = std::pair<double, std::string_view>;
+    if (s.lateral == "walls")
+      for (const auto& [depth, name] : std::array<Wall, 4>{{{r - placed[i].x, "the wall x = 0"},
+                                                             {placed[i].x + r - w, "the wall x = W"},
+                                                             {r - placed[i].y, "the wall y = 0"},
+                                                             {placed[i].y + r - w, "the wall y = W"}}})
+        if (depth > through) through = depth, wall = name;
+    if (through > limit)
+      errors.push_back(fmt::format("{}: particle at ({:g}, {:g}, {:g}) m, radius {:g} m, reaches {:.3g} of its radius "
+                                   "through {}; expected at most [output] max_overlap = {:g}",
+                                   where, placed[i].x, placed[i].y, placed[i].z, r, through / r, wall, s.max_overlap));
+    if (errors.size() >= max_reported) break;
   }
+  if (errors.empty()) overlapping_rows(placed, rows.line, s, errors);
   if (!errors.empty()) throw InputError(errors);
   return from_list(placed, species);
+}
+
+// Pairs of an insertion file that overlap beyond [output] max_overlap of the smaller radius (they would fault at
+// the first step): a sort of the particles by cell of size 2 r_max, then the 27 neighbour cells of each.
+void overlapping_rows(const std::vector<Placed>& placed, const std::vector<std::size_t>& line, const Scenario& s,
+                      std::vector<std::string>& errors) {
+  const std::size_t n = placed.size();
+  if (n < 2) return;
+  double r_max = 0;
+  for (const Placed& p : placed) r_max = std::max(r_max, p.r);
+  const bool periodic = s.lateral == "periodic";
+  const std::int64_t nx = std::max<std::int64_t>(1, static_cast<std::int64_t>(s.width / (2 * r_max)));
+  const double cell_x = s.width / static_cast<double>(nx), cell_z = 2 * r_max;
+  constexpr std::int64_t max_layers = std::int64_t{1} << 30;
+  const auto cell_of = [&](const Placed& p) {
+    const auto ix = std::clamp<std::int64_t>(static_cast<std::int64_t>(p.x / cell_x), 0, nx - 1);
+    const auto iy = std::clamp<std::int64_t>(static_cast<std::int64_t>(p.y / cell_x), 0, nx - 1);
+    const auto iz = std::clamp<std::int64_t>(static_cast<std::int64_t>(p.z / cell_z), 0, max_layers);
+    return std::array<std::int64_t, 3>{ix, iy, iz};
+  };
+  const auto key = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) { return (iz * nx + iy) * nx + ix; };
+  std::vector<std::pair<std::int64_t, std::size_t>> sorted(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = cell_of(placed[i]);
+    sorted[i] = {key(c[0], c[1], c[2]), i};
+  }
+  std::sort(sorted.begin(), sorted.end());
+  const auto lateral_cells = [&](std::int64_t c) {  // the distinct neighbour columns (wrapped when periodic)
+    std::vector<std::int64_t> out;
+    for (std::int64_t d = -1; d <= 1; ++d) {
+      const std::int64_t v = periodic ? ((c + d) % nx + nx) % nx : c + d;
+      if (v >= 0 && v < nx && std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+    }
+    return out;
+  };
+  std::size_t found = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Placed& a = placed[i];
+    const auto c = cell_of(a);
+    for (std::int64_t iz = std::max<std::int64_t>(0, c[2] - 1); iz <= c[2] + 1; ++iz)
+      for (const std::int64_t iy : lateral_cells(c[1]))
+        for (const std::int64_t ix : lateral_cells(c[0])) {
+          const std::int64_t k = key(ix, iy, iz);
+          auto it = std::lower_bound(sorted.begin(), sorted.end(), std::pair<std::int64_t, std::size_t>{k, i + 1});
+          for (; it != sorted.end() && it->first == k; ++it) {
+            const Placed& b = placed[it->second];
+            double dx = a.x - b.x, dy = a.y - b.y;
+            if (periodic) dx -= s.width * std::round(dx / s.width), dy -= s.width * std::round(dy / s.width);
+            const double dz = a.z - b.z, reach = a.r + b.r;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 >= reach * reach) continue;
+            const double ratio = (reach - std::sqrt(d2)) / std::min(a.r, b.r);
+            if (ratio <= s.max_overlap) continue;
+            if (++found <= max_reported)
+              errors.push_back(fmt::format("{}:{}: particle overlaps the particle of line {} by {:.3g} of the smaller "
+                                           "radius; expected at most [output] max_overlap = {:g}",
+                                           s.insertion_file, line[i], line[it->second], ratio, s.max_overlap));
+          }
+        }
+  }
+  if (found > max_reported)
+    errors.push_back(fmt::format("{}: {} more overlapping pairs not shown", s.insertion_file, found - max_reported));
 }
 
 }  // namespace
@@ -207,9 +295,18 @@ std::vector<double> species_radii(const Scenario& s, std::size_t k, Rng& rng) {
     }
   } else {  // lognormal, truncated to [min_factor, max_factor] x median by rejection
     double volume = 0;
+    std::int64_t rejected = 0;  // in a row; the loader keeps the accepted share >= 1e-3, so this is a guard
     while (sp.count > 0 ? static_cast<std::int64_t>(radii.size()) < sp.count : volume < target_volume) {
       const double r = d.median * std::exp(d.sigma_ln * rng.normal());
-      if (r < d.min_factor * d.median || r > d.max_factor * d.median) continue;
+      if (r < d.min_factor * d.median || r > d.max_factor * d.median) {
+        if (++rejected > max_rejections)
+          throw InputError(fmt::format("{}: [species.{}.distribution]: {} lognormal draws in a row fell outside the "
+                                       "truncation [min_factor, max_factor]; expected a truncation that keeps draws "
+                                       "(widen it or lower sigma_ln)",
+                                       location(s, fmt::format("species.{}.distribution", k)), k, max_rejections));
+        continue;
+      }
+      rejected = 0;
       // Stop at the radius that brings the volume closest to the target.
       if (sp.count == 0 && volume + sphere_volume(r) - target_volume > target_volume - volume) break;
       radii.push_back(r);
@@ -220,9 +317,18 @@ std::vector<double> species_radii(const Scenario& s, std::size_t k, Rng& rng) {
 }
 
 Particles build_particles(const Scenario& s) {
-  if (s.insertion_mode == "column") return column_placement(s);
-  if (s.insertion_mode == "file") return file_placement(s);
-  return random_placement(s);
+  Particles p = s.insertion_mode == "column" ? column_placement(s)
+                : s.insertion_mode == "file" ? file_placement(s)
+                                             : random_placement(s);
+  std::vector<std::string> errors;  // tracked ids are 0..N-1 here: N is known only now (lognormal sizes, files)
+  for (std::size_t k = 0; k < s.track.size(); ++k)
+    if (s.track[k] >= static_cast<std::int64_t>(p.size()) && errors.size() < max_reported)
+      errors.push_back(fmt::format("{}: [output] track[{}] = {}: no particle has this id; expected an id in [0, {}] "
+                                   "({} particles)",
+                                   location(s, fmt::format("output.track.{}", k)), k, s.track[k],
+                                   p.size() == 0 ? 0 : p.size() - 1, p.size()));
+  if (!errors.empty()) throw InputError(errors);
+  return p;
 }
 
 }  // namespace sedem

@@ -22,6 +22,9 @@ namespace fs = std::filesystem;
 
 constexpr double max_particles = 1e8;       // per species on one machine (24 GiB at ~200 B/particle)
 constexpr double insertion_warning = 0.35;  // above this random sequential insertion may stall [1]
+constexpr double insertion_limit = 0.55;    // random sequential insertion cannot reach this [1]
+constexpr double min_acceptance = 1e-3;     // lognormal: least share of draws inside the truncation [1]
+constexpr double absurd_piston = 1e3;       // a piston start above this times L0 is an error, above 10 L0 a warning
 
 // Smallest and largest radius a distribution can produce [m].
 std::pair<double, double> radius_bounds(const SizeDistribution& d) {
@@ -54,6 +57,105 @@ double mean_volume(const SizeDistribution& d) {
   return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
 }
 
+// The standard normal distribution function.
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// A truncation that keeps almost no draw of the lognormal would make the rejection sampling run for ever.
+void check_lognormal(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
+  if (d.kind != "lognormal" || d.sigma_ln == 0) return;
+  const double kept =
+      normal_cdf(std::log(d.max_factor) / d.sigma_ln) - normal_cdf(std::log(d.min_factor) / d.sigma_ln);
+  if (kept >= min_acceptance) return;
+  const toml::node* at = t.get("distribution");
+  is.error(at, fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] keeps only "
+                           "{:.3g} of the lognormal draws with sigma_ln = {:g}; expected a truncation keeping at "
+                           "least {:g} (widen it or lower sigma_ln)",
+                           label, d.min_factor, d.max_factor, kept, d.sigma_ln, min_acceptance));
+}
+
+// File insertion: rows whose radius lies outside what their [[species]] entry's size (when given) can produce.
+void check_file_radii(const io::ParticleCsv& rows, const Scenario& s, const toml::array* list, Issues& is) {
+  for (std::size_t k = 0; k < s.species.size() && list; ++k) {
+    const toml::table& t = *list->get(k)->as_table();
+    const std::string_view key = t.contains("distribution") ? "distribution" : "radius";
+    if (!t.contains(key)) continue;
+    const auto [lo, hi] = radius_bounds(s.species[k].distribution);
+    std::size_t outside = 0, first = 0;
+    double first_r = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (static_cast<std::size_t>(rows.species[i]) != k) continue;
+      if (rows.radius[i] >= lo * (1 - 1e-9) && rows.radius[i] <= hi * (1 + 1e-9)) continue;
+      if (outside++ == 0) first = rows.line[i], first_r = rows.radius[i];
+    }
+    if (outside > 0)
+      is.warn_text(fmt::format("{}:{}: radius = {:g} m contradicts [species.{}] {} = {} ({} rows of species {} lie "
+                               "outside [{:g}, {:g}] m); the file's radii are used",
+                               s.insertion_file, first, first_r, k, key, show(*t.get(key)), outside, k, lo, hi));
+  }
+}
+
+// The piston must start above the whole suspension, and within reason of it; the pressures must drive it down.
+void check_piston(const toml::table& root, const Scenario& s, const io::ParticleCsv& rows, Issues& is) {
+  const toml::node* at = root.at_path("piston.start_height").node();
+  const std::string shown = at ? show(*at) : toml_text(s.piston_start);
+  double top = s.height;  // random insertion places particles up to [domain] height
+  std::string what = fmt::format("the random insertion fills up to [domain] height = {:g} m", s.height);
+  if (s.insertion_mode == "column" && !s.species.empty()) {
+    const double r = s.species.front().distribution.radius;
+    top = static_cast<double>(s.column_count) * (2 * r + s.gap);
+    what = fmt::format("the column of {} particles reaches z = {:g} m", s.column_count, top);
+  } else if (s.insertion_mode == "file") {
+    top = 0;
+    std::size_t line = 0;  // the highest particle beyond the tolerance of a wall contact
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (rows.z[i] + rows.radius[i] * (1 - s.max_overlap) > top)
+        top = rows.z[i] + rows.radius[i] * (1 - s.max_overlap), line = rows.line[i];
+    what = fmt::format("the particle of {}:{} reaches z = {:g} m", s.insertion_file, line, top);
+  }
+  if (s.piston_start < top)
+    is.error(at, fmt::format("[piston] start_height = {}: below the top of the suspension ({}); expected a height of "
+                             "at least {:g} m",
+                             shown, what, top));
+  else if (s.piston_start > absurd_piston * s.height)
+    is.error(at, fmt::format("[piston] start_height = {}: more than {:g} x [domain] height = {:g} m; expected a height "
+                             "in [{:g}, {:g}] m",
+                             shown, absurd_piston, s.height, top, absurd_piston * s.height));
+  else if (s.piston_start > 10 * s.height)
+    is.warn(at, fmt::format("[piston] start_height = {}: {:.3g} x [domain] height; the piston travels long through "
+                            "clear liquid before it meets the suspension",
+                            shown, s.piston_start / s.height));
+  if (s.outlet_pressure >= s.piston_pressure) {
+    const toml::node* p = root.at_path("piston.outlet_pressure").node();
+    is.warn(p ? p : root.at_path("piston.pressure").node(),
+            fmt::format("[piston] outlet_pressure = {:g} Pa is not below pressure = {:g} Pa: the piston is not driven "
+                        "down (negative or no filtrate)",
+                        s.outlet_pressure, s.piston_pressure));
+  }
+}
+
+// Species names head CSV columns and tracked ids select rows: each must be given once.
+void check_duplicates(const toml::table& root, const Scenario& s, Issues& is) {
+  const toml::array* list = root.at_path("species").as_array();
+  for (std::size_t i = 0; i < s.species.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.species[i].name == s.species[j].name) {
+        const toml::table* t = list ? list->get(i)->as_table() : nullptr;
+        is.error(t && t->get("name") ? t->get("name") : t,
+                 fmt::format("[species.{}] name = {}: species {} has the same name; expected distinct names", i,
+                             toml_text(s.species[i].name), j));
+        break;
+      }
+  const toml::array* track = root.at_path("output.track").as_array();
+  for (std::size_t i = 0; i < s.track.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.track[i] == s.track[j]) {
+        is.error(track ? track->get(i) : nullptr,
+                 fmt::format("[output] track[{}] = {}: already listed as track[{}]; expected distinct ids", i,
+                             s.track[i], j));
+        break;
+      }
+}
+
 }  // namespace
 
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
@@ -62,6 +164,7 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   const toml::array* list = root.at_path("species").as_array();
   const toml::node* mode_at = root.at_path("insertion.mode").node();
   std::vector<double> radii;  // radii that will be inserted, bounds only
+  io::ParticleCsvParse csv;   // the insertion file's rows (file mode)
   if (!random && !column) {
     const toml::node* at = root.at_path("insertion.file").node();
     std::error_code ec;
@@ -69,16 +172,20 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
         fs::absolute((at && from_set(at->source()) ? fs::path() : fs::path(is.source).parent_path()) / s.insertion_file,
                      ec)
             .lexically_normal();
-    if (!s.insertion_file.empty() && !fs::is_regular_file(p, ec)) {
-      is.error(at, fmt::format("[insertion] file = {}: no such file ({})", show(*at), p.string()));
+    const std::string why = s.insertion_file.empty() ? std::string() : unreadable_file(p.string());
+    if (at && s.insertion_file.empty()) {
+      is.error(at, "[insertion] file = \"\": expected the path of a CSV file x,y,z,radius[,species]");
+    } else if (!why.empty()) {
+      is.error(at, fmt::format("[insertion] file = {}: {} ({})", show(*at), why, p.string()));
     } else if (!s.insertion_file.empty()) {
       s.insertion_file = p.string();
       // The rows that parse give the radii; malformed rows are reported (with their line numbers) when the
       // particles are built, so here only an empty file is an error.
-      const io::ParticleCsvParse csv = io::parse_particle_csv(p);
+      csv = io::parse_particle_csv(p);
       radii = csv.particles.radius;
       if (csv.rows == 0)
         is.error(at, fmt::format("[insertion] file = {}: no particle rows x,y,z,radius[,species]", show(*at)));
+      check_file_radii(csv.particles, s, list, is);
     }
   } else if (s.species.empty()) {
     is.error(mode_at, fmt::format("[insertion] mode = \"{}\": needs at least one [[species]] entry", s.insertion_mode));
@@ -102,6 +209,11 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(t.get(size_key), fmt::format("{} = {}: particle diameter {:g} m does not fit in the box; expected a "
                                             "diameter below [domain] width = {:g} m",
                                             subject(label, size_key), show(*t.get(size_key)), d_max, s.width));
+    if (random && d_max < s.width && d_max >= s.height)
+      is.error(t.get(size_key), fmt::format("{} = {}: particle diameter {:g} m does not fit in the suspension; "
+                                            "expected a diameter below [domain] height = {:g} m",
+                                            subject(label, size_key), show(*t.get(size_key)), d_max, s.height));
+    check_lognormal(t, label, sp.distribution, is);
     if (column && sp.distribution.kind != "mono")
       is.error(t.get(size_key), fmt::format("[{}.distribution] kind = \"{}\": [insertion] mode = \"column\" needs a "
                                             "mono species 0; expected \"mono\"",
@@ -124,6 +236,11 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
     is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box cannot fit; "
                                    "expected a sum below {} (random close packing)",
                                    total, packing_limit));
+  else if (total >= insertion_limit)
+    is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box is beyond "
+                                   "random sequential insertion, which jams before {} (near 0.38 for one size); "
+                                   "expected a sum below {}, or a denser packing from [insertion] mode = \"file\"",
+                                   total, insertion_limit, insertion_limit));
   else if (total > insertion_warning)
     is.warn(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} > {}; random insertion "
                                   "may fail to place every particle",
@@ -155,12 +272,20 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
                fmt::format("[piston] start_height = {:g}: the piston must start above the particles; expected a height "
                            "above 2 r_max = {:g} m",
                            s.piston_start, 2 * r_max));
+    else
+      check_piston(root, s, csv.particles, is);
   }
+  check_duplicates(root, s, is);
   for (std::size_t k = 0; k < s.profile_times.size(); ++k)
     if (k > 0 && s.profile_times[k] <= s.profile_times[k - 1])
       is.error(root.at_path("output.profile_times").node(),
                fmt::format("[output] profile_times: expected increasing times; entry {} ({:g} s) follows {:g} s", k,
                            s.profile_times[k], s.profile_times[k - 1]));
+    else if (s.profile_times[k] > s.duration)
+      is.warn(root.at_path(fmt::format("output.profile_times[{}]", k)).node(),
+              fmt::format("[output] profile_times[{}] = {:g}: after the end of the run ([run] duration = {:g} s); no "
+                          "profile is written for it",
+                          k, s.profile_times[k], s.duration));
 }
 
 }  // namespace sedem::loader_detail

@@ -2,6 +2,8 @@
 // definitions behind the loader, the resolved writer and the parameter reference).
 #include "scenario/sedem_schema.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <string_view>
 
 #include "core/units.hpp"
@@ -47,6 +49,23 @@ Field<Species> radius_shorthand() {
               },
           .reset = [](Species& sp) { sp.distribution = {}; },
           .default_text = "none (give radius or distribution)"};
+}
+
+// [[species]] name: written into CSV headers and file names, so restricted to [A-Za-z0-9_.-]+.
+Field<Species> name_field() {
+  Field<Species> f = field("name", &Species::name, "species name (CSV species column, output)");
+  f.range = "letters, digits, '_', '.', '-'";
+  f.read = [](const toml::node& n, Species& sp, const Complain& c) {
+    const auto* str = n.as_string();
+    if (!str) return c(n, "", "expected a string");
+    const std::string& v = str->get();
+    const bool ok = !v.empty() && v.size() <= 64 && std::all_of(v.begin(), v.end(), [](unsigned char ch) {
+      return std::isalnum(ch) || ch == '_' || ch == '.' || ch == '-';
+    });
+    if (!ok) return c(n, "", "expected 1 to 64 letters, digits, '_', '.' or '-' (the name heads CSV columns)");
+    sp.name = v;
+  };
+  return std::move(f).default_note("auto: species<i>");
 }
 
 Schema make_schema() {
@@ -179,7 +198,7 @@ Schema make_schema() {
       choice("form", &DlvoParams::form, {"consistent", "literal"}, "consistent Derjaguin form or eq. (4) as printed"),
   }};
   sc.species = {
-      {field("name", &Species::name, "species name (CSV species column, output)").default_note("auto: species<i>"),
+      {name_field(),
        radius_shorthand(),
        field("volume_fraction", &Species::volume_fraction, "1", in(0, packing_limit, "()"),
              "solids fraction of the box W^2 L0; excludes count")
@@ -199,7 +218,7 @@ Schema make_schema() {
           .when(kind_is("discrete"), "kind = \"discrete\"", true),
       field("median", &D::median, "m", positive, "median radius")
           .when(kind_is("lognormal"), "kind = \"lognormal\"", true),
-      field("sigma_ln", &D::sigma_ln, "1", non_negative, "standard deviation of ln r")
+      field("sigma_ln", &D::sigma_ln, "1", in(0, max_sigma_ln), "standard deviation of ln r")
           .when(kind_is("lognormal"), "kind = \"lognormal\""),
       field("min_factor", &D::min_factor, "1", in(0, 1, "(]"), "lower truncation / median")
           .when(kind_is("lognormal"), "kind = \"lognormal\""),

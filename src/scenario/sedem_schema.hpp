@@ -11,6 +11,7 @@
 namespace sedem::loader_detail {
 
 constexpr double packing_limit = 0.64;  // random close packing: a larger solids fraction cannot be inserted [1]
+constexpr double max_sigma_ln = 3;      // lognormal sigma of ln r: e^3 = 20 is already a geometric std of 20x [1]
 
 struct Schema {
   std::vector<std::pair<std::string, TableSchema<Scenario>>> tables;  // file order; material, species have their own

@@ -1,7 +1,9 @@
 // Scenario loader: defaults, round trip through the resolved TOML, --set overrides, and one message check
 // (file:line:column, key, range with unit) per validation rule.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -30,6 +32,15 @@ LoadResult load(std::string_view text, const std::vector<std::string>& overrides
 std::string error_of(std::string_view text, const std::vector<std::string>& overrides = {}) {
   try {
     load(text, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no InputError thrown>";
+}
+
+std::string error_of_file(const std::string& path) {
+  try {
+    load_scenario(path);
   } catch (const InputError& e) {
     return e.what();
   }
@@ -294,13 +305,91 @@ TEST(Loader, ResolvedTomlRoundTripsEveryField) {
 }
 
 // Found by the fuzzer: control characters, DEL included, must be escaped so the resolved file loads back.
-TEST(Loader, ResolvedTomlEscapesControlCharactersInNames) {
-  const Scenario first = load(minimal, {"species.0.name=\"a\\u007fb\\u0001c\""}).scenario;
-  ASSERT_EQ(first.species[0].name, std::string("a\x7f"
-                                               "b\x01"
-                                               "c"));
+TEST(Loader, ResolvedTomlEscapesControlCharactersInStrings) {
+  const Scenario first = load(minimal, {"run.output=\"a\\u007fb\\u0001c\""}).scenario;
+  ASSERT_EQ(first.output, std::string("a\x7f"
+                                      "b\x01"
+                                      "c"));
   const std::string resolved = to_resolved_toml(first);
-  EXPECT_EQ(load(resolved).scenario.species[0].name, first.species[0].name) << resolved;
+  EXPECT_EQ(load(resolved).scenario.output, first.output) << resolved;
+}
+
+// Species names head CSV columns (profiles) unescaped: only [A-Za-z0-9_.-]+, each name once (issue 19, item 11).
+TEST(Loader, SpeciesNamesAreRestrictedAndDistinct) {
+  for (const char* name : {"a,b\\nc", "a\\u007fb", "", "with space", "quote\\\"d"})
+    EXPECT_NE(error_of(minimal, {fmt::format("species.0.name=\"{}\"", name)})
+                  .find("expected 1 to 64 letters, digits, '_', '.' or '-'"),
+              std::string::npos)
+        << name;
+  EXPECT_EQ(load(minimal, {"species.0.name=\"glass-2.5_um\""}).scenario.species[0].name, "glass-2.5_um");
+  expect_errors({{"[[species]]\nname = \"a\"\nradius = 5e-5\ncount = 1\n[[species]]\nname = \"a\"\nradius = 5e-5\ncount = "
+                  "1\n",
+                  "demo.toml:6:8: [species.1] name = \"a\": species 0 has the same name; expected distinct names"},
+                 {"[output]\ntrack = [3, 3]\n[[species]]\nradius = 5e-5\ncount = 10\n",
+                  "demo.toml:2:13: [output] track[1] = 3: already listed as track[0]; expected distinct ids"}});
+}
+
+// A TOML syntax error shows the line with a caret under the column; an array left open says so (item 13).
+TEST(Loader, SyntaxErrorsShowTheLineWithACaret) {
+  const std::string e = error_of("[run]\nduration = = 1\n");
+  EXPECT_NE(e.find("demo.toml:2:12: "), std::string::npos) << e;
+  EXPECT_NE(e.find("\n    2 | duration = = 1\n      |            ^"), std::string::npos) << e;
+  const std::string open = error_of("[output]\ntrack = [0, 1\ntrack_interval = 1e-3\n");
+  EXPECT_NE(open.find("unterminated array: the '[' at 2:9 has no closing ']'"), std::string::npos) << open;
+  EXPECT_NE(open.find("3 | track_interval = 1e-3"), std::string::npos) << open;
+  // Control bytes of the line are not echoed raw.
+  const std::string binary = error_of(std::string_view("[run]\nduration = \x01\x1b[2J\n"));
+  EXPECT_EQ(binary.find('\x1b'), std::string::npos) << binary;
+}
+
+// A directory or a FIFO is not "no such file" (item 13).
+TEST(Loader, DirectoriesAndFifosAreNamedAsSuch) {
+  const TempDir dir;
+  fs::create_directories(dir.path / "scenario.toml");
+  EXPECT_NE(error_of_file((dir.path / "scenario.toml").string()).find("cannot read the scenario file: is a directory"),
+            std::string::npos);
+  ASSERT_EQ(::mkfifo((dir.path / "fifo.csv").c_str(), 0600), 0);
+  const std::string path = dir.write("f.toml", "[insertion]\nmode = \"file\"\nfile = \"fifo.csv\"\n");
+  EXPECT_NE(error_of_file(path).find("f.toml:3:8: [insertion] file = \"fifo.csv\": is not a regular file (a FIFO"),
+            std::string::npos)
+      << error_of_file(path);
+  ASSERT_EQ(::mkfifo((dir.path / "fifo.toml").c_str(), 0600), 0);
+  EXPECT_NE(error_of_file((dir.path / "fifo.toml").string()).find("is not a regular file"), std::string::npos);
+}
+
+// Accepted but suspicious input is warned about (item 14).
+TEST(Loader, SuspiciousValuesAreWarnedAbout) {
+  const auto warnings = [](const std::string& text, const std::vector<std::string>& sets = {}) {
+    const LoadResult r = load(text, sets);
+    return fmt::format("{}", fmt::join(r.warnings, "\n"));
+  };
+  EXPECT_NE(warnings(minimal, {"output.profile_times=[0.5, 2]"})
+                .find("[output] profile_times[1] = 2: after the end of the run ([run] duration = 1 s)"),
+            std::string::npos)
+      << warnings(minimal, {"output.profile_times=[0.5, 2]"});
+  EXPECT_EQ(warnings(minimal, {"output.profile_times=[0.5, 1]"}), "");
+  const std::string piston = std::string(minimal) + "[piston]\nmode = \"darcy\"\n";
+  EXPECT_NE(warnings(piston + "pressure = 1e5\noutlet_pressure = 2e5\n")
+                .find("demo.toml:7:19: [piston] outlet_pressure = 200000 Pa is not below pressure = 100000 Pa: the "
+                      "piston is not driven down"),
+            std::string::npos)
+      << warnings(piston + "pressure = 1e5\noutlet_pressure = 2e5\n");
+  EXPECT_NE(warnings(piston + "start_height = 0.5\n").find("[piston] start_height = 0.5: 50 x [domain] height"),
+            std::string::npos);
+  EXPECT_EQ(warnings(piston + "start_height = 0.05\n"), "");
+  EXPECT_NE(error_of(piston + "start_height = 1e300\n").find("demo.toml:6:16: [piston] start_height = 1e300: more "
+                                                              "than 1000 x [domain] height"),
+            std::string::npos);
+  // A CSV radius that its species' radius contradicts.
+  const TempDir dir;
+  dir.write("p.csv", "x,y,z,radius,species\n5e-4,5e-4,1e-4,5e-5,0\n2e-4,2e-4,1e-4,6e-5,0\n2e-4,7e-4,1e-4,7e-5,0\n");
+  const std::string path =
+      dir.write("f.toml", "[[species]]\nradius = 5e-5\n[insertion]\nmode = \"file\"\nfile = \"p.csv\"\n");
+  const LoadResult r = load_scenario(path);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0], fmt::format("{}:3: radius = 6e-05 m contradicts [species.0] radius = 5e-5 (2 rows of "
+                                       "species 0 lie outside [5e-05, 5e-05] m); the file's radii are used",
+                                       (dir.path / "p.csv").string()));
 }
 
 // A lognormal so narrow that its weights underflow is effectively mono: its mean volume must stay finite, so that
