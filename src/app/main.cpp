@@ -3,12 +3,18 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
 #include <csignal>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
 #include "app/check.hpp"
@@ -31,6 +37,58 @@ fs::path plot_script() {
        {exe.parent_path() / "python" / "sedem_plot.py", exe.parent_path().parent_path() / "python" / "sedem_plot.py"})
     if (fs::exists(candidate)) return candidate;
   return {};
+}
+
+constexpr int kMaxThreads = 1024;  // --threads beyond this is a typo, not a machine
+
+// Levenshtein distance, for the suggestion of a mistyped command.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown command 'rnu'; did you mean 'run'?" when the first argument is neither an option nor a command.
+std::string unknown_command(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return {};
+  const std::string word = argv[1];
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  if (std::find(names.begin(), names.end(), word) != names.end()) return {};
+  const auto best = std::min_element(names.begin(), names.end(), [&](const auto& a, const auto& b) {
+    return edit_distance(word, a) < edit_distance(word, b);
+  });
+  if (best != names.end() && edit_distance(word, *best) <= 2)
+    return fmt::format("unknown command '{}'; did you mean '{}'? (see sedem --help)", word, *best);
+  return fmt::format("unknown command '{}'; expected one of {} (see sedem --help)", word, fmt::join(names, ", "));
+}
+
+// --seed-list a,b,c: every item a non-negative integer ("1,,2" is refused, not read as 1,2).
+std::vector<std::int64_t> parse_seed_list(const std::string& text) {
+  std::vector<std::int64_t> seeds;
+  std::size_t start = 0, item = 1;
+  for (;; ++item) {
+    const std::size_t comma = text.find(',', start);
+    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (part.empty() || ec != std::errc{} || end != part.data() + part.size() || v < 0)
+      throw sedem::InputError(fmt::format("--seed-list {}: item {} is {}; expected comma-separated integers >= 0, "
+                                          "e.g. 3,7,9",
+                                          text, item, part.empty() ? "empty" : "'" + part + "'"));
+    seeds.push_back(v);
+    if (comma == std::string::npos) return seeds;
+    start = comma + 1;
+  }
 }
 
 sedem::Scenario load(const std::string& file, const std::vector<std::string>& sets) {
@@ -57,7 +115,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   run->add_option("file", file, "scenario file (TOML)")->required();
   run->add_option("--set", sets, "override a key, e.g. --set material.adhesion=100 (repeatable)");
   run->add_option("--output,-o", output, "output directory (default: [run] output)");
-  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
   double imbalance = 1.1;
@@ -70,7 +128,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint (or extend a finished one)");
   resume->add_option("dir", resume_dir, "run directory holding checkpoint.h5")->required();
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
-  resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
   resume->add_flag("--quiet,-q", quiet, "no progress line");
   resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")
       ->check(CLI::Range(1.0, 1e9));
@@ -82,14 +140,13 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       ->allow_extra_args(false);
   auto* seeds =
       sweep->add_option("--seeds", sweep_options.seeds, "run seeds 1..N of every point")->check(CLI::PositiveNumber);
-  sweep->add_option("--seed-list", sweep_options.seed_list, "run these seeds instead, e.g. 3,7,9")
-      ->delimiter(',')
-      ->excludes(seeds);
+  std::string seed_list;
+  sweep->add_option("--seed-list", seed_list, "run these seeds instead, e.g. 3,7,9")->excludes(seeds);
   sweep->add_option("--jobs", sweep_options.jobs, "members run at once (default 1)")->check(CLI::PositiveNumber);
   sweep
       ->add_option("--threads-per-job", sweep_options.threads_per_job,
                    "OpenMP threads per member (default: cores / jobs)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, kMaxThreads));
   sweep->add_option("--output,-o", sweep_options.output_dir, "sweep directory")->required();
   sweep->add_flag("--force", sweep_options.force, "replace a sweep of another definition; use a non-empty directory");
 
@@ -98,7 +155,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   check->add_option("--set", sets, "override a key (repeatable)");
 
   auto* validate = app.add_subcommand("validate", "run the built-in physics checks and print a table");
-  validate->add_option("--threads,-j", threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
+  validate->add_option("--threads,-j", threads, "OpenMP threads")->check(CLI::Range(0, kMaxThreads));
 
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "draw the figures of a run directory (matplotlib)");
@@ -108,6 +165,10 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   auto* help = app.add_subcommand("help", "print this help");
   help->add_flag("--scenario", scenario_reference, "print the scenario file reference (markdown)");
 
+  if (const std::string unknown = unknown_command(app, argc, argv); !unknown.empty()) {
+    if (rank == 0) fmt::print(stderr, "sedem: error: {}\n", unknown);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -137,6 +198,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
     }
     if (*sweep) {
+      if (!seed_list.empty() || sweep->count("--seed-list")) sweep_options.seed_list = parse_seed_list(seed_list);
       sweep_options.executable = sedem::app::self_executable(argv[0]);
       return sedem::app::run_sweep(sweep_options);
     }
