@@ -1,5 +1,6 @@
 // `sedem check`: the particles placed as `run` would place them, N and C, t0 and the Stokes speeds, the Hertz
-// contact times, the dt estimates, the steps and wall time to expect, the piston and the softening bound (§9).
+// contact times, the dt estimates, the steps and wall time to expect, the piston and the softening bound (§9);
+// and the sanity checks on those numbers that `check` and `run` share.
 #include "app/check.hpp"
 
 #include <algorithm>
@@ -11,86 +12,128 @@
 #include <fmt/format.h>
 
 #include "app/outputs.hpp"
+#include "core/error.hpp"
 #include "core/units.hpp"
 #include "physics/body/drag.hpp"
 #include "physics/contact/effective.hpp"
 #include "physics/dlvo.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 
 namespace sedem::app {
+
+namespace {
+
+constexpr double kMaxReynolds = 0.1;           // Stokes drag (PHYSICS §7) holds for Re << 1
+constexpr double kUnitMistakeReynolds = 100;  // far beyond any suspension: a unit mistake
+
+// The characteristic numbers of a scenario with its particles (PHYSICS §9, §10).
+struct Estimates {
+  std::size_t total = 0;
+  std::vector<std::size_t> count;
+  std::vector<double> volume;
+  double solid_volume = 0, r_ref = 0, r_min = std::numeric_limits<double>::infinity();
+  const Material* m = nullptr;  // of the largest particle
+  std::size_t ref_species = 0;
+  double c_domain = 0, c = 0, mu = 0, drho = 0, v_st = 0, v_t = 0, t0 = 0;
+  double e_eff = 0, k_h = 0, k_h_wall = 0, m_ref = 0, tc = 0, tc_wall = 0;
+  double dt_coll = 0, dt_stat = 0, dt_drag = 0, dt_estimate = 0;  // the adaptive criteria at the start
+  double e_min = 0;                                              // softening bound on E*
+};
+
+Estimates estimate(const Scenario& s, const Particles& p) {
+  Estimates e;
+  e.total = p.size();
+  const std::size_t nspecies = std::max<std::size_t>(1, s.species.size());
+  e.count.assign(nspecies, 0);
+  e.volume.assign(nspecies, 0.0);
+  e.m = s.species.empty() ? &s.material : &s.species.front().material;
+  for (std::size_t i = 0; i < e.total; ++i) {
+    const double r = p.radius[i], v = (4.0 / 3.0) * units::pi * r * r * r;
+    const auto k = static_cast<std::size_t>(p.species[i]);
+    ++e.count[k];
+    e.volume[k] += v;
+    e.solid_volume += v;
+    if (r > e.r_ref && !s.species.empty()) e.m = &s.species[k].material, e.ref_species = k;
+    e.r_ref = std::max(e.r_ref, r);
+    e.r_min = std::min(e.r_min, r);
+  }
+  const Material& m = *e.m;
+  e.c_domain = e.solid_volume / (s.width * s.width * s.height);
+  e.c = s.fixed_concentration ? *s.fixed_concentration : e.c_domain;
+  e.mu = s.viscosity_model == "constant" ? s.viscosity
+                                         : physics::krieger_dougherty(s.viscosity, e.c, s.concentration_cap);
+  e.drho = s.buoyancy ? m.density - s.fluid_density : m.density;
+  e.v_st = physics::stokes_velocity(e.r_ref, e.drho, s.g, s.viscosity);
+  e.v_t = physics::stokes_velocity(e.r_ref, e.drho, s.g, e.mu);
+  e.t0 = physics::settling_time_scale(s.viscosity, s.height, e.r_ref, e.drho, s.g);
+
+  // Hertz contact time at v_St for a pair of the largest particles, and dt estimates (§9).
+  const double mass = m.density * (4.0 / 3.0) * units::pi * std::pow(e.r_min, 3);
+  e.e_eff = physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
+  e.k_h = physics::hertz_stiffness(e.e_eff, 0.5 * e.r_ref, s.hertz == "paper");
+  e.k_h_wall = physics::hertz_stiffness(
+      s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e.e_eff, e.r_ref,
+      s.hertz == "paper");
+  e.m_ref = m.density * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3);
+  e.tc = e.v_st > 0 ? physics::hertz_contact_time(0.5 * e.m_ref, e.k_h, e.v_st) : 0.0;
+  e.tc_wall = e.v_st > 0 ? physics::hertz_contact_time(e.m_ref, e.k_h_wall, e.v_st) : 0.0;
+  const double v_c = 2 * e.v_t;
+  const double k_max = std::max(e.k_h, e.k_h_wall);
+  e.dt_coll = v_c > 0 ? s.collision_fraction * physics::hertz_contact_time(0.5 * mass, k_max, v_c) : 1e300;
+  // A bed contact carries adhesion plus ~10 buoyant weights; about 6 contacts per particle, k_t/k_n ~ 0.89.
+  const double w_b = e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
+  const double load = m.adhesion * e.r_ref + 10 * w_b;
+  const double k_n = 1.5 * std::pow(e.k_h, 2.0 / 3.0) * std::cbrt(load);
+  e.dt_stat = load > 0 ? s.stiffness_fraction * std::sqrt(mass / (6 * 1.89 * k_n)) : 1e300;
+  e.dt_drag = e.mu > 0 ? s.drag_fraction * mass / physics::stokes_coefficient(e.mu, e.r_min) : 1e300;
+  e.dt_estimate = std::min({e.dt_coll, e.dt_stat, e.dt_drag});
+  // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
+  const double f_max = m.adhesion * e.r_ref + 10 * e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
+  e.e_min = 0.75 * f_max / (std::sqrt(0.5 * e.r_ref) * std::pow(0.01 * e.r_ref, 1.5));
+  return e;
+}
+
+// The key that gave a species' material value: its own override, else [material].
+std::string material_key(const Scenario& s, std::size_t k, const std::string& key) {
+  const std::string own = fmt::format("species.{}.material.{}", k, key);
+  return s.where.count(own) ? own : "material." + key;
+}
+
+}  // namespace
 
 void print_check(const Scenario& s) {
   // Place the particles exactly as `run` would, so that check and run agree on validity (a random placement that
   // cannot fit fails here too).
   const Particles p = build_particles(s);
   tracked_slots(s, p);
+  report_sanity(s, p, stderr);
+  build_system(s, Particles(p));  // as `run` builds it (the engine refuses e.g. a piston without resistance)
   fmt::print("scenario: {}\n", s.source_file);
-  const std::size_t total = p.size();
-  const std::size_t nspecies = std::max<std::size_t>(1, s.species.size());
-  std::vector<std::size_t> count(nspecies, 0);
-  std::vector<double> volume(nspecies, 0.0);
-  double solid_volume = 0, r_ref = 0, r_min = std::numeric_limits<double>::infinity();
-  const Material* ref_material = s.species.empty() ? &s.material : &s.species.front().material;
-  for (std::size_t i = 0; i < total; ++i) {
-    const double r = p.radius[i], v = (4.0 / 3.0) * units::pi * r * r * r;
-    const auto k = static_cast<std::size_t>(p.species[i]);
-    ++count[k];
-    volume[k] += v;
-    solid_volume += v;
-    if (r > r_ref && !s.species.empty()) ref_material = &s.species[k].material;
-    r_ref = std::max(r_ref, r);
-    r_min = std::min(r_min, r);
-  }
+  const Estimates e = estimate(s, p);
   for (std::size_t k = 0; k < s.species.size(); ++k)
-    fmt::print("  species {} '{}': N = {} ({}), volume fraction {:.4g}\n", k, s.species[k].name, count[k],
-               s.species[k].distribution.kind, volume[k] / (s.width * s.width * s.height));
-  if (s.insertion_mode != "random") fmt::print("  {} insertion: N = {}\n", s.insertion_mode, total);
-  const Material& m = *ref_material;
-  const double c_domain = solid_volume / (s.width * s.width * s.height);
-  const double c = s.fixed_concentration ? *s.fixed_concentration : c_domain;
-  const double mu =
-      s.viscosity_model == "constant" ? s.viscosity : physics::krieger_dougherty(s.viscosity, c, s.concentration_cap);
-  const double drho = s.buoyancy ? m.density - s.fluid_density : m.density;
-  const double v_st = physics::stokes_velocity(r_ref, drho, s.g, s.viscosity);
-  const double v_t = physics::stokes_velocity(r_ref, drho, s.g, mu);
-  const double t0 = physics::settling_time_scale(s.viscosity, s.height, r_ref, drho, s.g);
-  fmt::print("  N = {} particles, domain concentration C = {:.5g}, C used in mu(C) = {:.5g}, mu/mu0 = {:.6g}\n", total,
-             c_domain, c, mu / s.viscosity);
-  fmt::print("  t0 = 9 mu0 L0/(2 r^2 drho g) = {:.5g} s   v_St = {:.5g} m/s   v_t with mu(C) = {:.5g} m/s\n", t0, v_st,
-             v_t);
-
-  // Hertz contact time at v_St for a pair of the largest particles, and dt estimates (§9).
-  const double mass = m.density * (4.0 / 3.0) * units::pi * std::pow(r_min, 3);
-  const double e_eff = physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
-  const double k_h = physics::hertz_stiffness(e_eff, 0.5 * r_ref, s.hertz == "paper");
-  const double k_h_wall = physics::hertz_stiffness(
-      s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e_eff, r_ref, s.hertz == "paper");
-  const double m_ref = m.density * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3);
-  const double tc = v_st > 0 ? physics::hertz_contact_time(0.5 * m_ref, k_h, v_st) : 0.0;
-  fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", tc,
-             v_st > 0 ? physics::hertz_contact_time(m_ref, k_h_wall, v_st) : 0.0);
+    fmt::print("  species {} '{}': N = {} ({}), volume fraction {:.4g}\n", k, s.species[k].name, e.count[k],
+               s.species[k].distribution.kind, e.volume[k] / (s.width * s.width * s.height));
+  if (s.insertion_mode != "random") fmt::print("  {} insertion: N = {}\n", s.insertion_mode, e.total);
+  const Material& m = *e.m;
+  fmt::print("  N = {} particles, domain concentration C = {:.5g}, C used in mu(C) = {:.5g}, mu/mu0 = {:.6g}\n",
+             e.total, e.c_domain, e.c, e.mu / s.viscosity);
+  fmt::print("  t0 = 9 mu0 L0/(2 r^2 drho g) = {:.5g} s   v_St = {:.5g} m/s   v_t with mu(C) = {:.5g} m/s\n", e.t0,
+             e.v_st, e.v_t);
+  fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", e.tc, e.tc_wall);
   double dt = s.dt_value;
   if (s.dt_mode != "fixed") {
-    const double v_c = 2 * v_t;
-    const double k_max = std::max(k_h, k_h_wall);
-    const double dt_coll = v_c > 0 ? s.collision_fraction * physics::hertz_contact_time(0.5 * mass, k_max, v_c) : 1e300;
-    // A bed contact carries adhesion plus ~10 buoyant weights; about 6 contacts per particle, k_t/k_n ~ 0.89.
-    const double w_b = drho * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3) * s.g;
-    const double load = m.adhesion * r_ref + 10 * w_b;
-    const double k_n = 1.5 * std::pow(k_h, 2.0 / 3.0) * std::cbrt(load);
-    const double dt_stat = load > 0 ? s.stiffness_fraction * std::sqrt(mass / (6 * 1.89 * k_n)) : 1e300;
-    const double dt_drag = mu > 0 ? s.drag_fraction * mass / physics::stokes_coefficient(mu, r_min) : 1e300;
-    dt = std::min({dt_coll, dt_stat, dt_drag});
+    dt = e.dt_estimate;
     fmt::print("  dt estimate: collision {:.3g} s, stiffness (settled bed) {:.3g} s, drag {:.3g} s -> {:.3g} s\n",
-               dt_coll, dt_stat, dt_drag, dt);
+               e.dt_coll, e.dt_stat, e.dt_drag, dt);
   } else {
-    fmt::print("  fixed dt = {:.4g} s ({:.1f} steps per pair contact time)\n", dt, tc > 0 ? tc / dt : 0.0);
+    fmt::print("  fixed dt = {:.4g} s ({:.1f} steps per pair contact time)\n", dt, e.tc > 0 ? e.tc / dt : 0.0);
   }
   const double steps = s.duration / dt;
   // Throughput of one thread measured on the project's 2-core machine (README, Performance): a settling
   // suspension (examples/demo.toml, first 0.1 s) and the settled bed of bench/scenarios/settled_bed.toml.
   constexpr double kBedRate = 6.5e6, kSuspensionRate = 2.4e7;
-  const double ps = steps * static_cast<double>(total);
+  const double ps = steps * static_cast<double>(e.total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
   fmt::print(
       "  estimated wall time on 1 thread: {} (suspension, {:.2g} particle-steps/s) to {} (settled bed, {:.2g} "
@@ -106,14 +149,72 @@ void print_check(const Scenario& s) {
         "  piston ({}): P_press = {:.4g} Pa, R_m = {:.4g} 1/m, free speed {:.4g} m/s: from z = {:.4g} mm to the "
         "sediment's final height takes about {:.3g} s\n",
         s.piston_mode, s.piston_pressure, s.filter_resistance, v_free, 1e3 * s.piston_start,
-        (s.piston_start - solid_volume / (s.width * s.width * 0.6)) / v_free);
+        (s.piston_start - e.solid_volume / (s.width * s.width * 0.6)) / v_free);
   }
-  // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
-  const double f_max = m.adhesion * r_ref + 10 * drho * (4.0 / 3.0) * units::pi * std::pow(r_ref, 3) * s.g;
-  const double e_min = 0.75 * f_max / (std::sqrt(0.5 * r_ref) * std::pow(0.01 * r_ref, 1.5));
   fmt::print(
       "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
-      e_min, e_eff, e_eff < e_min ? "  WARNING: too soft" : "");
+      e.e_min, e.e_eff, e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+}
+
+std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) {
+  std::vector<std::string> warnings, errors;
+  if (p.size() == 0) return warnings;
+  const Estimates e = estimate(s, p);
+  const bool settling = s.g > 0 && s.buoyancy && s.piston_mode == "none";
+  // Every species against the fluid: a lighter one rises for ever in a box open at the top.
+  for (std::size_t k = 0; k < std::max<std::size_t>(1, s.species.size()); ++k) {
+    const Material& m = s.species.empty() ? s.material : s.species[k].material;
+    if (!s.buoyancy || m.density > s.fluid_density || (k < e.count.size() && e.count[k] == 0)) continue;
+    const std::string key = s.species.empty() ? "material.density" : material_key(s, k, "density");
+    const std::string at = location(s, s.where.count(key) ? key : "fluid.density");
+    const std::string what =
+        fmt::format("{}: [{}] density = {:g} kg/m^3 is {} [fluid] density = {:g} kg/m^3", at,
+                    key.substr(0, key.rfind('.')), m.density, m.density < s.fluid_density ? "below" : "equal to",
+                    s.fluid_density);
+    if (settling && m.density < s.fluid_density)
+      errors.push_back(what + fmt::format(": the particles rise instead of settling (t0 = {:.3g} s < 0); expected a "
+                                          "particle density above the fluid's (in kg/m^3, not g/cm^3)",
+                                          physics::settling_time_scale(s.viscosity, s.height, e.r_ref,
+                                                                       m.density - s.fluid_density, s.g)));
+    else
+      warnings.push_back(what + ": the particles do not settle");
+  }
+  if (s.viscosity == 0 && s.g > 0 && e.drho != 0)
+    errors.push_back(fmt::format("{}: [fluid] viscosity = 0: the Stokes velocity is infinite and the dt estimate "
+                                 "undefined; expected a viscosity > 0 (Pa s; water: 1e-3)",
+                                 location(s, "fluid.viscosity")));
+  else if (!std::isfinite(e.v_st) || !std::isfinite(e.dt_estimate) || !(e.dt_estimate > 0) || std::isnan(e.t0))
+    errors.push_back(fmt::format("{}: the characteristic numbers are not finite (v_St = {:g} m/s, t0 = {:g} s, dt "
+                                 "estimate = {:g} s); expected finite material and fluid values",
+                                 s.source_file, e.v_st, e.t0, e.dt_estimate));
+  if (!errors.empty()) throw InputError(errors);
+
+  const double reynolds = s.viscosity > 0 ? 2 * e.r_ref * s.fluid_density * std::abs(e.v_st) / s.viscosity : 0.0;
+  if (reynolds > kMaxReynolds)
+    warnings.push_back(fmt::format("{}: particle Reynolds number Re = 2 r rho_f v_St / mu0 = {:.3g} > {:g} (r = {:g} "
+                                   "m, v_St = {:.4g} m/s): Stokes drag (Re << 1) underestimates the drag there{}",
+                                   location(s, "fluid.viscosity"), reynolds, kMaxReynolds, e.r_ref, e.v_st,
+                                   reynolds > kUnitMistakeReynolds ? " (lengths in mm instead of m?)" : ""));
+  if (s.dt_mode == "fixed" && s.dt_value > e.dt_estimate)
+    warnings.push_back(fmt::format("{}: [time_step] value = {:g} s is {:.3g} x the adaptive estimate {:.3g} s "
+                                   "(collision {:.3g} s, stiffness {:.3g} s, drag {:.3g} s): contacts may blow up",
+                                   location(s, "time_step.value"), s.dt_value, s.dt_value / e.dt_estimate,
+                                   e.dt_estimate, e.dt_coll, e.dt_stat, e.dt_drag));
+  if (e.e_eff < e.e_min) {
+    const std::string key =
+        s.species.empty() ? "material.youngs_modulus" : material_key(s, e.ref_species, "youngs_modulus");
+    warnings.push_back(fmt::format("{}: [{}] youngs_modulus = {:g} Pa: E* = {:.3g} Pa is below the softening bound "
+                                   "{:.3g} Pa (PHYSICS §9): overlaps may exceed 1 % of r under adhesion + 10 weights",
+                                   location(s, key), key.substr(0, key.rfind('.')), e.m->youngs_modulus, e.e_eff,
+                                   e.e_min));
+  }
+  return warnings;
+}
+
+void report_sanity(const Scenario& s, const Particles& p, std::FILE* out) {
+  const std::vector<std::string> warnings = sanity_warnings(s, p);
+  if (out)
+    for (const auto& w : warnings) fmt::print(out, "sedem: warning: {}\n", w);
 }
 
 }  // namespace sedem::app

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "app/check.hpp"
 #include "app/checkpointing.hpp"
 #include "app/fault_monitor.hpp"
 #include "app/outputs.hpp"
@@ -264,6 +265,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                            // likewise
+  report_sanity(scenario, initial, root ? stderr : nullptr);   // likewise (impossible input); warnings once
   System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   if (replace) fs::remove_all(dir);

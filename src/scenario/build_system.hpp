@@ -1,6 +1,10 @@
 // From a validated Scenario to the engine: its mode strings become enums and its sections the configuration structs
 // of the models (integrate/system.hpp), so that nothing below scenario/ sees a Scenario or a mode string.
 #pragma once
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
 #include "core/particles.hpp"
 #include "integrate/system.hpp"
 #include "scenario/scenario.hpp"
@@ -9,9 +13,19 @@ namespace sedem {
 
 SystemConfig system_config(const Scenario& scenario);
 
-// The System of the scenario with these particles (from build_particles, a file or a checkpoint).
+// The System of the scenario with these particles (from build_particles, a file or a checkpoint). The engine's
+// input errors (a piston without any resistance) get the location of the key they name.
 inline System build_system(const Scenario& scenario, Particles particles) {
-  return System(system_config(scenario), std::move(particles));
+  try {
+    return System(system_config(scenario), std::move(particles));
+  } catch (const InputError& e) {
+    std::vector<std::string> located;
+    for (const std::string& m : e.messages())
+      located.push_back(m.starts_with("[piston] filter_resistance")
+                            ? location(scenario, "piston.filter_resistance") + ": " + m
+                            : m);
+    throw InputError(located);
+  }
 }
 
 }  // namespace sedem

@@ -136,6 +136,43 @@ TEST_F(Cli, CheckPrintsTheCharacteristicNumbers) {
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 }
 
+// Issue 19, items 8, 13, 14: run repeats check's sanity warnings once; a mistyped command gets a suggestion; absurd
+// thread counts and empty seed-list items are refused.
+TEST_F(Cli, RunAndCheckPrintTheSanityWarningsOnce) {
+  const std::string fixed = " --set time_step.mode=fixed --set time_step.value=1e-4";
+  const auto c = sedem("check " + scenario_.string() + fixed);
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_NE(c.output.find("sedem: warning: --set time_step.value=1e-4: [time_step] value = 0.0001 s is "),
+            std::string::npos)
+      << c.output;
+  const fs::path out = dir_ / "fixed";
+  const auto r = sedem("run " + scenario_.string() + fixed + " --set run.duration=1e-3 --quiet --output " +
+                       out.string());
+  const std::string warning = "[time_step] value = 0.0001 s is ";
+  const auto first = r.output.find(warning);
+  ASSERT_NE(first, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(warning, first + 1), std::string::npos) << r.output;
+  // The unit mistake of particles in g/cm^3 is an error in a settling case, before anything is written.
+  const auto light = sedem("run " + scenario_.string() + " --set material.density=2.5 --output " + out.string() + "2");
+  EXPECT_EQ(light.status, 2) << light.output;
+  EXPECT_NE(light.output.find("the particles rise instead of settling"), std::string::npos) << light.output;
+  EXPECT_FALSE(fs::exists(out.string() + "2"));
+}
+
+TEST_F(Cli, MistypedCommandsAndAbsurdOptionsExitTwo) {
+  const auto rnu = sedem("rnu " + scenario_.string());
+  EXPECT_EQ(rnu.status, 2);
+  EXPECT_NE(rnu.output.find("unknown command 'rnu'; did you mean 'run'?"), std::string::npos) << rnu.output;
+  const auto threads = sedem("run " + scenario_.string() + " --threads 100000 --output " + (dir_ / "t").string());
+  EXPECT_EQ(threads.status, 2) << threads.output;
+  EXPECT_NE(threads.output.find("--threads"), std::string::npos) << threads.output;
+  EXPECT_FALSE(fs::exists(dir_ / "t"));
+  const auto seeds = sedem("sweep " + scenario_.string() + " --seed-list 1,,2 --output " + (dir_ / "s").string());
+  EXPECT_EQ(seeds.status, 2) << seeds.output;
+  EXPECT_NE(seeds.output.find("--seed-list 1,,2: item 2 is empty"), std::string::npos) << seeds.output;
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+}
+
 TEST(Readme, ScenarioReferenceIsCurrent) {
   const std::string readme = read(fs::path(SEDEM_SOURCE_DIR) / "README.md");
   EXPECT_NE(readme.find(sedem::scenario_reference_markdown()), std::string::npos)

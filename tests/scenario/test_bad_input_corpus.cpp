@@ -1,5 +1,5 @@
-// Bad-input corpus: each tests/bad_input/NN_name.toml opens with `# expect: <text>`, and loading it and building
-// its particles must throw an InputError containing the expected text. Text that starts with ':' follows the
+// Bad-input corpus: each tests/bad_input/NN_name.toml opens with `# expect: <text>`, and loading it, building its
+// particles, its sanity checks (app/check.hpp) and its System must throw an InputError containing the expected text. Text that starts with ':' follows the
 // scenario's file name ("<file name>:line:column: ..."); other text is matched as given, e.g.
 // "csv/bad_radius.csv:3: ..." for errors in an insertion CSV (tests/bad_input/csv/), which name that file.
 #include <gtest/gtest.h>
@@ -11,7 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "app/check.hpp"
 #include "core/error.hpp"
+#include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
 
@@ -38,10 +40,12 @@ TEST(BadInputCorpus, EveryFileFailsWithItsExpectedMessage) {
     ASSERT_GT(text.size(), 5u);
     EXPECT_TRUE(seen.insert(text).second) << "another file already expects: " << text;
     const std::string expected = text.front() == ':' ? file.filename().string() + text : text;
-    // Errors in the scenario come from the loader; errors in an insertion file's rows come from build_particles.
+    // Errors in the scenario come from the loader; errors in an insertion file's rows from build_particles.
     try {
       const Scenario scenario = load_scenario(file.string()).scenario;
-      build_particles(scenario);
+      Particles particles = build_particles(scenario);
+      app::sanity_warnings(scenario, particles);
+      build_system(scenario, std::move(particles));
       ADD_FAILURE() << "no InputError; expected: " << expected;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << "expected: " << expected << "\ngot:\n"
