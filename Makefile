@@ -2,9 +2,6 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 PYTHON ?= /usr/bin/python3
-# OpenMP threads sleep instead of spinning while they wait: on a shared 2-core machine a spinning thread steals
-# the core of the one doing the work (measured here: 2 threads 20x slower than 1 with ACTIVE, equal with PASSIVE).
-export OMP_WAIT_POLICY ?= PASSIVE
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev libhdf5-dev hdf5-tools python3-matplotlib python3-numpy
 # Distributed runs (`mpirun -np N sedem run ...`) and the tests of label mpi: Open MPI. MPI=OFF builds the serial

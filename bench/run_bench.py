@@ -24,7 +24,6 @@ Each run is one child process `sedem run FILE --threads T --quiet --output DIR -
 * Time-to-solution (s2_* cases): wall seconds per simulated second = N / (mean dt x particle-steps/s).
 * The suspension start files are written by make_suspension.py (the anchors' make_config.py layout and seed) into
   WORK/bench_inputs/ (default: the binary's directory), once; nothing large is written into the source tree.
-OMP_WAIT_POLICY=PASSIVE is set for the children unless the environment sets it.
 """
 import argparse
 import csv
@@ -157,10 +156,9 @@ def main():
     if wanted and wanted - {c[0] for c in CASES}:
         raise SystemExit(f"run_bench: unknown case(s) {sorted(wanted - {c[0] for c in CASES})}")
     env = dict(os.environ)
-    env.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     t_start = time.monotonic()
-    print(f"run_bench: {binary}, {args.repeats} repeats, threads {thread_list}, OMP_WAIT_POLICY="
-          f"{env['OMP_WAIT_POLICY']}, load average {os.getloadavg()[0]:.2f}", flush=True)
+    print(f"run_bench: {binary}, {args.repeats} repeats, threads {thread_list}, "
+          f"load average {os.getloadavg()[0]:.2f}", flush=True)
 
     plan = []  # (case name, scenario path, threads, overrides)
     for name, file, n, which in cases:
