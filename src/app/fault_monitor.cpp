@@ -1,20 +1,81 @@
-// The fault checks of the run loop: the time step after each step, and the state at each output interval.
+// The fault checks of the run loop: motion and time step after each step, the state at outputs and checkpoints.
 #include "app/fault_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 
 namespace sedem::app {
+namespace {
 
-void check_time_step(const System& sys) {
+constexpr const char* kBlowUpCause =
+    "the time step is too large for the contact stiffness, or the input is inconsistent";
+
+[[noreturn]] void fail(const System& sys, const std::string& what, const std::string& cause) {
+  throw RuntimeError(fmt::format("numerical fault at step {}, t = {:.6g} s: {}; likely cause: {}", sys.steps(),
+                                 sys.time(), what, cause));
+}
+
+// The first particle (not a ghost) with a non-finite position, velocity or force; -1 when none.
+std::int64_t first_non_finite(const System& sys) {
+  const Particles& p = sys.particles();
+  const State& st = sys.live_state();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (st.is_ghost(i)) continue;
+    const double v[9] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.fx[i], p.fy[i], p.fz[i]};
+    for (double x : v)
+      if (!std::isfinite(x)) return p.id[i];
+  }
+  return -1;
+}
+
+// The particle (not a ghost) with the largest |v| or |a| component, and that value; {-1, 0} when there is none.
+std::pair<std::int64_t, double> fastest(const System& sys) {
+  const Particles& p = sys.particles();
+  const State& st = sys.live_state();
+  std::pair<std::int64_t, double> worst{-1, 0.0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (st.is_ghost(i)) continue;
+    const double m[6] = {std::abs(p.vx[i]),
+                         std::abs(p.vy[i]),
+                         std::abs(p.vz[i]),
+                         std::abs(p.fx[i] * p.inv_mass[i]),
+                         std::abs(p.fy[i] * p.inv_mass[i]),
+                         std::abs(p.fz[i] * p.inv_mass[i])};
+    for (double x : m)
+      if (x > worst.second) worst = {p.id[i], x};
+  }
+  return worst;
+}
+
+}  // namespace
+
+void check_step(const System& sys) {
+  const State& st = sys.live_state();
+  // The step's maxima of |v|^2 and |a|^2 are infinite when a value is NaN or infinite, or its square overflows.
+  if (!std::isfinite(st.step_vmax) || !std::isfinite(st.step_amax)) {
+    if (const std::int64_t id = first_non_finite(sys); id >= 0)
+      fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", id), kBlowUpCause);
+    const auto [id, value] = fastest(sys);
+    fail(sys,
+         id >= 0 && value > 1e100
+             ? fmt::format("particle id {} has a runaway velocity or acceleration ({:.3g} in SI units)", id, value)
+             : std::string("a particle of another MPI rank has a non-finite or runaway velocity or acceleration"),
+         kBlowUpCause);
+  }
   if (!std::isfinite(sys.dt()) || sys.dt() <= 0)
     throw RuntimeError(fmt::format("numerical fault at step {}, t = {:g} s: the time step became {:g} s", sys.steps(),
                                    sys.time(), sys.dt()));
+}
+
+void check_finite(const System& sys) {
+  if (const std::int64_t id = first_non_finite(sys); id >= 0)
+    fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", id), kBlowUpCause);
 }
 
 FaultMonitor::FaultMonitor(const Scenario& s, const System& sys)
@@ -35,13 +96,7 @@ FaultMonitor::FaultMonitor(const Scenario& s, const System& sys)
 
 void FaultMonitor::check(const System& sys, const ContactSummary& c) const {
   const Particles& p = sys.particles();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double v[9] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.fx[i], p.fy[i], p.fz[i]};
-    for (double x : v)
-      if (!std::isfinite(x))
-        fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", p.id[i]),
-             "the time step is too large for the contact stiffness, or the input is inconsistent");
-  }
+  check_finite(sys);
   if (c.max_overlap_ratio > max_overlap_) {
     std::int64_t a = -1, b = -1;
     double worst = 0;
@@ -67,13 +122,6 @@ void FaultMonitor::check(const System& sys, const ContactSummary& c) const {
                        energy_bound_ / 10),
            "numerical instability: the time step is too large (lower collision_fraction or stiffness_fraction)");
   }
-}
-
-void FaultMonitor::fail(const System& sys, const std::string& what, const std::string& cause) {
-  throw RuntimeError(
-      fmt::format("numerical fault at step {}, t = {:.6g} s: {}; likely cause: {}. The last good "
-                  "checkpoint is kept: fix the scenario and start again, or resume it",
-                  sys.steps(), sys.time(), what, cause));
 }
 
 }  // namespace sedem::app

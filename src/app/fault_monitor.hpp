@@ -1,5 +1,6 @@
-// Fault checks of a run (§ faults): a time step that is not finite and positive, and, at each output interval,
-// non-finite state, overlaps beyond [output] max_overlap and runaway kinetic energy.
+// Fault checks of a run (§ faults): after every step a non-finite velocity or acceleration and a time step that is
+// not finite and positive; at each output interval and before a checkpoint, non-finite state; at each output
+// interval, overlaps beyond [output] max_overlap and runaway kinetic energy.
 #pragma once
 #include <string>
 
@@ -8,8 +9,12 @@
 
 namespace sedem::app {
 
-// Throws RuntimeError when the time step of `sys` became non-finite or non-positive (checked after every step).
-void check_time_step(const System& sys);
+// After every step (on every rank): throws RuntimeError when a particle's velocity or acceleration became
+// non-finite (the step's maxima, which propagate it, are not finite) or the time step is not finite and positive.
+void check_step(const System& sys);
+
+// Throws RuntimeError when a particle of `sys` has a non-finite position, velocity or force (before a checkpoint).
+void check_finite(const System& sys);
 
 // Fault checks at each output interval (§ faults): non-finite state, overlaps beyond a fraction of r, kinetic
 // energy beyond anything gravity and adhesion could have supplied. Throws RuntimeError naming step, time, ids.
@@ -19,7 +24,6 @@ class FaultMonitor {
   void check(const System& sys, const ContactSummary& c) const;
 
  private:
-  [[noreturn]] static void fail(const System& sys, const std::string& what, const std::string& cause);
   double max_overlap_, energy_bound_ = 0;
   bool has_input_;
 };

@@ -1,12 +1,14 @@
 // sedem command line: run, resume, sweep, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
-// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM after writing a checkpoint.
+// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -39,6 +41,17 @@ sedem::Scenario load(const std::string& file, const std::vector<std::string>& se
   return std::move(result.scenario);
 }
 
+// --until T of `sedem resume`: empty when not given; InputError unless T is a finite number (resume_run checks
+// that it lies after the checkpoint).
+std::optional<double> parse_until(const CLI::App& resume, const std::string& text) {
+  if (resume.count("--until") == 0) return std::nullopt;
+  char* end = nullptr;
+  const double t = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(t))
+    throw sedem::InputError(fmt::format("--until {}: expected a finite time [s] after the checkpoint's time", text));
+  return t;
+}
+
 // The command line of one process; rank and ranks > 1 under mpirun.
 int sedem_main(int argc, char** argv, int rank, int ranks) {
   // A file-size limit (or a full quota) must surface as a write error that stops the run cleanly, not as a kill.
@@ -66,7 +79,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       ->check(CLI::Range(1.0, 1e9));
 
   std::string resume_dir;
-  double until = -1;
+  std::string until;
   auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint (or extend a finished one)");
   resume->add_option("dir", resume_dir, "run directory holding checkpoint.h5")->required();
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
@@ -129,12 +142,16 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       return 0;
     }
     if (*run) {
+      if (run->count("--output") > 0 && output.empty())
+        throw sedem::InputError(
+            "--output is empty: expected the directory for the run's outputs (write . to mean "
+            "the current directory)");
       sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {
       sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance};
-      return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
+      return sedem::app::resume_run(resume_dir, parse_until(*resume, until), options);
     }
     if (*sweep) {
       sweep_options.executable = sedem::app::self_executable(argv[0]);

@@ -36,7 +36,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   while (local.time() < s.duration) {
     domain.set_control(stop_signal() != 0 ? kStopDue : 0);
     local.step();
-    check_time_step(local);
+    check_step(local);
     const int flags = domain.control();
     if (flags != 0) domain.gather(local.live_state());
     if (flags & kStopDue) {

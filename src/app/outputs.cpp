@@ -1,5 +1,5 @@
 // The writers of a run's files (timeseries.csv rows from one column table, profiles, tracks, snapshots,
-// particles_final.csv, summary.json) and the policy for the output directory.
+// particles_final.csv, summary.json).
 #include "app/outputs.hpp"
 
 #include <omp.h>
@@ -61,22 +61,6 @@ analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
 double particle_pressure_on_piston(const System& sys) { return sys.piston().particle_force / sys.piston_area(); }
 
 }  // namespace
-
-bool check_output(const fs::path& dir, bool force) {
-  if (!fs::exists(dir)) return false;
-  if (!fs::is_directory(dir)) throw InputError(fmt::format("--output {}: exists and is not a directory", dir.string()));
-  if (fs::is_empty(dir)) return false;
-  const bool is_run = fs::exists(dir / "scenario.resolved.toml");
-  if (!is_run)
-    throw InputError(
-        fmt::format("--output {}: directory is not empty and holds no sedem run; choose another "
-                    "directory",
-                    dir.string()));
-  if (!force)
-    throw InputError(
-        fmt::format("--output {}: holds a finished or partial run; pass --force to replace it", dir.string()));
-  return true;
-}
 
 std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p) {
   std::vector<std::size_t> slots;

@@ -1,4 +1,4 @@
-// The files a run writes: the output-directory policy, the time-series table (timeseries.csv and summary.json's
+// The files a run writes: the time-series table (timeseries.csv and summary.json's
 // final values), profiles, tracks, VTP snapshots, particles_final.csv and summary.json.
 #pragma once
 #include <cstddef>
@@ -15,10 +15,6 @@
 #include "scenario/scenario.hpp"
 
 namespace sedem::app {
-
-// Refuses a directory that holds something other than a sedem run, or a run unless --force. Returns whether an
-// old run must be removed (done only once the new input has been fully validated).
-bool check_output(const std::filesystem::path& dir, bool force);
 
 // Slots of the particles named by [output] track; InputError if an id does not exist.
 std::vector<std::size_t> tracked_slots(const Scenario& s, const Particles& p);

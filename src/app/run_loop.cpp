@@ -1,5 +1,5 @@
-// The run loop (stepping, output scheduling, checkpoint timing, stop signals, the progress line) and the entry
-// points `sedem run` and `sedem resume`.
+// The run loop: stepping, output scheduling, checkpoint timing, stop signals (SIGINT, SIGTERM, SIGHUP), the
+// progress line, and the note on faults that says which checkpoint is kept.
 #include "app/run_loop.hpp"
 
 #include <omp.h>
@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,18 +33,68 @@ namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
+// The first checkpoint of a fresh run comes after this much wall time (or checkpoint_interval if that is shorter),
+// so that an early kill leaves something to resume; the others follow every checkpoint_interval.
+constexpr double kFirstCheckpointSeconds = 30;
+
+// The next output time after t: the first multiple k * interval > t (k counted, not summed, so that no interval,
+// however small against t, can make the schedule spin).
+double next_output_time(double t, double interval) {
+  const double k = std::floor(t / interval) + 1;
+  double next = k * interval;
+  if (next <= t) next = (k + 1) * interval;
+  if (next <= t) next = std::nextafter(t, std::numeric_limits<double>::infinity());
+  return next;
+}
+
+const char* stopped_by(int sig) { return sig == SIGINT ? "interrupted" : sig == SIGHUP ? "hung up" : "terminated"; }
+
+// The last checkpoint a run has on disk, for the message of a fault.
+struct CheckpointRecord {
+  bool exists = false;
+  double time = 0;
+  std::int64_t steps = 0;
+  std::string note(const fs::path& dir) const {
+    if (!exists)
+      return fmt::format(
+          ". No checkpoint was written (the first comes after {:g} s of wall time): fix the cause and "
+          "start again with `sedem run ... --force`",
+          kFirstCheckpointSeconds);
+    return fmt::format(
+        ". The last good checkpoint is kept: {} at t = {:.6g} s (step {}); fix the cause, then continue "
+        "it with `sedem resume {}` (a numerical fault recurs unless its cause changed) or start again "
+        "with --force",
+        (dir / "checkpoint.h5").string(), time, steps, dir.string());
+  }
+};
+
+// The checksums of the streamed files' first bytes as the checkpoint recorded them, verified before either is
+// reopened (so a refused resume renames nothing).
+std::pair<std::uint64_t, std::uint64_t> verified_streams(const fs::path& dir, const io::RunProgress* p) {
+  if (!p) return {io::kFnvOffset, io::kFnvOffset};
+  auto expected = [&](std::uint64_t sum) {
+    return p->has_checksums ? std::optional<std::uint64_t>(sum) : std::nullopt;
+  };
+  const std::uint64_t series =
+      io::verify_stream(dir / "timeseries.csv", p->timeseries_bytes, expected(p->timeseries_checksum));
+  const std::uint64_t tracks = io::verify_stream(dir / "tracks.csv", p->tracks_bytes, expected(p->tracks_checksum));
+  return {series, tracks};
+}
+
 // The run loop and its outputs, for a fresh run and for a resumed one.
 class RunLoop {
  public:
   RunLoop(const Scenario& scenario, fs::path dir, const RunOptions& options, System system,
-          const io::RunProgress* resume_from, Engine engine = {})
+          const io::RunProgress* resume_from, Engine engine, CheckpointRecord& record)
       : s_(scenario),
         dir_(std::move(dir)),
         options_(options),
         sys_(std::move(system)),
-        timeseries_(resume_from ? io::AtomicStream(dir_ / "timeseries.csv", resume_from->timeseries_bytes)
+        record_(record),
+        sums_(verified_streams(dir_, resume_from)),
+        timeseries_(resume_from ? io::AtomicStream(dir_ / "timeseries.csv", resume_from->timeseries_bytes, sums_.first)
                                 : io::AtomicStream(dir_ / "timeseries.csv")),
-        tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes)
+        tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes, sums_.second)
                             : io::AtomicStream(dir_ / "tracks.csv")),
         pvd_(dir_ / "snapshots.pvd"),
         faults_(scenario, sys_),
@@ -66,7 +117,7 @@ class RunLoop {
     }
   }
 
-  // Runs to the scenario's duration. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM.
+  // Runs to the scenario's duration. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM/SIGHUP.
   int run() {
     const auto wall_start = std::chrono::steady_clock::now();
     const double wall_before = progress_.wall_seconds;
@@ -81,6 +132,9 @@ class RunLoop {
     std::int64_t last_steps = live.steps();
     double last_time = live.time();
     int status = 0;
+    // A resumed run already has its checkpoint; a fresh one writes its first early.
+    double checkpoint_every =
+        record_.exists ? s_.checkpoint_interval : std::min(kFirstCheckpointSeconds, s_.checkpoint_interval);
     while (live.time() < s_.duration) {
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds), so that a
       // distributed run agrees on them within the step's own reduction.
@@ -91,12 +145,11 @@ class RunLoop {
           (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
           (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
         flags |= kOutputDue;
-      if (std::chrono::duration<double>(now - last_checkpoint).count() >= s_.checkpoint_interval)
-        flags |= kCheckpointDue;
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_every) flags |= kCheckpointDue;
       if (stop_signal() != 0) flags |= kStopDue;
       engine_.propose(flags);
       live.step();
-      check_time_step(live);
+      check_step(live);
       flags = engine_.agreed(flags);
       now = std::chrono::steady_clock::now();
       if (flags != 0) engine_.sync(sys_);
@@ -104,13 +157,14 @@ class RunLoop {
       if (flags & kStopDue) {
         checkpoint(wall_now());
         fmt::print(stderr, "sedem: {} at t = {:.6g} s (step {}): checkpoint written; continue with `sedem resume {}`\n",
-                   stop_signal() == SIGINT ? "interrupted" : "terminated", sys_.time(), sys_.steps(), dir_.string());
+                   stopped_by(stop_signal()), sys_.time(), sys_.steps(), dir_.string());
         status = kInterruptedStatus;
         break;
       }
       if (flags & kCheckpointDue) {
         checkpoint(wall_now());
         last_checkpoint = now;
+        checkpoint_every = s_.checkpoint_interval;
       }
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= s_.progress_interval) {
@@ -136,7 +190,9 @@ class RunLoop {
     engine_.sync(sys_);
     rank_summary_ = engine_.rank_summary(options_.imbalance);
     // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
-    // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten).
+    // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten). Should the
+    // final outputs then fail (a kill, a full disk), `sedem resume` of this finished checkpoint writes them again;
+    // summary.json comes last, so its presence means the run directory is complete.
     checkpoint(wall_now());
     finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
     return 0;
@@ -168,29 +224,34 @@ class RunLoop {
       if (series_due) {
         timeseries_.write(io::csv_row(series_.values(s_, sys_, c)));
         progress_.last_series_time = t;
-        while (progress_.next_series <= t) progress_.next_series += s_.timeseries_interval;
+        progress_.next_series = next_output_time(t, s_.timeseries_interval);
       }
       if (snapshot_due) {
         snapshot(c);
-        if (s_.snapshot_interval > 0)
-          while (progress_.next_snapshot <= t) progress_.next_snapshot += s_.snapshot_interval;
+        if (s_.snapshot_interval > 0) progress_.next_snapshot = next_output_time(t, s_.snapshot_interval);
       }
     }
     if (!tracked_.empty() && t >= progress_.next_track) {
       const Particles& p = sys_.particles();
       for (std::size_t i : tracked_) tracks_.write(track_row(t, p, i));
-      while (progress_.next_track <= t) progress_.next_track += s_.track_interval;
+      progress_.next_track = next_output_time(t, s_.track_interval);
     }
     progress_.output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
+  // Never from a non-finite state: the fault is raised instead, and the previous checkpoint stays.
   void checkpoint(double wall_seconds) {
+    check_finite(sys_);
     timeseries_.sync();
     tracks_.sync();
     progress_.timeseries_bytes = timeseries_.size();
     progress_.tracks_bytes = tracks_.size();
+    progress_.has_checksums = true;
+    progress_.timeseries_checksum = timeseries_.checksum();
+    progress_.tracks_checksum = tracks_.checksum();
     progress_.wall_seconds = wall_seconds;
     write_checkpoint(dir_, s_, progress_, sys_);
+    record_ = {true, sys_.time(), sys_.steps()};
   }
 
   // wall: of the whole run, resumed sessions included; the throughput is that of this session.
@@ -223,6 +284,8 @@ class RunLoop {
   fs::path dir_;
   RunOptions options_;
   System sys_;
+  CheckpointRecord& record_;
+  std::pair<std::uint64_t, std::uint64_t> sums_;  // of the streamed files' resumed bytes
   io::AtomicStream timeseries_, tracks_;
   io::PvdSeries pvd_;
   FaultMonitor faults_;
@@ -241,7 +304,8 @@ StopSignals catch_stop_signals() {
   g_stop_signal = 0;
   const SignalHandler old_int = std::signal(SIGINT, on_stop_signal);
   const SignalHandler old_term = std::signal(SIGTERM, on_stop_signal);
-  return {old_int, old_term};
+  const SignalHandler old_hup = std::signal(SIGHUP, on_stop_signal);
+  return {old_int, old_term, old_hup};
 }
 
 int stop_signal() { return g_stop_signal; }
@@ -249,51 +313,18 @@ int stop_signal() { return g_stop_signal; }
 void release_stop_signals(const StopSignals& previous) {
   std::signal(SIGINT, previous.old_int);
   std::signal(SIGTERM, previous.old_term);
+  std::signal(SIGHUP, previous.old_hup);
 }
 
 int run_loop(const Scenario& scenario, const fs::path& dir, const RunOptions& options, System system,
              const io::RunProgress* resume_from, const Engine& engine) {
-  RunLoop loop(scenario, dir, options, std::move(system), resume_from, engine);
-  return loop.run();
-}
-
-int run_scenario(const Scenario& scenario, const RunOptions& options) {
-  const fs::path dir = options.output_dir.empty() ? fs::path(scenario.output) : options.output_dir;
-  const bool root = is_root();  // in a distributed run only rank 0 touches the output directory
-  const bool replace = root ? check_output(dir, options.force) : false;
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
-  tracked_slots(scenario, initial);                            // likewise
-  System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
-  if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
-  if (replace) fs::remove_all(dir);
-  std::error_code ec;
-  fs::create_directories(dir / "snapshots", ec);
-  if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
-  write_resolved_scenario(scenario, dir);  // also proves it is writable
-  return run_system(scenario, dir, options, std::move(system), nullptr);
-}
-
-int resume_run(const fs::path& dir, std::optional<double> until, const RunOptions& options) {
-  const fs::path file = dir / "checkpoint.h5";
-  if (!fs::exists(file))
-    throw InputError(fmt::format("{}: no checkpoint.h5 here; `sedem resume` continues a run that `sedem run` started",
-                                 dir.string()));
-  const io::Checkpoint c = io::read_checkpoint(file);
-  Scenario scenario = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
-  if (until) {
-    if (*until <= c.system.time)
-      throw InputError(
-          fmt::format("--until {:g}: expected a time after the checkpoint's t = {:.6g} s", *until, c.system.time));
-    scenario.duration = *until;
-  } else if (c.system.time >= scenario.duration) {
-    throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it", dir.string(),
-                                 c.system.time));
+  CheckpointRecord record{resume_from != nullptr, system.time(), system.steps()};
+  try {
+    RunLoop loop(scenario, dir, options, std::move(system), resume_from, engine, record);
+    return loop.run();
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(std::string(e.what()) + record.note(dir));
   }
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-  System sys = restore_system(scenario, c);
-  if (until && is_root()) write_resolved_scenario(scenario, dir);  // the resolved scenario records the new duration
-  return run_system(scenario, dir, options, std::move(sys), &c.progress);
 }
 
 }  // namespace sedem::app

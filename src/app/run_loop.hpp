@@ -1,4 +1,5 @@
-// The run loop of rank 0 (or of a serial run), and the SIGINT/SIGTERM handling shared with the other ranks' loop.
+// The run loop of rank 0 (or of a serial run), and the SIGINT/SIGTERM/SIGHUP handling shared with the other ranks'
+// loop.
 #pragma once
 #include <csignal>
 #include <filesystem>
@@ -12,15 +13,16 @@
 namespace sedem::app {
 
 // Steps `system` (or engine.local) to the scenario's duration with every output into dir, continuing
-// `resume_from` when not null. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM.
+// `resume_from` when not null. Returns 0 when finished, kInterruptedStatus after SIGINT/SIGTERM/SIGHUP. A fault
+// throws RuntimeError whose message ends saying which checkpoint is kept (or that none was written).
 int run_loop(const Scenario& scenario, const std::filesystem::path& dir, const RunOptions& options, System system,
              const io::RunProgress* resume_from, const Engine& engine);
 
-// SIGINT and SIGTERM while a loop steps: catch_stop_signals() clears the caught signal and installs the handler,
+// SIGINT, SIGTERM and SIGHUP (a closed terminal) while a loop steps: catch_stop_signals() clears the caught signal and installs the handler,
 // stop_signal() is the signal caught since (0: none), release_stop_signals() puts the previous handlers back.
 using SignalHandler = decltype(SIG_DFL);
 struct StopSignals {
-  SignalHandler old_int, old_term;
+  SignalHandler old_int, old_term, old_hup;
 };
 StopSignals catch_stop_signals();
 int stop_signal();

@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "app/run_dir.hpp"
 #include "app/runner.hpp"
 #include "app/sweep_internal.hpp"
 #include "core/error.hpp"
@@ -59,6 +60,16 @@ int run_sweep(const SweepOptions& o) {
   const Json definition = make_definition(scenario, read_text(scenario), params, seeds);
   const fs::path dir = fs::absolute(o.output_dir);
   const DirPlan plan = check_sweep_dir(dir, definition, o.force);
+  // A member still held by another process (an earlier sweep's member left running, a run by hand) is never
+  // removed, restarted or continued beside it: the sweep is refused before anything is written.
+  for (const Member& m : members) {
+    std::string holder;
+    if (lock_held(dir / m.dir, &holder))
+      throw InputError(
+          fmt::format("sweep: member {} ({}) is being written by another sedem process{}; wait for it "
+                      "to end or stop it, then run the sweep again",
+                      (dir / m.dir).string(), m.label, holder.empty() ? "" : " (pid " + holder + ")"));
+  }
 
   // 2. The sweep directory: sweep.json first, so that an interrupted sweep is recognised and resumed.
   if (plan.remove_old) fs::remove_all(dir);
@@ -200,7 +211,8 @@ int run_sweep(const SweepOptions& o) {
     // Stopping: a member exits with kInterruptedStatus after its checkpoint, or dies of a second copy of the signal
     // (the terminal's and ours) once it has restored the default handler; its last complete checkpoint is kept.
     const bool stopped = (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == kInterruptedStatus) ||
-                         (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM));
+                         (WIFSIGNALED(wstatus) &&
+                          (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM || WTERMSIG(wstatus) == SIGHUP));
     if (g_sweep_signal != 0 && stopped) {
       fmt::print(stderr, "sweep: member {}/{} interrupted after {:.1f} s (its last checkpoint is kept): {}\n",
                  job.member + 1, total, wall, m.label);
@@ -220,7 +232,9 @@ int run_sweep(const SweepOptions& o) {
              (dir / "sweep.csv").string(), (dir / "ensemble.csv").string());
   if (g_sweep_signal != 0) {
     fmt::print(stderr, "sweep: {}: run the same command again to continue the sweep\n",
-               g_sweep_signal == SIGINT ? "interrupted" : "terminated");
+               g_sweep_signal == SIGINT   ? "interrupted"
+               : g_sweep_signal == SIGHUP ? "hung up"
+                                          : "terminated");
     return kInterruptedStatus;
   }
   if (!failures.empty()) {

@@ -66,10 +66,10 @@ DirPlan check_sweep_dir(const fs::path& dir, const Json& definition, bool force)
 
 // sweep_process.cpp: the members as child processes.
 
-// The signal (SIGINT or SIGTERM) received while StopSignals is in force; 0 when none.
+// The signal (SIGINT, SIGTERM or SIGHUP) received while StopSignals is in force; 0 when none.
 extern volatile std::sig_atomic_t g_sweep_signal;
 
-// SIGINT/SIGTERM set a flag while the members run (the sweep stops starting members and passes the signal on to
+// SIGINT/SIGTERM/SIGHUP set a flag while the members run (the sweep stops starting members and passes the signal on to
 // the running ones, which checkpoint); the previous handlers come back at the end.
 class StopSignals {
  public:
@@ -80,11 +80,11 @@ class StopSignals {
 
  private:
   struct sigaction old_int_ {
-  }, old_term_{};
+  }, old_term_{}, old_hup_{};
 };
 
-// Starts `exe args...` with stdout and stderr appended to `log`; returns the pid. Throws RuntimeError when the
-// process cannot be created.
+// Starts `exe args...` with stdout and stderr appended to `log`, to get SIGTERM should this process die; returns
+// the pid. Throws RuntimeError when the process cannot be created or the program cannot be started.
 pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const fs::path& log);
 // A child's wait status in words: "exit status 2 (bad input ...)", "killed by signal 9 (Killed)".
 std::string describe_status(int wstatus);

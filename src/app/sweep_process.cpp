@@ -1,11 +1,13 @@
-// Member execution: the members as child `sedem run` / `sedem resume` processes (posix_spawn, output to a log),
-// their exit status in words and the tail of a failed member's log, and the SIGINT/SIGTERM flag of the pool.
+// Member execution: the members as child `sedem run` / `sedem resume` processes (fork and exec, output to a log,
+// SIGTERM to the member when the sweep dies), their exit status in words and the tail of a failed member's log, and
+// the SIGINT/SIGTERM/SIGHUP flag of the pool.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 #include <sstream>
 
@@ -13,8 +15,6 @@
 
 #include "app/sweep_internal.hpp"
 #include "core/error.hpp"
-
-extern char** environ;
 
 namespace sedem::app::sweep_detail {
 
@@ -31,10 +31,12 @@ StopSignals::StopSignals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int_);
   sigaction(SIGTERM, &sa, &old_term_);
+  sigaction(SIGHUP, &sa, &old_hup_);
 }
 StopSignals::~StopSignals() {
   sigaction(SIGINT, &old_int_, nullptr);
   sigaction(SIGTERM, &old_term_, nullptr);
+  sigaction(SIGHUP, &old_hup_, nullptr);
 }
 
 pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const fs::path& log) {
@@ -43,14 +45,45 @@ pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const fs:
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw RuntimeError(fmt::format("cannot start {}: {}", exe.string(), std::strerror(rc)));
+  // The child reports a failed exec through a close-on-exec pipe (read end here: EOF means the exec succeeded).
+  int report[2];
+  if (::pipe2(report, O_CLOEXEC) != 0)
+    throw RuntimeError(fmt::format("cannot start {}: {}", exe.string(), std::strerror(errno)));
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(report[0]);
+    ::close(report[1]);
+    throw RuntimeError(fmt::format("cannot start {}: {}", exe.string(), std::strerror(err)));
+  }
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    ::close(report[0]);
+    // Should the sweep die (even by SIGKILL), the member gets SIGTERM: it writes its checkpoint and ends, so no
+    // orphan goes on writing. It is kept across exec; a sweep already gone is caught by the getppid() test.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(3);
+    int err = 0;
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) {
+      err = errno;
+    } else {
+      ::execv(exe.c_str(), argv.data());
+      err = errno;
+    }
+    [[maybe_unused]] const ssize_t n = ::write(report[1], &err, sizeof err);
+    ::_exit(127);
+  }
+  ::close(report[1]);
+  int err = 0;
+  ssize_t n;
+  while ((n = ::read(report[0], &err, sizeof err)) < 0 && errno == EINTR) {
+  }
+  ::close(report[0]);
+  if (n == static_cast<ssize_t>(sizeof err)) {
+    ::waitpid(pid, nullptr, 0);
+    throw RuntimeError(fmt::format("cannot start {}: {}", exe.string(), std::strerror(err)));
+  }
   return pid;
 }
 

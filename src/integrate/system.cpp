@@ -277,9 +277,12 @@ void System::update_motion_bounds() {
   auto bounds = parallel::max_reduce<2>(p.size(), {0.0, 0.0}, [&](std::size_t i, std::array<double, 2>& acc) {
     if (ghost && ghost[i]) return;
     const double wz = p.vz[i] - fluid_vz;
-    acc[0] = std::max(acc[0], p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + wz * wz);
+    const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + wz * wz;
     const double f2 = p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i] + p.fz[i] * p.fz[i];
-    acc[1] = std::max(acc[1], f2 * p.inv_mass[i] * p.inv_mass[i]);
+    const double a2 = f2 * p.inv_mass[i] * p.inv_mass[i];
+    // std::max drops a NaN: a non-finite value enters the maxima as +inf, so that the run loop sees it every step.
+    acc[0] = std::max(acc[0], v2 == v2 ? v2 : kInf);
+    acc[1] = std::max(acc[1], a2 == a2 ? a2 : kInf);
   });
   if (domain_) {
     double values[3] = {bounds[0], bounds[1], stiffness_max_};

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <system_error>
@@ -29,8 +30,22 @@ std::filesystem::path with_suffix(const std::filesystem::path& path, const char*
   throw RuntimeError(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
 }
 
+// A temporary or streamed file is never written through a symbolic link (its target would be overwritten).
+[[noreturn]] void throw_symlink(const std::filesystem::path& path) {
+  throw RuntimeError(
+      fmt::format("refusing to write {}: it is a symbolic link (sedem writes only regular files in a "
+                  "run directory); remove it",
+                  path.string()));
+}
+
+bool is_link(const std::filesystem::path& path) {
+  std::error_code ec;
+  return std::filesystem::is_symlink(std::filesystem::symlink_status(path, ec));
+}
+
 int open_for_writing(const std::filesystem::path& path) {
-  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd < 0 && errno == ELOOP) throw_symlink(path);
   if (fd < 0) throw_errno("create", path, errno);
   return fd;
 }
@@ -71,6 +86,47 @@ void rename_onto(const std::filesystem::path& from, const std::filesystem::path&
 
 }  // namespace
 
+std::uint64_t fnv1a(std::string_view data, std::uint64_t hash) {
+  for (unsigned char c : data) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+std::uint64_t verify_stream(const std::filesystem::path& path, std::uint64_t bytes,
+                            std::optional<std::uint64_t> expected) {
+  const auto part = with_suffix(path, ".part");
+  if (is_link(part)) throw_symlink(part);
+  std::error_code ec;
+  const bool use_part = std::filesystem::exists(part, ec);
+  const auto file = use_part ? part : path;
+  if (is_link(file)) throw_symlink(file);
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0)
+    throw RuntimeError(fmt::format("cannot resume: {} (or {}) is missing: {}", part.string(), path.filename().string(),
+                                   std::strerror(errno)));
+  std::uint64_t hash = kFnvOffset, done = 0;
+  std::string buffer(stream_buffer_bytes, '\0');
+  while (done < bytes) {
+    const ssize_t n = ::read(fd, buffer.data(), std::min<std::uint64_t>(buffer.size(), bytes - done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    hash = fnv1a(std::string_view(buffer.data(), static_cast<std::size_t>(n)), hash);
+    done += static_cast<std::uint64_t>(n);
+  }
+  ::close(fd);
+  if (done < bytes)
+    throw RuntimeError(
+        fmt::format("cannot resume {}: it holds {} bytes, the checkpoint expects {}", file.string(), done, bytes));
+  if (expected && *expected != hash)
+    throw RuntimeError(
+        fmt::format("cannot resume {}: its first {} bytes differ from what the checkpoint recorded "
+                    "(checksum {:016x}, expected {:016x}); the file was changed after it was written",
+                    file.string(), bytes, hash, *expected));
+  return hash;
+}
+
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
   const auto tmp = with_suffix(path, ".tmp");
   int fd = open_for_writing(tmp);
@@ -97,13 +153,17 @@ AtomicStream::AtomicStream(std::filesystem::path path)
   buffer_.reserve(stream_buffer_bytes);
 }
 
-AtomicStream::AtomicStream(std::filesystem::path path, std::uint64_t resume_bytes)
-    : path_(std::move(path)), part_path_(with_suffix(path_, ".part")) {
+AtomicStream::AtomicStream(std::filesystem::path path, std::uint64_t resume_bytes, std::uint64_t resume_checksum)
+    : path_(std::move(path)), part_path_(with_suffix(path_, ".part")), checksum_(resume_checksum) {
   std::error_code ec;
-  if (!std::filesystem::exists(part_path_) && std::filesystem::exists(path_))
+  if (is_link(part_path_)) throw_symlink(part_path_);
+  if (!std::filesystem::exists(part_path_) && std::filesystem::exists(path_)) {
+    if (is_link(path_)) throw_symlink(path_);
     std::filesystem::rename(path_, part_path_, ec);
+  }
   if (ec) throw_errno("reopen", path_, ec.value());
-  fd_ = ::open(part_path_.c_str(), O_WRONLY | O_CLOEXEC);
+  fd_ = ::open(part_path_.c_str(), O_WRONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd_ < 0 && errno == ELOOP) throw_symlink(part_path_);
   if (fd_ < 0) throw_errno("reopen", part_path_, errno);
   struct stat st {};
   if (::fstat(fd_, &st) != 0) throw_errno("stat", part_path_, errno);
@@ -124,6 +184,7 @@ AtomicStream::AtomicStream(AtomicStream&& other) noexcept
       buffer_(std::move(other.buffer_)),
       fd_(std::exchange(other.fd_, -1)),
       written_(other.written_),
+      checksum_(other.checksum_),
       is_committed_(other.is_committed_) {}
 
 AtomicStream& AtomicStream::operator=(AtomicStream&& other) noexcept {
@@ -134,6 +195,7 @@ AtomicStream& AtomicStream::operator=(AtomicStream&& other) noexcept {
     buffer_ = std::move(other.buffer_);
     fd_ = std::exchange(other.fd_, -1);
     written_ = other.written_;
+    checksum_ = other.checksum_;
     is_committed_ = other.is_committed_;
   }
   return *this;
@@ -142,6 +204,7 @@ AtomicStream& AtomicStream::operator=(AtomicStream&& other) noexcept {
 void AtomicStream::write(std::string_view text) {
   if (fd_ < 0) throw RuntimeError(fmt::format("cannot write {}: stream is closed", part_path_.string()));
   buffer_.append(text);
+  checksum_ = fnv1a(text, checksum_);
   if (buffer_.size() >= stream_buffer_bytes) flush();
 }
 

@@ -154,6 +154,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
                                       r.output_seconds});
   w.vector<std::uint64_t>("progress/counts",
                           {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
+  w.vector<std::uint64_t>("progress/checksums", {r.timeseries_checksum, r.tracks_checksum});
   w.vector("progress/pvd_times", r.pvd_times);
   w.text("progress/pvd_files", join(r.pvd_files));
 
@@ -196,9 +197,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     throw RuntimeError(fmt::format("checkpoint {}: not a readable HDF5 file (corrupted or truncated)", path.string()));
   Reader r(file, path.string());
   const auto version = r.scalar<std::int64_t>("format_version");
-  if (version != kCheckpointFormat)
-    throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads version {}", path.string(),
-                                   version, kCheckpointFormat));
+  if (version != kCheckpointFormat && version != 2)
+    throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads versions 2 and {}",
+                                   path.string(), version, kCheckpointFormat));
   Checkpoint c;
   c.scenario_toml = r.text("scenario");
 
@@ -216,6 +217,14 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   p.snapshot_index = static_cast<std::int64_t>(counts[0]);
   p.timeseries_bytes = counts[1];
   p.tracks_bytes = counts[2];
+  if (version >= 3) {
+    const auto checksums = r.vector<std::uint64_t>("progress/checksums");
+    if (checksums.size() != 2)
+      throw RuntimeError(fmt::format("checkpoint {}: progress/checksums has the wrong size", path.string()));
+    p.has_checksums = true;
+    p.timeseries_checksum = checksums[0];
+    p.tracks_checksum = checksums[1];
+  }
   p.pvd_times = r.vector<double>("progress/pvd_times");
   p.pvd_files = split(r.text("progress/pvd_files"));
 

@@ -10,15 +10,18 @@
 
 namespace sedem::io {
 
-inline constexpr std::int64_t kCheckpointFormat = 2;  // 2: piston plane (walls/5) and /system/piston
+// 2: piston plane (walls/5) and /system/piston; 3: /progress/checksums. Format 2 is still read (without checksums).
+inline constexpr std::int64_t kCheckpointFormat = 3;
 
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {
-  double next_series = 0, next_track = 0, next_snapshot = 0;  // next output times [s]
-  double last_series_time = -1;                               // time of the last time-series row [s]
-  std::int64_t snapshot_index = 0;                            // number of the next snapshot file
-  std::uint64_t timeseries_bytes = 0, tracks_bytes = 0;       // length of timeseries.csv / tracks.csv so far
-  std::vector<double> pvd_times;                              // snapshots written so far [s]
+  double next_series = 0, next_track = 0, next_snapshot = 0;   // next output times [s]
+  double last_series_time = -1;                                // time of the last time-series row [s]
+  std::int64_t snapshot_index = 0;                             // number of the next snapshot file
+  std::uint64_t timeseries_bytes = 0, tracks_bytes = 0;        // length of timeseries.csv / tracks.csv so far
+  bool has_checksums = false;                                  // false when read from a format-2 checkpoint
+  std::uint64_t timeseries_checksum = 0, tracks_checksum = 0;  // io::fnv1a of those bytes
+  std::vector<double> pvd_times;                               // snapshots written so far [s]
   std::vector<std::string> pvd_files;
   double wall_seconds = 0, output_seconds = 0;  // spent so far [s]
 };
@@ -33,8 +36,8 @@ struct Checkpoint {
 // stays until the new one is complete. Every dataset carries HDF5's Fletcher-32 checksum.
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 
-// Reads a checkpoint; throws RuntimeError naming the file and the dataset when it is missing, of another format
-// version, or fails its checksum.
+// Reads a checkpoint (format 2 or 3); throws RuntimeError naming the file and the dataset when it is missing, of
+// another format version, or fails its checksum.
 Checkpoint read_checkpoint(const std::filesystem::path& path);
 
 }  // namespace sedem::io

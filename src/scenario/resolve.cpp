@@ -54,6 +54,22 @@ double mean_volume(const SizeDistribution& d) {
   return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
 }
 
+// Output intervals against the duration: below 1e-9 of it (or 1e-15 s) an interval is a mistake, never a useful
+// sampling (the runner would write at every step).
+void check_output_intervals(const toml::table& root, const Scenario& s, Issues& is) {
+  const double smallest = std::max(1e-15, 1e-9 * s.duration);
+  const std::pair<const char*, double> intervals[] = {{"timeseries_interval", s.timeseries_interval},
+                                                      {"snapshot_interval", s.snapshot_interval},
+                                                      {"track_interval", s.track_interval}};
+  for (const auto& [key, value] : intervals)
+    if (value > 0 && value < smallest)
+      is.error(
+          root.at_path(std::string("output.") + key).node(),
+          fmt::format("[output] {} = {:g}: expected an interval of at least {:g} s (1e-9 of [run] duration = "
+                      "{:g} s, and at least 1e-15 s){}",
+                      key, value, smallest, s.duration, std::string_view(key) == "snapshot_interval" ? ", or 0" : ""));
+}
+
 }  // namespace
 
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
@@ -131,7 +147,9 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
 
   const double r_min = radii.empty() ? SizeDistribution{}.radius : *std::min_element(radii.begin(), radii.end());
   const double r_max = radii.empty() ? SizeDistribution{}.radius : *std::max_element(radii.begin(), radii.end());
+  check_output_intervals(root, s, is);
   if (!root.at_path("run.output")) s.output = (fs::path("output") / fs::path(is.source).stem()).string();
+  if (s.output.empty()) is.error(root.at_path("run.output").node(), "[run] output = \"\": expected a directory name");
   if (s.gap < 0) s.gap = column ? 1e-3 : 1e-3 * r_min;
   if (s.skin < 0) s.skin = 0.2 * 2 * r_max;
   if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;

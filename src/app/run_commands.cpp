@@ -1,0 +1,117 @@
+// The entry points `sedem run` and `sedem resume`: the output directory (normalised path, guard, lock), the
+// checkpoint's checks on resume (--until, a finished run, the resolved scenario), then the run itself.
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "app/checkpointing.hpp"
+#include "app/mpi_run.hpp"
+#include "app/outputs.hpp"
+#include "app/run_dir.hpp"
+#include "app/runner.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
+#include "scenario/build_system.hpp"
+#include "scenario/insertion.hpp"
+#include "scenario/loader.hpp"
+
+namespace sedem::app {
+namespace fs = std::filesystem;
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::string text;
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    char buffer[1 << 14];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, n);
+    std::fclose(f);
+  }
+  return text;
+}
+
+// On resume: dir/scenario.resolved.toml is compared with the checkpoint's copy, which is what runs: restored from it
+// when deleted; when it differs (edited, or left by an interrupted `resume --until`), kept as
+// scenario.resolved.toml.edited with a warning and restored.
+void check_resolved_scenario(const fs::path& dir, const std::string& checkpoint_copy) {
+  const fs::path file = dir / "scenario.resolved.toml";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    fmt::print(stderr, "sedem: warning: {} was missing; restored from the checkpoint's copy\n", file.string());
+  } else if (read_text(file) != checkpoint_copy) {
+    fs::path kept = file;
+    kept += ".edited";
+    fs::rename(file, kept, ec);
+    fmt::print(stderr,
+               "sedem: warning: {} differs from the copy in checkpoint.h5 (edited, or left by an interrupted "
+               "`resume --until`); the checkpoint's scenario is what runs, and the file is {}\n",
+               file.string(), ec ? "replaced by it" : "kept as " + kept.filename().string() + " and replaced by it");
+  } else {
+    return;
+  }
+  io::write_file_atomic(file, checkpoint_copy);
+}
+
+}  // namespace
+
+int run_scenario(const Scenario& scenario, const RunOptions& options) {
+  const fs::path dir = options.output_dir.empty() ? run_directory(scenario.output, "[run] output")
+                                                  : run_directory(options.output_dir, "--output");
+  const bool root = is_root();                 // in a distributed run only rank 0 touches the output directory
+  if (root) check_output(dir, options.force);  // refused early, before the particles are placed
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
+  tracked_slots(scenario, initial);                            // likewise
+  System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
+  if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
+  const DirLock lock(dir);                                      // held to the end; a second writer gets exit 2
+  if (check_output(dir, options.force)) remove_run_files(dir);  // checked again under the lock
+  std::error_code ec;
+  fs::create_directories(dir / "snapshots", ec);
+  if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
+  write_resolved_scenario(scenario, dir);  // also proves it is writable
+  return run_system(scenario, dir, options, std::move(system), nullptr);
+}
+
+int resume_run(const fs::path& given, std::optional<double> until, const RunOptions& options) {
+  const fs::path dir = run_directory(given, "resume DIR");
+  const fs::path file = dir / "checkpoint.h5";
+  auto no_checkpoint = [&] {
+    return InputError(fmt::format("{}: no checkpoint.h5 here; `sedem resume` continues a run that `sedem run` started",
+                                  given.string()));
+  };
+  if (!fs::is_directory(dir)) throw no_checkpoint();
+  std::optional<DirLock> lock;
+  if (is_root()) lock.emplace(dir);  // before anything is read or written: another writer is named first
+  if (!fs::exists(file)) throw no_checkpoint();
+  const io::Checkpoint c = io::read_checkpoint(file);
+  Scenario scenario = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
+  if (until) {
+    if (!std::isfinite(*until) || !(*until > c.system.time))
+      throw InputError(fmt::format("--until {}: expected a finite time [s] after the checkpoint's t = {:.6g} s", *until,
+                                   c.system.time));
+    scenario.duration = *until;
+  } else if (c.system.time >= scenario.duration) {
+    if (outputs_complete(dir))
+      throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it",
+                                   given.string(), c.system.time));
+    if (is_root() && !options.quiet)
+      fmt::print(stderr, "sedem: {}: the run is finished but its final outputs are incomplete; writing them\n",
+                 dir.string());
+  }
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  System sys = restore_system(scenario, c);
+  if (is_root()) {
+    check_resolved_scenario(dir, c.scenario_toml);
+    if (until) write_resolved_scenario(scenario, dir);  // the resolved scenario records the new duration
+  }
+  return run_system(scenario, dir, options, std::move(sys), &c.progress);
+}
+
+}  // namespace sedem::app

@@ -1,0 +1,207 @@
+// The end of a run and what a checkpoint promises: a finished checkpoint whose final outputs were lost is completed
+// by resume; a NaN state is caught at its step and never checkpointed; resume verifies the streamed files' checksums,
+// refuses symbolic links, restores the resolved scenario, reads format-2 checkpoints, renames nothing when refused.
+#include <gtest/gtest.h>
+
+#include "read_file.hpp"
+#include "spawn.hpp"
+
+#include <hdf5.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/checkpoint.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+using sedem::test::read;
+using sedem::test::wait_status;
+using sedem::test::wait_status_for;
+using sedem::test::wait_until;
+
+class EndOfRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sedem_end_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    log_ = dir_ / "log.txt";
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::vector<std::string> run_args(const fs::path& out, double duration, std::vector<std::string> sets = {}) const {
+    std::vector<std::string> a = {"run",
+                                  (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string(),
+                                  "--output",
+                                  out.string(),
+                                  "--quiet",
+                                  "--threads",
+                                  "1",
+                                  "--set",
+                                  "run.duration=" + std::to_string(duration)};
+    for (const auto& s : sets) a.insert(a.end(), {"--set", s});
+    return a;
+  }
+  int sedem(const std::vector<std::string>& args) {
+    return wait_status_for(sedem::test::start(args, log_, sedem::test::Log::kAppend), 300);
+  }
+  void expect_same_results(const fs::path& a, const fs::path& b) const {
+    for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv", "snapshots.pvd"})
+      EXPECT_TRUE(read(a / f) == read(b / f)) << f << " differs between " << a << " and " << b;
+  }
+  // A run stopped by SIGTERM once it has streamed for a while: resumable, not finished.
+  void terminated_run(const fs::path& out, double duration) {
+    const pid_t pid = sedem::test::start(run_args(out, duration), log_, sedem::test::Log::kAppend);
+    ASSERT_TRUE(wait_until([&] { return fs::exists(out / "timeseries.csv.part"); }, 60));
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    ::kill(pid, SIGTERM);
+    ASSERT_EQ(wait_status(pid), 3) << read(log_);
+  }
+  fs::path dir_, log_;
+};
+
+// Issue 19.1: the final snapshot fails after the finished checkpoint was written (snapshots/ removed while the run
+// ran); resume then completes the final outputs instead of refusing a "finished" run.
+TEST_F(EndOfRun, FinishedCheckpointWithLostOutputsIsCompletedByResume) {
+  const fs::path reference = dir_ / "reference", out = dir_ / "run";
+  const std::vector<std::string> sets = {"output.snapshot_interval=0"};  // snapshots at t = 0 and at the end
+  ASSERT_EQ(sedem(run_args(reference, 0.03, sets)), 0) << read(log_);
+  const pid_t pid = sedem::test::start(run_args(out, 0.03, sets), log_, sedem::test::Log::kAppend);
+  ASSERT_TRUE(wait_until([&] { return fs::exists(out / "snapshots.pvd"); }, 60));
+  fs::remove_all(out / "snapshots");
+  ASSERT_EQ(wait_status_for(pid, 300), 1) << read(log_);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
+  fs::create_directories(out / "snapshots");
+  ASSERT_EQ(sedem({"resume", out.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "snapshots" / "snapshot_000001.vtp"));
+  expect_same_results(reference, out);
+  // Complete now: resume refuses it again.
+  EXPECT_EQ(sedem({"resume", out.string(), "--quiet"}), 2);
+}
+
+// Issue 19.2: with sparse outputs a blow-up at step ~5 was found only at the end, after the final checkpoint had
+// saved the NaN state. It is now caught at its step, and no checkpoint holds it.
+TEST_F(EndOfRun, NanStateIsCaughtAtItsStepAndNeverCheckpointed) {
+  const std::vector<std::string> sets = {"output.timeseries_interval=10", "output.snapshot_interval=0",
+                                         "output.track=[]", "time_step.mode=fixed", "time_step.value=1e-3"};
+  const fs::path none = dir_ / "none";
+  ASSERT_EQ(sedem(run_args(none, 0.5, sets)), 1) << read(log_);
+  std::string msg = read(log_);
+  EXPECT_NE(msg.find("numerical fault at step"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("No checkpoint was written"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("last good checkpoint"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(none / "checkpoint.h5"));
+  // A checkpoint at every step: the one kept is the last finite state, and the message names it.
+  auto every_step = sets;
+  every_step.push_back("output.checkpoint_interval=1e-9");
+  const fs::path kept = dir_ / "kept";
+  fs::remove(log_);
+  ASSERT_EQ(sedem(run_args(kept, 0.5, every_step)), 1) << read(log_);
+  msg = read(log_);
+  EXPECT_NE(msg.find("The last good checkpoint is kept"), std::string::npos) << msg;
+  ASSERT_TRUE(fs::exists(kept / "checkpoint.h5"));
+  const sedem::io::Checkpoint c = sedem::io::read_checkpoint(kept / "checkpoint.h5");
+  EXPECT_LT(c.system.steps, 100) << "caught at its step";
+  for (std::size_t i = 0; i < c.system.particles.x.size(); ++i)
+    ASSERT_TRUE(std::isfinite(c.system.particles.vz[i]) && std::isfinite(c.system.particles.z[i]));
+  EXPECT_NE(msg.find("step " + std::to_string(c.system.steps) + ")"), std::string::npos) << msg;
+}
+
+// Issue 19.10: bytes overwritten inside a streamed .part file are found by the checkpoint's checksum.
+TEST_F(EndOfRun, ResumeRefusesAnEditedPartFileNamingIt) {
+  const fs::path out = dir_ / "run";
+  terminated_run(out, 0.06);
+  {
+    std::fstream io(out / "timeseries.csv.part", std::ios::in | std::ios::out | std::ios::binary);
+    io.seekp(300);
+    io.write("9", 1);
+  }
+  fs::remove(log_);
+  EXPECT_EQ(sedem({"resume", out.string(), "--quiet"}), 1);
+  const std::string msg = read(log_);
+  EXPECT_NE(msg.find("timeseries.csv.part"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("differ"), std::string::npos) << msg;
+}
+
+TEST_F(EndOfRun, ResumeRefusesASymlinkedPartFileAndLeavesItsTargetAlone) {
+  const fs::path out = dir_ / "run", target = dir_ / "precious.csv";
+  terminated_run(out, 0.06);
+  fs::copy_file(out / "tracks.csv.part", target);
+  const std::string before = read(target);
+  fs::remove(out / "tracks.csv.part");
+  fs::create_symlink(target, out / "tracks.csv.part");
+  fs::remove(log_);
+  EXPECT_EQ(sedem({"resume", out.string(), "--quiet"}), 1);
+  EXPECT_NE(read(log_).find("symbolic link"), std::string::npos) << read(log_);
+  EXPECT_EQ(read(target), before);
+}
+
+// A deleted resolved scenario is restored from the checkpoint; an edited one is kept aside with a warning.
+TEST_F(EndOfRun, ResumeRestoresTheResolvedScenario) {
+  const fs::path reference = dir_ / "reference", out = dir_ / "run", edited = dir_ / "edited";
+  ASSERT_EQ(sedem(run_args(reference, 0.06)), 0) << read(log_);
+  terminated_run(out, 0.06);
+  const std::string resolved = read(out / "scenario.resolved.toml");
+  fs::remove(out / "scenario.resolved.toml");
+  fs::remove(log_);
+  ASSERT_EQ(sedem({"resume", out.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
+  EXPECT_NE(read(log_).find("restored from the checkpoint"), std::string::npos) << read(log_);
+  EXPECT_EQ(read(out / "scenario.resolved.toml"), resolved);
+  expect_same_results(reference, out);
+
+  terminated_run(edited, 0.06);
+  const std::string original = read(edited / "scenario.resolved.toml");
+  std::ofstream(edited / "scenario.resolved.toml", std::ios::app) << "# my note\n";
+  fs::remove(log_);
+  ASSERT_EQ(sedem({"resume", edited.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
+  EXPECT_NE(read(log_).find("differs from the copy in checkpoint.h5"), std::string::npos) << read(log_);
+  EXPECT_NE(read(edited / "scenario.resolved.toml.edited").find("# my note"), std::string::npos);
+  EXPECT_EQ(read(edited / "scenario.resolved.toml"), original);
+  expect_same_results(reference, edited);
+}
+
+// A refused `resume --until` (here: tracks.csv shortened) leaves the finished run as it was: no file renamed.
+TEST_F(EndOfRun, RefusedExtensionRenamesNothing) {
+  const fs::path out = dir_ / "run";
+  ASSERT_EQ(sedem(run_args(out, 0.01)), 0) << read(log_);
+  fs::resize_file(out / "tracks.csv", 10);
+  EXPECT_EQ(sedem({"resume", out.string(), "--until", "0.02", "--quiet"}), 1);
+  EXPECT_NE(read(log_).find("tracks.csv"), std::string::npos) << read(log_);
+  EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
+  EXPECT_FALSE(fs::exists(out / "timeseries.csv.part"));
+  EXPECT_FALSE(fs::exists(out / "tracks.csv.part"));
+}
+
+// A checkpoint of format 2 (no checksums) still resumes.
+TEST_F(EndOfRun, FormatTwoCheckpointStillResumes) {
+  const fs::path reference = dir_ / "reference", out = dir_ / "run";
+  ASSERT_EQ(sedem(run_args(reference, 0.06)), 0) << read(log_);
+  terminated_run(out, 0.06);
+  {
+    const hid_t f = H5Fopen((out / "checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, "progress/checksums", H5P_DEFAULT), 0);
+    const hid_t d = H5Dopen2(f, "format_version", H5P_DEFAULT);
+    const std::int64_t two = 2;
+    ASSERT_GE(H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &two), 0);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  ASSERT_FALSE(sedem::io::read_checkpoint(out / "checkpoint.h5").progress.has_checksums);
+  ASSERT_EQ(sedem({"resume", out.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
+  expect_same_results(reference, out);
+}
+
+}  // namespace
