@@ -57,8 +57,8 @@ struct CheckpointRecord {
   std::string note(const fs::path& dir) const {
     if (!exists)
       return fmt::format(
-          ". No checkpoint was written (the first comes after {:g} s of wall time): fix the cause and "
-          "start again with `sedem run ... --force`",
+          ". No checkpoint was written (the first comes after at most {:g} s of wall time): fix the cause "
+          "and start again with `sedem run ... --force`",
           kFirstCheckpointSeconds);
     return fmt::format(
         ". The last good checkpoint is kept: {} at t = {:.6g} s (step {}); fix the cause, then continue "
