@@ -1,15 +1,17 @@
 // sedem command line: run, resume, sweep, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
-// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM after writing a checkpoint.
+// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -62,7 +64,8 @@ std::string unknown_command(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return {};
   const std::string word = argv[1];
   std::vector<std::string> names;
-  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    names.push_back(sub->get_name());
   if (std::find(names.begin(), names.end(), word) != names.end()) return {};
   const auto best = std::min_element(names.begin(), names.end(), [&](const auto& a, const auto& b) {
     return edit_distance(word, a) < edit_distance(word, b);
@@ -82,9 +85,10 @@ std::vector<std::int64_t> parse_seed_list(const std::string& text) {
     std::int64_t v = 0;
     const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
     if (part.empty() || ec != std::errc{} || end != part.data() + part.size() || v < 0)
-      throw sedem::InputError(fmt::format("--seed-list {}: item {} is {}; expected comma-separated integers >= 0, "
-                                          "e.g. 3,7,9",
-                                          text, item, part.empty() ? "empty" : "'" + part + "'"));
+      throw sedem::InputError(
+          fmt::format("--seed-list {}: item {} is {}; expected comma-separated integers >= 0, "
+                      "e.g. 3,7,9",
+                      text, item, part.empty() ? "empty" : "'" + part + "'"));
     seeds.push_back(v);
     if (comma == std::string::npos) return seeds;
     start = comma + 1;
@@ -95,6 +99,17 @@ sedem::Scenario load(const std::string& file, const std::vector<std::string>& se
   auto result = sedem::load_scenario(file, sets);
   for (const auto& w : result.warnings) fmt::print(stderr, "sedem: warning: {}\n", w);
   return std::move(result.scenario);
+}
+
+// --until T of `sedem resume`: empty when not given; InputError unless T is a finite number (resume_run checks
+// that it lies after the checkpoint).
+std::optional<double> parse_until(const CLI::App& resume, const std::string& text) {
+  if (resume.count("--until") == 0) return std::nullopt;
+  char* end = nullptr;
+  const double t = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(t))
+    throw sedem::InputError(fmt::format("--until {}: expected a finite time [s] after the checkpoint's time", text));
+  return t;
 }
 
 // The command line of one process; rank and ranks > 1 under mpirun.
@@ -124,7 +139,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       ->check(CLI::Range(1.0, 1e9));
 
   std::string resume_dir;
-  double until = -1;
+  std::string until;
   auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint (or extend a finished one)");
   resume->add_option("dir", resume_dir, "run directory holding checkpoint.h5")->required();
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
@@ -190,12 +205,16 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       return 0;
     }
     if (*run) {
+      if (run->count("--output") > 0 && output.empty())
+        throw sedem::InputError(
+            "--output is empty: expected the directory for the run's outputs (write . to mean "
+            "the current directory)");
       sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {
       sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance};
-      return sedem::app::resume_run(resume_dir, until > 0 ? std::optional<double>(until) : std::nullopt, options);
+      return sedem::app::resume_run(resume_dir, parse_until(*resume, until), options);
     }
     if (*sweep) {
       if (!seed_list.empty() || sweep->count("--seed-list")) sweep_options.seed_list = parse_seed_list(seed_list);

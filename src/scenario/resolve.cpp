@@ -63,8 +63,7 @@ double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 // A truncation that keeps almost no draw of the lognormal would make the rejection sampling run for ever.
 void check_lognormal(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
   if (d.kind != "lognormal" || d.sigma_ln == 0) return;
-  const double kept =
-      normal_cdf(std::log(d.max_factor) / d.sigma_ln) - normal_cdf(std::log(d.min_factor) / d.sigma_ln);
+  const double kept = normal_cdf(std::log(d.max_factor) / d.sigma_ln) - normal_cdf(std::log(d.min_factor) / d.sigma_ln);
   if (kept >= min_acceptance) return;
   const toml::node* at = t.get("distribution");
   is.error(at, fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] keeps only "
@@ -88,9 +87,10 @@ void check_file_radii(const io::ParticleCsv& rows, const Scenario& s, const toml
       if (outside++ == 0) first = rows.line[i], first_r = rows.radius[i];
     }
     if (outside > 0)
-      is.warn_text(fmt::format("{}:{}: radius = {:g} m contradicts [species.{}] {} = {} ({} rows of species {} lie "
-                               "outside [{:g}, {:g}] m); the file's radii are used",
-                               s.insertion_file, first, first_r, k, key, show(*t.get(key)), outside, k, lo, hi));
+      is.warn_text(
+          fmt::format("{}:{}: radius = {:g} m contradicts [species.{}] {} = {} ({} rows of species {} lie "
+                      "outside [{:g}, {:g}] m); the file's radii are used",
+                      s.insertion_file, first, first_r, k, key, show(*t.get(key)), outside, k, lo, hi));
   }
 }
 
@@ -154,6 +154,22 @@ void check_duplicates(const toml::table& root, const Scenario& s, Issues& is) {
                              s.track[i], j));
         break;
       }
+}
+
+// Output intervals against the duration: below 1e-9 of it (or 1e-15 s) an interval is a mistake, never a useful
+// sampling (the runner would write at every step).
+void check_output_intervals(const toml::table& root, const Scenario& s, Issues& is) {
+  const double smallest = std::max(1e-15, 1e-9 * s.duration);
+  const std::pair<const char*, double> intervals[] = {{"timeseries_interval", s.timeseries_interval},
+                                                      {"snapshot_interval", s.snapshot_interval},
+                                                      {"track_interval", s.track_interval}};
+  for (const auto& [key, value] : intervals)
+    if (value > 0 && value < smallest)
+      is.error(
+          root.at_path(std::string("output.") + key).node(),
+          fmt::format("[output] {} = {:g}: expected an interval of at least {:g} s (1e-9 of [run] duration = "
+                      "{:g} s, and at least 1e-15 s){}",
+                      key, value, smallest, s.duration, std::string_view(key) == "snapshot_interval" ? ", or 0" : ""));
 }
 
 }  // namespace
@@ -248,7 +264,9 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
 
   const double r_min = radii.empty() ? SizeDistribution{}.radius : *std::min_element(radii.begin(), radii.end());
   const double r_max = radii.empty() ? SizeDistribution{}.radius : *std::max_element(radii.begin(), radii.end());
+  check_output_intervals(root, s, is);
   if (!root.at_path("run.output")) s.output = (fs::path("output") / fs::path(is.source).stem()).string();
+  if (s.output.empty()) is.error(root.at_path("run.output").node(), "[run] output = \"\": expected a directory name");
   if (s.gap < 0) s.gap = column ? 1e-3 : 1e-3 * r_min;
   if (s.skin < 0) s.skin = 0.2 * 2 * r_max;
   if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;

@@ -7,7 +7,7 @@
 #   tests/regression/compare_outputs.sh /tmp/old/build/sedem build/sedem [--quick] [--threads N]
 #
 # Every output file of each run is compared with cmp, except those that hold wall times or the output path
-# (summary.json, checkpoint.h5, scenario.resolved.toml). Exits 0 when all are identical, 1 on the first difference.
+# (summary.json, checkpoint.h5, scenario.resolved.toml) and the lock file (sedem.lock). Exits 0 when all are identical, 1 on the first difference.
 # --quick shortens every case to a few seconds of wall time (for iterating); without it the cases run as the
 # architecture issue states them (about 10 minutes on 2 cores for both binaries).
 set -euo pipefail
@@ -55,9 +55,9 @@ for entry in "${cases[@]}"; do
       >"$work/$which-$name.log" 2>&1 || { echo "compare_outputs: $name failed with $bin:"; tail -5 "$work/$which-$name.log"; exit 1; }
   done
   files=$(cd "$work/old/$name" && find . -type f ! -name summary.json ! -name checkpoint.h5 \
-            ! -name scenario.resolved.toml ! -path './figures/*' | sort)
+            ! -name scenario.resolved.toml ! -name sedem.lock ! -path './figures/*' | sort)
   newfiles=$(cd "$work/new/$name" && find . -type f ! -name summary.json ! -name checkpoint.h5 \
-            ! -name scenario.resolved.toml ! -path './figures/*' | sort)
+            ! -name scenario.resolved.toml ! -name sedem.lock ! -path './figures/*' | sort)
   if [ "$files" != "$newfiles" ]; then
     echo "compare_outputs: $name: the two runs wrote different files"
     diff <(echo "$files") <(echo "$newfiles") || true
