@@ -24,6 +24,7 @@
 #include "app/runner.hpp"
 #include "app/sweep.hpp"
 #include "app/validate.hpp"
+#include "core/edit_distance.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
 
@@ -43,22 +44,6 @@ fs::path plot_script() {
 
 constexpr int kMaxThreads = 1024;  // --threads beyond this is a typo, not a machine
 
-// Levenshtein distance, for the suggestion of a mistyped command.
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // "unknown command 'rnu'; did you mean 'run'?" when the first argument is neither an option nor a command.
 std::string unknown_command(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return {};
@@ -68,9 +53,9 @@ std::string unknown_command(const CLI::App& app, int argc, char** argv) {
     names.push_back(sub->get_name());
   if (std::find(names.begin(), names.end(), word) != names.end()) return {};
   const auto best = std::min_element(names.begin(), names.end(), [&](const auto& a, const auto& b) {
-    return edit_distance(word, a) < edit_distance(word, b);
+    return sedem::edit_distance(word, a) < sedem::edit_distance(word, b);
   });
-  if (best != names.end() && edit_distance(word, *best) <= 2)
+  if (best != names.end() && sedem::edit_distance(word, *best) <= 2)
     return fmt::format("unknown command '{}'; did you mean '{}'? (see sedem --help)", word, *best);
   return fmt::format("unknown command '{}'; expected one of {} (see sedem --help)", word, fmt::join(names, ", "));
 }

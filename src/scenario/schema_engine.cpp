@@ -1,6 +1,7 @@
 // The non-template parts of the schema engine: located messages, value display, key suggestions and the
 // table helpers shared by the readers.
 #include "scenario/schema_engine.hpp"
+#include "core/edit_distance.hpp"
 
 #include <filesystem>
 #include <numeric>
@@ -12,21 +13,6 @@ bool from_set(const toml::source_region& r) { return r.path && r.path->starts_wi
 
 std::string subject(const std::string& label, std::string_view key) {
   return label.empty() ? fmt::format("[{}]", key) : fmt::format("[{}] {}", label, key);
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  std::iota(row.begin(), row.end(), std::size_t{0});
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
 }
 
 std::string suggest(std::string_view key, const std::vector<std::string_view>& known) {
@@ -79,8 +65,7 @@ std::string unreadable_file(const std::string& path) {
   if (st.type() == fs::file_type::not_found || st.type() == fs::file_type::none) return "no such file";
   if (ec) return "cannot read it: " + ec.message();
   if (st.type() == fs::file_type::directory) return "is a directory; expected a file";
-  if (st.type() != fs::file_type::regular)
-    return "is not a regular file (a FIFO, socket or device); expected a file";
+  if (st.type() != fs::file_type::regular) return "is not a regular file (a FIFO, socket or device); expected a file";
   return {};
 }
 
@@ -95,7 +80,8 @@ std::string excerpt(std::string_view text, std::uint32_t line, std::uint32_t col
   if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
   constexpr std::size_t max_shown = 160;
   std::string shown;
-  for (const unsigned char c : raw.substr(0, max_shown)) shown += c == '\t' ? ' ' : (c < 0x20 || c == 0x7f) ? '?' : char(c);
+  for (const unsigned char c : raw.substr(0, max_shown))
+    shown += c == '\t' ? ' ' : (c < 0x20 || c == 0x7f) ? '?' : char(c);
   if (raw.size() > max_shown) shown += "...";
   const std::string number = std::to_string(line);
   // The caret counts characters (UTF-8 continuation bytes take no column), as the parser does.
@@ -152,10 +138,11 @@ void record_locations(const toml::node& n, const std::string& key, const std::st
                  : from_set(r) ? std::string(*r.path)
                                : fmt::format("{}:{}:{}", *r.path, r.begin.line, r.begin.column);
   if (const auto* t = n.as_table())
-    for (auto&& [k, v] : *t) record_locations(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()),
-                                              source, where);
+    for (auto&& [k, v] : *t)
+      record_locations(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()), source, where);
   else if (const auto* a = n.as_array())
-    for (std::size_t i = 0; i < a->size(); ++i) record_locations(*a->get(i), fmt::format("{}.{}", key, i), source, where);
+    for (std::size_t i = 0; i < a->size(); ++i)
+      record_locations(*a->get(i), fmt::format("{}.{}", key, i), source, where);
 }
 
 }  // namespace sedem::loader_detail

@@ -3,6 +3,7 @@
 // refuses symbolic links, restores the resolved scenario, reads format-2 checkpoints, renames nothing when refused.
 #include <gtest/gtest.h>
 
+#include "demo_fixture.hpp"
 #include "read_file.hpp"
 #include "spawn.hpp"
 
@@ -27,31 +28,9 @@ using sedem::test::wait_status;
 using sedem::test::wait_status_for;
 using sedem::test::wait_until;
 
-class EndOfRun : public ::testing::Test {
+class EndOfRun : public sedem::test::DemoRunTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sedem_end_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    log_ = dir_ / "log.txt";
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::vector<std::string> run_args(const fs::path& out, double duration, std::vector<std::string> sets = {}) const {
-    std::vector<std::string> a = {"run",
-                                  (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string(),
-                                  "--output",
-                                  out.string(),
-                                  "--quiet",
-                                  "--threads",
-                                  "1",
-                                  "--set",
-                                  "run.duration=" + std::to_string(duration)};
-    for (const auto& s : sets) a.insert(a.end(), {"--set", s});
-    return a;
-  }
+  EndOfRun() : DemoRunTest("sedem_end_") {}
   int sedem(const std::vector<std::string>& args) {
     return wait_status_for(sedem::test::start(args, log_, sedem::test::Log::kAppend), 300);
   }
@@ -67,7 +46,6 @@ class EndOfRun : public ::testing::Test {
     ::kill(pid, SIGTERM);
     ASSERT_EQ(wait_status(pid), 3) << read(log_);
   }
-  fs::path dir_, log_;
 };
 
 // Issue 19.1: the final snapshot fails after the finished checkpoint was written (snapshots/ removed while the run

@@ -3,6 +3,7 @@
 // SIGKILL leaves no member writing, and a sweep refuses a member another process still holds.
 #include <gtest/gtest.h>
 
+#include "demo_fixture.hpp"
 #include "read_file.hpp"
 #include "spawn.hpp"
 
@@ -25,24 +26,9 @@ using sedem::test::read;
 using sedem::test::wait_status_for;
 using sedem::test::wait_until;
 
-class RunDir : public ::testing::Test {
+class RunDir : public sedem::test::DemoRunTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sedem_rundir_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    log_ = dir_ / "log.txt";
-    demo_ = (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string();
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::vector<std::string> run_args(const std::string& out, double duration) const {
-    return {"run", demo_,     "--output",
-            out,   "--quiet", "--threads",
-            "1",   "--set",   "run.duration=" + std::to_string(duration)};
-  }
+  RunDir() : DemoRunTest("sedem_rundir_") {}
   int sedem(const std::vector<std::string>& args, const fs::path& cwd = {}) {
     const fs::path log = dir_ / "sedem.log";
     const int status =
@@ -50,8 +36,8 @@ class RunDir : public ::testing::Test {
     output_ = read(log);
     return status;
   }
-  fs::path dir_, log_;
-  std::string demo_, output_;
+  const std::string demo_ = (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string();
+  std::string output_;
 };
 
 // Issue 19.4: `--set run.output=` wrote into the current directory over the user's files.

@@ -3,6 +3,7 @@
 // its first checkpoint after 30 s of wall time even with the default checkpoint_interval of 600 s.
 #include <gtest/gtest.h>
 
+#include "demo_fixture.hpp"
 #include "read_file.hpp"
 #include "spawn.hpp"
 
@@ -22,31 +23,9 @@ using sedem::test::read;
 using sedem::test::wait_status_for;
 using sedem::test::wait_until;
 
-class StopAndInput : public ::testing::Test {
+class StopAndInput : public sedem::test::DemoRunTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sedem_stop_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    log_ = dir_ / "log.txt";
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::vector<std::string> run_args(const fs::path& out, double duration, std::vector<std::string> sets = {}) const {
-    std::vector<std::string> a = {"run",
-                                  (fs::path(SEDEM_SOURCE_DIR) / "examples" / "demo.toml").string(),
-                                  "--output",
-                                  out.string(),
-                                  "--quiet",
-                                  "--threads",
-                                  "1",
-                                  "--set",
-                                  "run.duration=" + std::to_string(duration)};
-    for (const auto& s : sets) a.insert(a.end(), {"--set", s});
-    return a;
-  }
+  StopAndInput() : DemoRunTest("sedem_stop_") {}
   // Exit status, or -1 when it ran past `seconds` (then killed).
   int sedem(const std::vector<std::string>& args, double seconds = 300) {
     fs::remove(log_);
@@ -54,7 +33,6 @@ class StopAndInput : public ::testing::Test {
     output_ = read(log_);
     return status;
   }
-  fs::path dir_, log_;
   std::string output_;
 };
 
