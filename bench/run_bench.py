@@ -128,6 +128,16 @@ def ensure_input(n, work):
     return path
 
 
+def write_rows(path, rows):
+    """The rows (dicts with the same keys) as a CSV file, written under a temporary name and renamed."""
+    tmp_out = path + ".tmp"
+    with open(tmp_out, "w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp_out, path)
+
+
 def fmt(x, spec=".4g"):
     return "" if x is None or x != x else format(x, spec)
 
@@ -221,12 +231,7 @@ def main():
                 "met": "; ".join(check_target(metrics[m], op, v) for _, m, op, v in targets),
             })
 
-    tmp_out = args.out + ".tmp"
-    with open(tmp_out, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp_out, args.out)
+    write_rows(args.out, rows)
 
     print("\n| case | N | threads | particle-steps/s min / median / max | B/particle peak (stepping) | mean dt [s] "
           "| LAMMPS | LIGGGHTS | target | met |")
@@ -285,12 +290,7 @@ def compare(binary, baseline, plan, args, env, t_start):
                      "binary_best": fmt(max(b)), "binary_median": fmt(statistics.median(b)),
                      "ratio_of_best": fmt(max(b) / max(a), ".3f"),
                      "ratio_of_medians": fmt(statistics.median(b) / statistics.median(a), ".3f")})
-    tmp_out = args.out + ".tmp"
-    with open(tmp_out, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp_out, args.out)
+    write_rows(args.out, rows)
     print(f"\nbaseline {baseline}\nbinary   {binary}\n")
     print("| case | threads | baseline best / median | binary best / median | ratio of best | ratio of medians |")
     print("|---|---|---|---|---|---|")

@@ -27,6 +27,16 @@ struct State {
   std::vector<std::uint8_t> ghost;
 
   bool is_ghost(std::size_t i) const { return !ghost.empty() && ghost[i]; }
+  // The clock, the counters and the dt controller's inputs of `from` (everything but the arrays and the piston).
+  void copy_counters(const State& from) {
+    dt = from.dt;
+    time = from.time;
+    steps = from.steps;
+    neighbor_builds = from.neighbor_builds;
+    step_vmax = from.step_vmax;
+    step_amax = from.step_amax;
+    step_ratio_min = from.step_ratio_min;
+  }
 };
 using SystemState = State;
 

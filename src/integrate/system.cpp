@@ -122,15 +122,7 @@ void System::rebuild(bool count) {
     p.y_built = p.y;
     p.z_built = p.z;
     domain_->migrate(st_, count);
-    Particles at;
-    at.x = p.x_built;
-    at.y = p.y_built;
-    at.z = p.z_built;
-    at.radius = p.radius;
-    st_.pairs = neighbor::PairList{};  // no carry-over by slot: slots changed
-    builder_.build(at, model_.box, model_.skin, model_.max_radius, st_.pairs);
-    st_.history.assign(st_.pairs.entries());
-    domain_->fill_history(st_);
+    distributed_list();
   } else {
     p.x_built = p.x;
     p.y_built = p.y;
@@ -316,16 +308,20 @@ void System::attach(Domain& domain) {
   domain_ = &domain;
   domain.attach(st_, model_.box, 2 * model_.max_radius + model_.skin);  // halo: the largest pair cutoff
   // The list over this process's share at the build positions, as kept: the run continues as the serial one would.
-  Particles& p = st_.particles;
+  distributed_list();
+}
+
+void System::distributed_list() {
+  const Particles& p = st_.particles;
   Particles at;
   at.x = p.x_built;
   at.y = p.y_built;
   at.z = p.z_built;
   at.radius = p.radius;
-  st_.pairs = neighbor::PairList{};
+  st_.pairs = neighbor::PairList{};  // no carry-over by slot: slots changed
   builder_.build(at, model_.box, model_.skin, model_.max_radius, st_.pairs);
   st_.history.assign(st_.pairs.entries());
-  domain.fill_history(st_);
+  domain_->fill_history(st_);
 }
 
 State System::state() const {
@@ -356,13 +352,7 @@ void System::restore(const State& s) {
   neighbor::link_mirrors(st_.pairs);
   st_.history = s.history;
   st_.walls = s.walls;
-  st_.dt = s.dt;
-  st_.time = s.time;
-  st_.steps = s.steps;
-  st_.neighbor_builds = s.neighbor_builds;
-  st_.step_vmax = s.step_vmax;
-  st_.step_amax = s.step_amax;
-  st_.step_ratio_min = s.step_ratio_min;
+  st_.copy_counters(s);
   if (model_.piston.present()) {
     st_.piston = s.piston;
     model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());

@@ -102,6 +102,8 @@ class System {
  private:
   void compute_forces(double dt);
   void rebuild(bool count = true);
+  // Distributed runs: the list over this process's particles at their build positions, then the history by id.
+  void distributed_list();
   void choose_dt();
   void update_motion_bounds();            // largest |v - v_l| and |a| for the dt criteria
   void update_cake();                     // h_L, phi_L and R_tot from the current particles

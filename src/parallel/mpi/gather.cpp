@@ -144,13 +144,7 @@ const State* MpiDomain::gather(const State& s) {
       st.history.copy_entry(e, g.rows, row);
     }
   }
-  st.dt = s.dt;
-  st.time = s.time;
-  st.steps = s.steps;
-  st.neighbor_builds = s.neighbor_builds;
-  st.step_vmax = s.step_vmax;
-  st.step_amax = s.step_amax;
-  st.step_ratio_min = s.step_ratio_min;
+  st.copy_counters(s);
   st.piston = s.piston;
   return &st;
 }
