@@ -21,10 +21,13 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(hwy REQUIRED)
 
 # Release: fast, but keep IEEE semantics (no -ffast-math): results must be reproducible bit for bit.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
+# No contraction of a * b + c into a fused multiply-add: the SIMD contact law (physics/contact/contact_batch.cpp, on
+# targets with FMA) must give bitwise the scalar law, and -march=native builds the results of the portable ones.
+add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno -ffp-contract=off)
 if(SEDEM_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -70,7 +73,7 @@ target_include_directories(sedem_lib PUBLIC src)
 target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
-                                      nlohmann_json::nlohmann_json HDF5::HDF5)
+                                      nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy)
 if(SEDEM_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(sedem_lib PUBLIC MPI::MPI_C)

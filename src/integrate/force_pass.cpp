@@ -9,10 +9,12 @@
 
 #include "parallel/for_each.hpp"
 #include "physics/body/drag.hpp"
+#include "physics/contact/contact_batch.hpp"
 
 namespace sedem {
 
-double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads, Domain* domain, double dt) {
+PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads, Domain* domain, double dt,
+                              const HalfKick* kick) {
   Particles& p_ = st.particles;
   neighbor::PairList& pairs_ = st.pairs;
   physics::ContactHistory& hist = st.history;
@@ -29,37 +31,79 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
   pair_fy_.resize(pairs_.entries());
   pair_fz_.resize(pairs_.entries());
   pair_k_.resize(pairs_.entries());
-  if (piston && piston_force_.size() != n) {  // a distributed rebuild changes the local particles
+  if (plane_contact_.size() != n) plane_contact_.assign(n, 0xFF);  // unknown: every plane's history may be set
+  if (piston && piston_force_.size() != n) {                       // a distributed rebuild changes the local particles
     piston_force_.assign(n, 0.0);
     piston_stiffness_.assign(n, 0.0);
   }
-  parallel::for_each(n, [&](std::size_t i) {
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-    const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
-    for (std::uint32_t k = pairs_.upper[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const std::uint32_t j = pairs_.neighbors[k];
-      const std::uint32_t e = pairs_.mirror[k];
-      const PairGeometry g = pair_geometry(xi, yi, zi, ri, p_, j, box_);
-      if (!g.touching()) {  // apart: the contact's history is reset (written only if set: most entries are)
-        pair_fx_[k] = pair_fy_[k] = pair_fz_[k] = pair_k_[k] = 0.0;
-        if (hist.unloading[k] || hist.xi_x[k] != 0 || hist.xi_y[k] != 0 || hist.xi_z[k] != 0) {
-          hist.xi_x[k] = hist.xi_y[k] = hist.xi_z[k] = 0.0;
-          hist.xi_x[e] = hist.xi_y[e] = hist.xi_z[e] = 0.0;
-          hist.unloading[k] = hist.unloading[e] = 0;
-        }
-        continue;
+  // Touching pairs are collected into batches and evaluated by the vectorized law (physics/contact/contact_batch.hpp),
+  // bitwise the scalar law of each pair; pairs apart are settled on the way.
+  const physics::PairParams* uniform = m.tables.uniform_pair();
+  const bool simd = m.simd_law;
+  parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
+    physics::ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
+    b.uniform = uniform;
+    std::uint32_t entry[physics::ContactBatch::kLanes];
+    std::size_t count = 0;
+    auto flush = [&] {
+      if (simd) {
+        physics::normal_from_separation(b, count);
+        physics::contact_forces(b, count, m.law, dt);
+      } else {
+        physics::normal_from_separation_scalar(b, count);
+        physics::contact_forces_scalar(b, count, m.law, dt);
       }
-      const auto c = evaluate_pair(g, vxi, vyi, vzi, p_, j, dt, m.tables.pair(p_, i, j), m.law,
-                                   {hist.xi_x[k], hist.xi_y[k], hist.xi_z[k], hist.unloading[k]});
-      pair_fx_[k] = c.fx;
-      pair_fy_[k] = c.fy;
-      pair_fz_[k] = c.fz;
-      pair_k_[k] = c.stiffness;
-      hist.xi_x[e] = -hist.xi_x[k];
-      hist.xi_y[e] = -hist.xi_y[k];
-      hist.xi_z[e] = -hist.xi_z[k];
-      hist.unloading[e] = hist.unloading[k];
+      for (std::size_t l = 0; l < count; ++l) {
+        const std::uint32_t k = entry[l], e = pairs_.mirror[k];
+        pair_fx_[k] = b.fx[l];
+        pair_fy_[k] = b.fy[l];
+        pair_fz_[k] = b.fz[l];
+        pair_k_[k] = b.stiffness[l];
+        hist.xi_x[k] = b.xi_x[l];
+        hist.xi_y[k] = b.xi_y[l];
+        hist.xi_z[k] = b.xi_z[l];
+        hist.unloading[k] = b.unloading[l] != 0;
+        hist.xi_x[e] = -b.xi_x[l];
+        hist.xi_y[e] = -b.xi_y[l];
+        hist.xi_z[e] = -b.xi_z[l];
+        hist.unloading[e] = hist.unloading[k];
+      }
+      count = 0;
+    };
+    for (std::size_t i = begin; i < end; ++i) {
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+      const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
+      for (std::uint32_t k = pairs_.upper[i]; k < pairs_.offsets[i + 1]; ++k) {
+        const std::uint32_t j = pairs_.neighbors[k];
+        const PairGeometry g = pair_geometry(xi, yi, zi, ri, p_, j, box_);
+        if (!g.touching()) {  // apart: the contact's history is reset (written only if set: most entries are)
+          pair_fx_[k] = pair_fy_[k] = pair_fz_[k] = pair_k_[k] = 0.0;
+          if (hist.unloading[k] || hist.xi_x[k] != 0 || hist.xi_y[k] != 0 || hist.xi_z[k] != 0) {
+            const std::uint32_t e = pairs_.mirror[k];
+            hist.xi_x[k] = hist.xi_y[k] = hist.xi_z[k] = 0.0;
+            hist.xi_x[e] = hist.xi_y[e] = hist.xi_z[e] = 0.0;
+            hist.unloading[k] = hist.unloading[e] = 0;
+          }
+          continue;
+        }
+        b.dx[count] = g.dx;
+        b.dy[count] = g.dy;
+        b.dz[count] = g.dz;
+        b.d2[count] = g.d2;
+        b.reach[count] = g.touch;
+        b.vx[count] = vxi - p_.vx[j];
+        b.vy[count] = vyi - p_.vy[j];
+        b.vz[count] = vzi - p_.vz[j];
+        b.xi_x[count] = hist.xi_x[k];
+        b.xi_y[count] = hist.xi_y[k];
+        b.xi_z[count] = hist.xi_z[k];
+        b.unloading[count] = hist.unloading[k];
+        if (!uniform) b.set_params(count, m.tables.pair(p_, i, j));
+        entry[count] = k;
+        if (++count == physics::ContactBatch::kLanes) flush();
+      }
     }
+    if (count > 0) flush();
   });
 
   // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion. Arrays are read through local
@@ -67,9 +111,9 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
   const double* __restrict radius = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vy = p_.vy.data();
-  const double* __restrict vz = p_.vz.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
   const std::int32_t* __restrict species = p_.species.data();
   const double* __restrict weight_factor = m.tables.weight_factors().data();
   const std::uint32_t* __restrict offsets = pairs_.offsets.data();
@@ -86,8 +130,12 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
   const int plane_count = m.planes.active_count;
   const double gx = m.gx, gy = m.gy, gz = m.gz, fluid_vz = m.fluid.velocity_z();
   const std::uint8_t* __restrict ghost = st.ghost.empty() ? nullptr : st.ghost.data();
+  std::uint8_t* __restrict plane_contact = plane_contact_.data();
   auto& walls_ = st.walls;
-  const auto [stiffness_max] = parallel::max_reduce<1>(n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
+  const double half = kick ? kick->half : 0.0;
+  const double viscosity = m.fluid.viscosity();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const auto maxima = parallel::max_reduce<3>(n, {0.0, 0.0, 0.0}, [&](std::size_t i, std::array<double, 3>& acc) {
     if (ghost && ghost[i]) {  // its owner computes its force (the ghost's own row lacks the pairs beyond the halo)
       if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
       return;
@@ -124,17 +172,21 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
     }
 
     if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
+    const unsigned may_be_set = plane_contact[i];
+    unsigned touching = 0;
     for (int q = 0; q < plane_count; ++q) {
       const int w = planes[q];
       double dist, nx, ny, nz;
       walls::plane_geometry(p_, i, static_cast<Wall>(w), box_, piston_position, dist, nx, ny, nz);
       physics::ContactHistory& h = walls_[w];
       if (dist >= ri) {  // apart: reset the history (written only if set)
+        if (!(may_be_set & (1u << w))) continue;
         if (h.unloading[i]) h.unloading[i] = 0;
         if (!h.xi_x.empty() && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0))
           h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
         continue;
       }
+      touching |= 1u << w;
       double none_x = 0, none_y = 0, none_z = 0;
       const bool spring = !h.xi_x.empty();
       const bool at_piston = w == kPiston;  // the piston face moves; its dead band covers its reply to a switch
@@ -152,10 +204,26 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
       }
     }
 
+    plane_contact[i] = static_cast<std::uint8_t>(touching);
+
     out_fx[i] = fx;
     out_fy[i] = fy;
     out_fz[i] = fz;
-    acc[0] = std::max(acc[0], stiffness * inv_mass[i]);
+    const double im = inv_mass[i];
+    acc[0] = std::max(acc[0], stiffness * im);
+    if (kick) {  // the step's closing half-kick: this particle's force is complete
+      const double a = half * im;
+      vx[i] += a * fx;
+      vy[i] += a * fy;
+      vz[i] += a * fz;
+      if (m.exact_drag) drag_decay(p_, i, half, viscosity, fluid_vz);
+    }
+    // Motion bounds for the dt criteria; std::max drops a NaN, so a non-finite value enters as +inf.
+    const double wz = vz[i] - fluid_vz;
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
+    const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
+    acc[1] = std::max(acc[1], v2 == v2 ? v2 : kInf);
+    acc[2] = std::max(acc[2], a2 == a2 ? a2 : kInf);
   });
   walls::PistonState& ps = st.piston;
   if (piston && domain) {  // the same sums over all processes, in global-id order
@@ -176,7 +244,7 @@ double ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads,
       ps.contacts += piston_stiffness_[i] > 0;
     }
   }
-  return stiffness_max;
+  return {maxima[0], maxima[1], maxima[2]};
 }
 
 void for_each_contact(const State& st, const Model& m, const std::function<void(const ContactRecord&)>& visit) {

@@ -12,6 +12,7 @@
 #include "integrate/domain.hpp"
 #include "integrate/model.hpp"
 #include "integrate/state.hpp"
+#include "physics/body/drag.hpp"
 
 namespace sedem {
 
@@ -51,16 +52,43 @@ inline physics::ContactForce evaluate_pair(const PairGeometry& g, double vxi, do
                                 {vxi - p.vx[j], vyi - p.vy[j], vzi - p.vz[j]}, dt, pp, law, h);
 }
 
+// The exact split drag around a half-kick (optional): v <- v_l + (v - v_l) exp(-h/tau), tau = m / (6 pi mu r).
+inline void drag_decay(Particles& p, std::size_t i, double h, double viscosity, double fluid_vz) {
+  const double f = std::exp(-h * physics::stokes_coefficient(viscosity, p.radius[i]) * p.inv_mass[i]);
+  p.vx[i] *= f;
+  p.vy[i] *= f;
+  p.vz[i] = fluid_vz + (p.vz[i] - fluid_vz) * f;
+}
+
+// The closing half-kick of a step, done by the force pass as soon as a particle's force is complete:
+// v += (dt/2) F / m, then the exact drag decay (if on).
+struct HalfKick {
+  double half = 0;  // dt/2 [s]
+};
+
+// What the pass found over this process's owned particles, for the time-step criteria (§9).
+struct PassMaxima {
+  double stiffness = 0;  // largest sum(k_n + k_t) / m [1/s^2]
+  double v2 = 0;         // largest |v - v_l|^2 after the kick [m^2/s^2] (+inf if not finite)
+  double a2 = 0;         // largest |F/m|^2 [m^2/s^4] (+inf if not finite)
+};
+
 class ForcePass {
  public:
   // Forces on every owned particle at the current positions and (half-step) velocities, advancing the contact
-  // history over dt (0: no slip increment). Sets the piston's F_part, k_p and contacts; returns the largest
-  // sum(k_n + k_t) / m of this process's particles.
-  double compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt);
+  // history over dt (0: no slip increment), then the half-kick (if given). Sets the piston's F_part, k_p and
+  // contacts.
+  PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
+                     const HalfKick* kick = nullptr);
+  // The particles were replaced or reordered (restore, a distributed rebuild): forget which touched a plane.
+  void forget_plane_contacts() { plane_contact_.clear(); }
 
  private:
   std::vector<double> pair_fx_, pair_fy_, pair_fz_, pair_k_;  // per entry of a lower-index row: force on i, k_n + k_t
   std::vector<double> piston_force_, piston_stiffness_;       // per particle, summed in index order (deterministic)
+  // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
+  // from a plane whose bit is clear has nothing to reset there, and its history is not read.
+  std::vector<std::uint8_t> plane_contact_;
 };
 
 // Calls visit once per touching pair (with i < j) and once per particle-plane contact, in a fixed order.

@@ -116,6 +116,7 @@ void System::rebuild(bool count) {
   const auto t0 = std::chrono::steady_clock::now();
   Particles& p = st_.particles;
   if (domain_) {
+    forces_.forget_plane_contacts();  // the local particles change
     // Migration and ghosts first: the list is over the new local particles, at their build positions; then the
     // history follows by global id.
     p.x_built = p.x;
@@ -137,11 +138,11 @@ void System::rebuild(bool count) {
   times_.neighbors += seconds_since(t0);
 }
 
-void System::compute_forces(double dt) {
+void System::compute_forces(double dt, const HalfKick* kick) {
   const auto t0 = std::chrono::steady_clock::now();
-  stiffness_max_ = forces_.compute(st_, model_, loads_, domain_, dt);
+  maxima_ = forces_.compute(st_, model_, loads_, domain_, dt, kick);
   // Over all processes it is reduced with the motion bounds (one reduction per step).
-  if (!domain_) st_.step_ratio_min = stiffness_max_ > 0 ? 1.0 / stiffness_max_ : kInf;
+  if (!domain_) st_.step_ratio_min = maxima_.stiffness > 0 ? 1.0 / maxima_.stiffness : kInf;
   times_.forces += seconds_since(t0);
 }
 
@@ -194,22 +195,16 @@ void System::step() {
   const Box& box = model_.box;
   auto t0 = std::chrono::steady_clock::now();
 
-  // Exact split drag (optional): v <- v_l + (v - v_l) exp(-h/tau) around each half-kick.
+  // Exact split drag (optional) around each half-kick.
   const bool exact_drag = model_.exact_drag;
-  auto decay = [&](std::size_t i, double h) {
-    const double fluid_vz = model_.fluid.velocity_z();
-    const double f = std::exp(-h * physics::stokes_coefficient(model_.fluid.viscosity(), p.radius[i]) * p.inv_mass[i]);
-    p.vx[i] *= f;
-    p.vy[i] *= f;
-    p.vz[i] = fluid_vz + (p.vz[i] - fluid_vz) * f;
-  };
+  const double viscosity = model_.fluid.viscosity(), fluid_vz = model_.fluid.velocity_z();
 
   // Half-kick and drift; track the largest displacement since the last list build.
   const double trigger = 0.25 * model_.skin * model_.skin;                     // (skin/2)^2
   const std::uint8_t* ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();  // ghosts move with their owners
   auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
     if (ghost && ghost[i]) return;
-    if (exact_drag) decay(i, half);
+    if (exact_drag) drag_decay(p, i, half, viscosity, fluid_vz);
     const double a = half * p.inv_mass[i];
     p.vx[i] += a * p.fx[i];
     p.vy[i] += a * p.fy[i];
@@ -242,19 +237,11 @@ void System::step() {
     rebuild();
   else if (domain_)
     domain_->update_ghosts(st_.particles);
-  compute_forces(dt);
+  // The forces, then the closing half-kick of each particle as soon as its force is complete (the same pass).
+  const HalfKick kick{half};
+  compute_forces(dt, frozen_ ? nullptr : &kick);
 
   t0 = std::chrono::steady_clock::now();
-  const std::size_t local = p.size();  // a distributed rebuild changes the local particles
-  ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();
-  parallel::for_each(frozen_ ? 0 : local, [&](std::size_t i) {
-    if (ghost && ghost[i]) return;
-    const double a = half * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-    if (exact_drag) decay(i, half);
-  });
   update_motion_bounds();
   st_.time += dt;
   ++st_.steps;
@@ -263,27 +250,16 @@ void System::step() {
 }
 
 void System::update_motion_bounds() {
-  const Particles& p = st_.particles;
-  const std::uint8_t* ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();
-  const double fluid_vz = model_.fluid.velocity_z();
-  auto bounds = parallel::max_reduce<2>(p.size(), {0.0, 0.0}, [&](std::size_t i, std::array<double, 2>& acc) {
-    if (ghost && ghost[i]) return;
-    const double wz = p.vz[i] - fluid_vz;
-    const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + wz * wz;
-    const double f2 = p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i] + p.fz[i] * p.fz[i];
-    const double a2 = f2 * p.inv_mass[i] * p.inv_mass[i];
-    // std::max drops a NaN: a non-finite value enters the maxima as +inf, so that the run loop sees it every step.
-    acc[0] = std::max(acc[0], v2 == v2 ? v2 : kInf);
-    acc[1] = std::max(acc[1], a2 == a2 ? a2 : kInf);
-  });
+  double v2 = maxima_.v2, a2 = maxima_.a2;  // found by the force pass, after its half-kick
   if (domain_) {
-    double values[3] = {bounds[0], bounds[1], stiffness_max_};
+    double values[3] = {v2, a2, maxima_.stiffness};
     domain_->step_maxima(values, 3);
-    bounds = {values[0], values[1]};
+    v2 = values[0];
+    a2 = values[1];
     st_.step_ratio_min = values[2] > 0 ? 1.0 / values[2] : kInf;
   }
-  st_.step_vmax = std::sqrt(bounds[0]);
-  st_.step_amax = std::sqrt(bounds[1]);
+  st_.step_vmax = std::sqrt(v2);
+  st_.step_amax = std::sqrt(a2);
 }
 
 DtCriteria System::dt_criteria() const {
@@ -306,6 +282,7 @@ void System::refresh() {
 void System::attach(Domain& domain) {
   if (!loads_.empty()) throw RuntimeError("distributed run: external forces are a serial test hook");
   domain_ = &domain;
+  forces_.forget_plane_contacts();
   domain.attach(st_, model_.box, 2 * model_.max_radius + model_.skin);  // halo: the largest pair cutoff
   // The list over this process's share at the build positions, as kept: the run continues as the serial one would.
   distributed_list();
@@ -352,6 +329,7 @@ void System::restore(const State& s) {
   neighbor::link_mirrors(st_.pairs);
   st_.history = s.history;
   st_.walls = s.walls;
+  forces_.forget_plane_contacts();
   st_.copy_counters(s);
   if (model_.piston.present()) {
     st_.piston = s.piston;

@@ -89,9 +89,10 @@ class System {
   // Test and analysis hooks.
   void set_fixed_dt(double dt);
   Particles& mutable_particles() { return st_.particles; }  // callers must call refresh() after moving particles
-  void refresh();                                     // rebuild the list and recompute forces at the current state
-  void set_frozen(bool frozen) { frozen_ = frozen; }  // particles keep their positions (the piston still moves)
-  ExternalLoads& external_loads() { return loads_; }  // extra force per particle [N] (empty = none)
+  void refresh();                                       // rebuild the list and recompute forces at the current state
+  void set_simd_law(bool on) { model_.simd_law = on; }  // the scalar reference of the vectorized pair law
+  void set_frozen(bool frozen) { frozen_ = frozen; }    // particles keep their positions (the piston still moves)
+  ExternalLoads& external_loads() { return loads_; }    // extra force per particle [N] (empty = none)
 
   // Distributed runs: hands this System's particles over to `domain` (which keeps this process's share) and runs on
   // it from then on. Null domain(): serial.
@@ -100,12 +101,12 @@ class System {
   const std::vector<std::uint8_t>& ghosts() const { return st_.ghost; }
 
  private:
-  void compute_forces(double dt);
+  void compute_forces(double dt, const HalfKick* kick = nullptr);
   void rebuild(bool count = true);
   // Distributed runs: the list over this process's particles at their build positions, then the history by id.
   void distributed_list();
   void choose_dt();
-  void update_motion_bounds();            // largest |v - v_l| and |a| for the dt criteria
+  void update_motion_bounds();            // largest |v - v_l| and |a| for the dt criteria (over all processes)
   void update_cake();                     // h_L, phi_L and R_tot from the current particles
   void move_piston(double dt);            // the piston's step, then C and mu(C)
   walls::PistonLoad piston_load() const;  // F_part and k_p at the current positions
@@ -119,7 +120,7 @@ class System {
   ExternalLoads loads_;
   Domain* domain_ = nullptr;
   bool frozen_ = false;
-  double stiffness_max_ = 0;  // largest sum(k) / m of this process's particles at the last force evaluation
+  PassMaxima maxima_;  // of this process's particles at the last force evaluation
   PhaseTimes times_;
 };
 

@@ -41,6 +41,18 @@ void for_each(std::size_t n, Body&& body) {
   });
 }
 
+// Calls body(begin, end) for contiguous ranges that cover [0, n) once (for loops that keep per-range scratch).
+template <class Body>
+void for_each_range(std::size_t n, Body&& body) {
+  Team& team = Team::instance();
+  if (n < kSerialBelow || team.threads() <= 1) {
+    if (n > 0) body(std::size_t{0}, n);
+    return;
+  }
+  const Chunking cut(n, team.threads());
+  team.run(cut.chunks, [&](std::uint32_t c, int) { body(cut.begin(c), cut.end(c)); });
+}
+
 // Calls body(i, acc) for i in [0, n) and returns the elementwise maximum of the per-member acc arrays
 // (each starts at `init`). The maximum does not depend on the order, so neither does the result.
 template <std::size_t K, class Body>

@@ -114,11 +114,12 @@ TEST(Layering, HotPathsKeepTheirShape) {
   for (const Source& s : sources()) {
     std::string text = s.text;
     if (s.path == "integrate/force_pass.cpp") {
-      const auto begin = text.find("double ForcePass::compute("), end = text.find("void for_each_contact(");
+      const auto begin = text.find("PassMaxima ForcePass::compute("), end = text.find("void for_each_contact(");
       ASSERT_NE(begin, std::string::npos);
       ASSERT_NE(end, std::string::npos);
       text = text.substr(begin, end - begin);
     } else if (s.path != "physics/contact/contact_law.hpp" && s.path != "walls/planes.hpp" &&
+               s.path != "physics/contact/contact_batch.cpp" &&
                s.path != "physics/contact/material_tables.hpp") {
       continue;
     }

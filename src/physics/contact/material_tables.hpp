@@ -55,6 +55,11 @@ class MaterialTables {
                        wall_friction_[w], adhesion);
   }
 
+  // The parameters of every pair when there is one species of one size; null otherwise.
+  const PairParams* uniform_pair() const {
+    return ns_ == 1 && !species_radius_.empty() && species_radius_[0] > 0 ? &pair_table_[0] : nullptr;
+  }
+
   int species_count() const { return ns_; }
   double density(int species) const { return density_[species]; }
   // F_g = mass * weight_factor * g_vec: (rho_p - rho_f) / rho_p with buoyancy, 1 without.

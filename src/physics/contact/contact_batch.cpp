@@ -1,0 +1,198 @@
+// The batched contact law (contact_batch.hpp): one Highway implementation compiled for every target of this build
+// (foreach_target.h re-includes this file once per target) and chosen at run time. The vector code follows
+// contact_force (contact_law.hpp) operation by operation; every branch there is a select here, and this file is
+// compiled without fused multiply-add (CMakeLists.txt), so each lane is bitwise the scalar law.
+#include "physics/contact/contact_batch.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "physics/contact/contact_batch.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace sedem::physics {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+void NormalFromSeparation(ContactBatch& b, std::size_t count) {
+  const hn::CappedTag<double, 8> d;  // at most 8 lanes: ContactBatch::pad fills to 8
+  const std::size_t lanes = hn::Lanes(d);
+  const auto one = hn::Set(d, 1.0);
+  for (std::size_t o = 0; o < count; o += lanes) {
+    const auto dist = hn::Sqrt(hn::Load(d, b.d2 + o));
+    const auto inv = hn::Div(one, dist);
+    hn::Store(hn::Mul(hn::Load(d, b.dx + o), inv), d, b.nx + o);
+    hn::Store(hn::Mul(hn::Load(d, b.dy + o), inv), d, b.ny + o);
+    hn::Store(hn::Mul(hn::Load(d, b.dz + o), inv), d, b.nz + o);
+    hn::Store(hn::Sub(hn::Load(d, b.reach + o), dist), d, b.delta + o);
+  }
+}
+
+void ContactForces(ContactBatch& b, std::size_t count, const LawSettings& s, double dt) {
+  const hn::CappedTag<double, 8> d;  // at most 8 lanes: ContactBatch::pad fills to 8
+  using V = hn::Vec<decltype(d)>;
+  const std::size_t lanes = hn::Lanes(d);
+  const V zero = hn::Zero(d), one = hn::Set(d, 1.0), minus_one = hn::Set(d, -1.0), three_halves = hn::Set(d, 1.5);
+  const V v_dt = hn::Set(d, dt), switch_velocity = hn::Set(d, s.switch_velocity);
+  const V eps2 = hn::Set(d, s.regularization_velocity * s.regularization_velocity);
+  const PairParams* u = b.uniform;
+  // A parameter: the uniform one broadcast, or the lanes' own.
+  auto param = [&](const double* lane_values, double uniform_value, std::size_t o) {
+    return u ? hn::Set(d, uniform_value) : hn::Load(d, lane_values + o);
+  };
+  // a . b over three components, summed left to right as in the scalar law.
+  auto dot = [](V ax, V ay, V az, V bx, V by, V bz) {
+    return hn::Add(hn::Add(hn::Mul(ax, bx), hn::Mul(ay, by)), hn::Mul(az, bz));
+  };
+
+  for (std::size_t o = 0; o < count; o += lanes) {
+    const V k_hertz = param(b.k_hertz, u ? u->k_hertz : 0, o), k_shear = param(b.k_shear, u ? u->k_shear : 0, o);
+    const V c_shear = param(b.c_shear, u ? u->c_shear : 0, o);
+    const V restitution = param(b.restitution, u ? u->restitution : 0, o);
+    const V friction = param(b.friction, u ? u->friction : 0, o);
+    const V adhesion = param(b.adhesion_force, u ? u->adhesion_force : 0, o);
+    const V switch_kick = param(b.switch_kick, u ? u->switch_kick : 0, o);
+    const V nx = hn::Load(d, b.nx + o), ny = hn::Load(d, b.ny + o), nz = hn::Load(d, b.nz + o);
+    const V delta = hn::Load(d, b.delta + o);
+    const V vx = hn::Load(d, b.vx + o), vy = hn::Load(d, b.vy + o), vz = hn::Load(d, b.vz + o);
+
+    const V vn = dot(vx, vy, vz, nx, ny, nz);
+    const V sqrt_delta = hn::Sqrt(delta);
+    const V f_load = hn::Mul(hn::Mul(k_hertz, delta), sqrt_delta);
+    // band = std::max(v_h, kick): (v_h < kick) ? kick : v_h.
+    const V kick = hn::Mul(hn::Mul(switch_kick, f_load), v_dt);
+    const V band = hn::IfThenElse(hn::Lt(switch_velocity, kick), kick, switch_velocity);
+    // L -> U when separating faster than the band, U -> L when approaching faster.
+    const auto was_unloading = hn::Ne(hn::Load(d, b.unloading + o), zero);
+    const auto unloading =
+        hn::Or(hn::AndNot(was_unloading, hn::Gt(vn, band)), hn::And(was_unloading, hn::Not(hn::Lt(vn, hn::Neg(band)))));
+    hn::Store(hn::IfThenElseZero(unloading, one), d, b.unloading + o);
+    const V f_el = hn::Mul(hn::IfThenElse(unloading, restitution, one), f_load);
+    const V f_n = hn::Sub(f_el, adhesion);
+    V stiffness = hn::Mul(hn::Mul(three_halves, k_hertz), sqrt_delta);
+    V fx = hn::Mul(f_n, nx), fy = hn::Mul(f_n, ny), fz = hn::Mul(f_n, nz);
+    hn::Store(f_el, d, b.elastic + o);
+
+    const auto sliding_law = hn::Not(hn::Le(friction, zero));  // friction <= 0: the normal force only
+    if (!hn::AllFalse(d, sliding_law)) {
+      const V tx = hn::Sub(vx, hn::Mul(vn, nx)), ty = hn::Sub(vy, hn::Mul(vn, ny)), tz = hn::Sub(vz, hn::Mul(vn, nz));
+      const V f_max = hn::Mul(friction, f_el);
+      if (s.regularized_friction) {
+        const V scale = hn::Div(hn::Neg(f_max), hn::Sqrt(hn::Add(dot(tx, ty, tz, tx, ty, tz), eps2)));
+        fx = hn::IfThenElse(sliding_law, hn::Add(fx, hn::Mul(scale, tx)), fx);
+        fy = hn::IfThenElse(sliding_law, hn::Add(fy, hn::Mul(scale, ty)), fy);
+        fz = hn::IfThenElse(sliding_law, hn::Add(fz, hn::Mul(scale, tz)), fz);
+      } else {
+        const V xi_x0 = hn::Load(d, b.xi_x + o), xi_y0 = hn::Load(d, b.xi_y + o), xi_z0 = hn::Load(d, b.xi_z + o);
+        // Rotate the spring into the current tangent plane, keeping its length.
+        const V old_sq = dot(xi_x0, xi_y0, xi_z0, xi_x0, xi_y0, xi_z0);
+        const V xn = dot(xi_x0, xi_y0, xi_z0, nx, ny, nz);
+        const V px = hn::Sub(xi_x0, hn::Mul(xn, nx)), py = hn::Sub(xi_y0, hn::Mul(xn, ny)),
+                pz = hn::Sub(xi_z0, hn::Mul(xn, nz));
+        const V new_sq = dot(px, py, pz, px, py, pz);
+        const V scale = hn::IfThenElseZero(hn::Gt(new_sq, zero), hn::Sqrt(hn::Div(old_sq, new_sq)));
+        const auto had_spring = hn::Gt(old_sq, zero);
+        V xi_x = hn::IfThenElse(had_spring, hn::Mul(px, scale), xi_x0);
+        V xi_y = hn::IfThenElse(had_spring, hn::Mul(py, scale), xi_y0);
+        V xi_z = hn::IfThenElse(had_spring, hn::Mul(pz, scale), xi_z0);
+        // This step's slip, the spring-dashpot force, and the Coulomb cap.
+        xi_x = hn::Add(xi_x, hn::Mul(tx, v_dt));
+        xi_y = hn::Add(xi_y, hn::Mul(ty, v_dt));
+        xi_z = hn::Add(xi_z, hn::Mul(tz, v_dt));
+        const V k_t = hn::Mul(k_shear, sqrt_delta);
+        const V gamma_t = hn::Mul(c_shear, hn::Sqrt(sqrt_delta));
+        const V minus_kt = hn::Neg(k_t);
+        V ftx = hn::Sub(hn::Mul(minus_kt, xi_x), hn::Mul(gamma_t, tx));
+        V fty = hn::Sub(hn::Mul(minus_kt, xi_y), hn::Mul(gamma_t, ty));
+        V ftz = hn::Sub(hn::Mul(minus_kt, xi_z), hn::Mul(gamma_t, tz));
+        const V ft_sq = dot(ftx, fty, ftz, ftx, fty, ftz);
+        const auto capped = hn::Gt(ft_sq, hn::Mul(f_max, f_max));
+        if (!hn::AllFalse(d, capped)) {
+          const V cap = hn::IfThenElseZero(hn::Gt(ft_sq, zero), hn::Div(f_max, hn::Sqrt(ft_sq)));
+          ftx = hn::IfThenElse(capped, hn::Mul(ftx, cap), ftx);
+          fty = hn::IfThenElse(capped, hn::Mul(fty, cap), fty);
+          ftz = hn::IfThenElse(capped, hn::Mul(ftz, cap), ftz);
+          const V inv_kt = hn::Div(minus_one, k_t);
+          xi_x = hn::IfThenElse(capped, hn::Mul(ftx, inv_kt), xi_x);
+          xi_y = hn::IfThenElse(capped, hn::Mul(fty, inv_kt), xi_y);
+          xi_z = hn::IfThenElse(capped, hn::Mul(ftz, inv_kt), xi_z);
+        }
+        fx = hn::IfThenElse(sliding_law, hn::Add(fx, ftx), fx);
+        fy = hn::IfThenElse(sliding_law, hn::Add(fy, fty), fy);
+        fz = hn::IfThenElse(sliding_law, hn::Add(fz, ftz), fz);
+        stiffness = hn::IfThenElse(sliding_law, hn::Add(stiffness, k_t), stiffness);
+        hn::Store(hn::IfThenElse(sliding_law, xi_x, xi_x0), d, b.xi_x + o);
+        hn::Store(hn::IfThenElse(sliding_law, xi_y, xi_y0), d, b.xi_y + o);
+        hn::Store(hn::IfThenElse(sliding_law, xi_z, xi_z0), d, b.xi_z + o);
+      }
+    }
+    hn::Store(fx, d, b.fx + o);
+    hn::Store(fy, d, b.fy + o);
+    hn::Store(fz, d, b.fz + o);
+    hn::Store(stiffness, d, b.stiffness + o);
+  }
+}
+
+std::int64_t Target() { return HWY_TARGET; }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace sedem::physics
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sedem::physics {
+
+HWY_EXPORT(NormalFromSeparation);
+HWY_EXPORT(ContactForces);
+HWY_EXPORT(Target);
+
+std::size_t ContactBatch::pad(std::size_t count) {
+  if (count == 0) return 0;
+  const std::size_t full = (count + 7) / 8 * 8;  // 8 doubles: the widest vector of the x86 and ARM targets
+  for (std::size_t l = count; l < full && l < kLanes; ++l) {
+    const std::size_t f = count - 1;
+    for (double* a :
+         {dx,         dy,   dz,   d2,   reach,     nx,      ny,      nz,      delta,       vx,       vy,
+          vz,         xi_x, xi_y, xi_z, unloading, k_hertz, k_shear, c_shear, restitution, friction, adhesion_force,
+          switch_kick})
+      a[l] = a[f];
+  }
+  return full < kLanes ? full : kLanes;
+}
+
+void normal_from_separation(ContactBatch& batch, std::size_t count) {
+  HWY_DYNAMIC_DISPATCH(NormalFromSeparation)(batch, batch.pad(count));
+}
+
+void contact_forces(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt) {
+  HWY_DYNAMIC_DISPATCH(ContactForces)(batch, batch.pad(count), law, dt);
+}
+
+void normal_from_separation_scalar(ContactBatch& b, std::size_t count) {
+  for (std::size_t l = 0; l < count; ++l) {  // as evaluate_pair (integrate/force_pass.hpp)
+    const double dist = std::sqrt(b.d2[l]), inv = 1.0 / dist;
+    b.nx[l] = b.dx[l] * inv;
+    b.ny[l] = b.dy[l] * inv;
+    b.nz[l] = b.dz[l] * inv;
+    b.delta[l] = b.reach[l] - dist;
+  }
+}
+
+void contact_forces_scalar(ContactBatch& b, std::size_t count, const LawSettings& law, double dt) {
+  for (std::size_t l = 0; l < count; ++l) {
+    std::uint8_t unloading = b.unloading[l] != 0;
+    const ContactForce c = contact_force({b.nx[l], b.ny[l], b.nz[l], b.delta[l]}, {b.vx[l], b.vy[l], b.vz[l]}, dt,
+                                         b.params(l), law, {b.xi_x[l], b.xi_y[l], b.xi_z[l], unloading});
+    b.unloading[l] = unloading;
+    b.fx[l] = c.fx;
+    b.fy[l] = c.fy;
+    b.fz[l] = c.fz;
+    b.elastic[l] = c.elastic;
+    b.stiffness[l] = c.stiffness;
+  }
+}
+
+std::string simd_target() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(Target)()); }
+
+}  // namespace sedem::physics
+#endif  // HWY_ONCE
