@@ -8,7 +8,7 @@ Usage: mpi_bench.py SEDEM_BINARY [--repeats 3] [--ranks 1,2] [--out bench/mpi_re
 * Throughput is the engine's figure from summary.json: N x steps / wall seconds of the run loop (rank 0's clock;
   the gathers for the outputs and the final checkpoint are inside it, the start-up and the decomposition are not).
 * Repeats are interleaved (pass k runs every case once) so that a noisy spell hits all alike; min / median / max.
-* The wide bed's start file is the 2000-particle settled bed of ../shared/anchors/settled_2000.csv tiled 10 x 10
+* The wide bed's start file is the 2000-particle settled bed of bench/inputs/settled_2000.csv tiled 10 x 10
   (its particles keep r from the walls, so tiles touch without overlapping), written once into WORK/bench_inputs/.
 * Target (issue 7): 2 ranks >= 1.8x of 1 rank on the wide bed.
 """
@@ -22,7 +22,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENARIOS = os.path.join(HERE, "scenarios")
-BED = os.path.join(HERE, "..", "..", "shared", "anchors", "settled_2000.csv")
+BED = os.path.join(HERE, "inputs", "settled_2000.csv")
 CASES = [("settled_bed", "settled_bed.toml", 2000), ("wide_bed", "wide_bed.toml", 200000)]
 
 
