@@ -17,12 +17,12 @@
 namespace sedem {
 namespace {
 
-// The anchors' settled bed (../shared/anchors/settled_2000.csv) at E = 1e11, k_fr = 0.1, B = 0.9, fixed dt 2e-8 s.
+// The anchors' settled bed (bench/inputs/settled_2000.csv) at E = 1e11, k_fr = 0.1, B = 0.9, fixed dt 2e-8 s.
 System settled_bed() {
   Scenario s = validation::base_scenario();
   s.fixed_concentration = 0.1;
   s.skin = 2e-5;
-  const auto file = std::filesystem::path(SEDEM_SOURCE_DIR) / ".." / "shared" / "anchors" / "settled_2000.csv";
+  const auto file = std::filesystem::path(SEDEM_SOURCE_DIR) / "bench" / "inputs" / "settled_2000.csv";
   const io::ParticleCsv rows = io::read_particle_csv(file);
   Particles p;
   p.resize(rows.size());
@@ -58,7 +58,7 @@ void BM_ContactForce(benchmark::State& state) {
   std::uint8_t u = 0;
   double delta = 3e-11;
   for (auto _ : state) {
-    auto c = physics::contact_force(0.6, 0.0, 0.8, delta, 1e-6, -2e-6, 5e-7, 2e-8, p, s, {x, y, z, u});
+    auto c = physics::contact_force({0.6, 0.0, 0.8, delta}, {1e-6, -2e-6, 5e-7}, 2e-8, p, s, {x, y, z, u});
     benchmark::DoNotOptimize(c);
     delta += 1e-25;
   }
