@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Random non-overlapping monodisperse spheres as a sedem insertion CSV (x,y,z,radius).
 
-The same algorithm, constants and seed as the anchors' ../shared/anchors/make_config.py, which writes the LAMMPS/
-LIGGGHTS data file of their suspension benchmarks: d = 1e-4 m, base side 1e-3 * sqrt(N/2000) m, fill height 10 mm,
-clearance 1e-3 d, volume fraction ~0.105, so for one seed the positions are identical to the competition's
-(`--check DATAFILE` compares against a make_config.py output). Pure Python (stdlib), ~3 s for N = 2e5.
+The same algorithm, constants and seed as the team's anchor generator make_config.py (bench/README.md), which wrote
+the LAMMPS/LIGGGHTS data files of the first anchor measurements: d = 1e-4 m, base side 1e-3 * sqrt(N/2000) m, fill
+height 10 mm, clearance 1e-3 d, volume fraction ~0.105, so for one seed the positions are identical to theirs
+(`--check DATAFILE` compares against a make_config.py output). run_bench.py now hands this very CSV to LIGGGHTS and
+LAMMPS too (anchors/csv_to_data.py). Pure Python (stdlib), ~3 s for N = 2e5.
 
 usage: make_suspension.py N OUT.csv [--seed 12345] [--check make_config_output.data]
 """
