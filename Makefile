@@ -10,12 +10,18 @@ MPI ?= ON
 ifeq ($(MPI),ON)
 DEB_PACKAGES += libopenmpi-dev openmpi-bin
 endif
+# Only for `make bench`: the competition it runs beside sedem (bench/anchors/), the Debian packages of those of its
+# programs that are missing. ANCHORS=OFF runs sedem alone (run_bench.py --no-anchors) and installs none.
+ANCHORS ?= ON
+BENCH_TOOLS := liggghts:liggghts lmp:lammps mpirun:openmpi-bin /usr/bin/time:time
+BENCH_DEB_PACKAGES = $(foreach t,$(BENCH_TOOLS),$(if $(shell command -v $(firstword $(subst :, ,$(t))) 2>/dev/null),,\
+                       $(lastword $(subst :, ,$(t)))))
 # Only for `make fuzz`: clang with libFuzzer (compiler-rt) and libomp for OpenMP. Debian 12's default clang 14 cannot
 # compile src/ (lambdas capturing structured bindings need clang >= 16), so clang 16 from the Debian 12 archive.
 FUZZ_CLANG_VERSION ?= 16
 FUZZ_DEB_PACKAGES := clang-$(FUZZ_CLANG_VERSION) libclang-rt-$(FUZZ_CLANG_VERSION)-dev libomp-$(FUZZ_CLANG_VERSION)-dev
 
-.PHONY: all deps fuzz-deps build demo test test-slow test-asan fuzz bench reference clean
+.PHONY: all deps fuzz-deps bench-deps build demo test test-slow test-asan fuzz bench reference clean
 
 all: build
 
@@ -34,6 +40,11 @@ deps:
 
 fuzz-deps:
 	$(call apt_install,$(FUZZ_DEB_PACKAGES))
+
+bench-deps:
+ifeq ($(ANCHORS),ON)
+	$(call apt_install,$(BENCH_DEB_PACKAGES))
+endif
 
 build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_MPI=$(MPI) >/dev/null
@@ -92,16 +103,20 @@ fuzz: deps fuzz-deps $(FUZZ_BUILD)/CMakeCache.txt
 	$(FUZZ_ENV) $(FUZZ_BUILD)/fuzz_particle_csv -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) \
 	  -artifact_prefix=$(FUZZ_BUILD)/artifacts/fuzz_particle_csv- $(FUZZ_BUILD)/corpus/particle_csv tests/fuzz/corpus_csv
 
-# Benchmarks: Google Benchmark kernels (bench/micro/ -> bench/micro_results.json), then the whole-run scenarios of
-# bench/scenarios/ (3 repeats, 1 and 2 threads) -> bench/results.csv, then (MPI=ON) the settled and the wide bed on 1
-# and 2 ranks -> bench/mpi_results.csv.
+# Benchmarks (bench/README.md): Google Benchmark kernels (bench/micro/ -> bench/micro_results.json), then the
+# whole-run scenarios of bench/scenarios/ (3 repeats, 1 and 2 threads), with LIGGGHTS and LAMMPS on the same start
+# files right beside sedem in every pass (ANCHORS=ON) -> bench/results.csv and bench/results.md, then (MPI=ON) the
+# settled and the wide bed on 1 and 2 ranks -> bench/mpi_results.csv.
 BENCH_BUILD ?= build-bench
-bench: deps
+# More run_bench.py options, e.g. BENCH_ARGS=--quick (every case at 1/50 of its steps: a smoke test).
+BENCH_ARGS ?=
+BENCH_FLAGS = $(if $(filter ON,$(ANCHORS)),,--no-anchors) $(BENCH_ARGS)
+bench: deps bench-deps
 	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_BENCH=ON -DSEDEM_TESTS=OFF -DSEDEM_MPI=$(MPI)
 	cmake --build $(BENCH_BUILD) -j $(JOBS)
 	$(BENCH_BUILD)/bench/sedem_micro_bench --benchmark_min_time=0.5 --benchmark_out=bench/micro_results.json \
 	  --benchmark_out_format=json
-	$(PYTHON) bench/run_bench.py $(BENCH_BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv
+	$(PYTHON) bench/run_bench.py $(BENCH_BUILD)/sedem --repeats 3 --threads 1,2 --out bench/results.csv $(BENCH_FLAGS)
 	if [ "$(MPI)" = ON ]; then $(PYTHON) bench/mpi_bench.py $(BENCH_BUILD)/sedem --repeats 3 --out bench/mpi_results.csv; fi
 
 # Regenerate the scenario reference in README.md from the loader's schema.
