@@ -1,6 +1,6 @@
-// The two fused parallel loops of the force pass (pairs from their lower index; then each particle's gather of body
-// forces, pair forces in row order and planes), the piston's sums, and the contact visitors built on the same
-// evaluation.
+// The two parallel loops of the force pass (pairs from their lower index, batched for the vectorized law; then, per
+// block of particles, the plane contacts and each particle's sum of body, pair and plane forces, with its half-kick),
+// the piston's sums, and the contact visitors built on the same evaluation.
 #include "integrate/force_pass.hpp"
 
 #include <algorithm>
@@ -15,222 +15,267 @@ namespace sedem {
 
 PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads, Domain* domain, double dt,
                               const HalfKick* kick) {
-  Particles& p_ = st.particles;
-  neighbor::PairList& pairs_ = st.pairs;
+  using physics::ContactBatch;
+  Particles& p = st.particles;
+  const neighbor::PairList& pairs = st.pairs;
   physics::ContactHistory& hist = st.history;
-  const Box& box_ = m.box;
-  const std::size_t n = p_.size();
-  const bool has_external = !loads.empty();
+  const Box& box = m.box;
+  const std::size_t n = p.size();
   const bool piston = m.planes.has(kPiston);
   physics::LawSettings piston_law = m.law;
   piston_law.switch_velocity = std::max(m.law.switch_velocity, m.piston.band());
-  const double drag_mu = m.exact_drag ? 0.0 : m.fluid.viscosity();
   const double piston_position = st.piston.position, piston_velocity = st.piston.velocity;
-  // Each pair once, from its lower index; its mirror entry gets the same history (xi odd, state equal).
-  pair_fx_.resize(pairs_.entries());
-  pair_fy_.resize(pairs_.entries());
-  pair_fz_.resize(pairs_.entries());
-  pair_k_.resize(pairs_.entries());
+  const bool simd = m.simd_law;
+  pair_force_.resize(pairs.entries());
   if (plane_contact_.size() != n) plane_contact_.assign(n, 0xFF);  // unknown: every plane's history may be set
   if (piston && piston_force_.size() != n) {                       // a distributed rebuild changes the local particles
     piston_force_.assign(n, 0.0);
     piston_stiffness_.assign(n, 0.0);
   }
-  // Touching pairs are collected into batches and evaluated by the vectorized law (physics/contact/contact_batch.hpp),
-  // bitwise the scalar law of each pair; pairs apart are settled on the way.
+  auto evaluate = [&](ContactBatch& b, std::size_t count, bool pairs) {
+    if (pairs)
+      simd ? physics::pair_forces(b, count, m.law, dt) : physics::pair_forces_scalar(b, count, m.law, dt);
+    else
+      simd ? physics::contact_forces(b, count, m.law, dt) : physics::contact_forces_scalar(b, count, m.law, dt);
+  };
+  // Arrays through local pointers: through the members the compiler must reload them after every store.
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict radius = p.radius.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  const std::uint32_t* __restrict offsets = pairs.offsets.data();
+  const std::uint32_t* __restrict upper = pairs.upper.data();
+  const std::uint32_t* __restrict neighbors = pairs.neighbors.data();
+  const std::uint32_t* __restrict mirror = pairs.mirror.data();
+  PairForce* __restrict pair_force = pair_force_.data();
+  double* __restrict xi_x = hist.xi_x.data();
+  double* __restrict xi_y = hist.xi_y.data();
+  double* __restrict xi_z = hist.xi_z.data();
+  std::uint8_t* __restrict unloading = hist.unloading.data();
+
+  // 1. Each pair once, from its lower index, in batches for the vectorized law (bitwise the scalar law of each pair;
+  // pairs apart give zeros). The entry of the pair in the other row gets the negated force, so that every row sums
+  // its own entries in order: a - f and a + (-f) are the same IEEE operation. The mirror entry's history is the
+  // same (xi odd, state equal); a pair apart resets both (written only if set: most entries are not).
   const physics::PairParams* uniform = m.tables.uniform_pair();
-  const bool simd = m.simd_law;
   parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
-    physics::ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
+    ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
     b.uniform = uniform;
-    std::uint32_t entry[physics::ContactBatch::kLanes];
+    std::uint32_t entry[ContactBatch::kLanes];
+    bool was_set[ContactBatch::kLanes];
     std::size_t count = 0;
     auto flush = [&] {
-      if (simd) {
-        physics::normal_from_separation(b, count);
-        physics::contact_forces(b, count, m.law, dt);
-      } else {
-        physics::normal_from_separation_scalar(b, count);
-        physics::contact_forces_scalar(b, count, m.law, dt);
-      }
+      evaluate(b, count, true);
       for (std::size_t l = 0; l < count; ++l) {
-        const std::uint32_t k = entry[l], e = pairs_.mirror[k];
-        pair_fx_[k] = b.fx[l];
-        pair_fy_[k] = b.fy[l];
-        pair_fz_[k] = b.fz[l];
-        pair_k_[k] = b.stiffness[l];
-        hist.xi_x[k] = b.xi_x[l];
-        hist.xi_y[k] = b.xi_y[l];
-        hist.xi_z[k] = b.xi_z[l];
-        hist.unloading[k] = b.unloading[l] != 0;
-        hist.xi_x[e] = -b.xi_x[l];
-        hist.xi_y[e] = -b.xi_y[l];
-        hist.xi_z[e] = -b.xi_z[l];
-        hist.unloading[e] = hist.unloading[k];
+        const std::uint32_t k = entry[l], e = mirror[k];
+        pair_force[k] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+        pair_force[e] = {-b.fx[l], -b.fy[l], -b.fz[l], b.stiffness[l]};
+        if (b.d2[l] < b.reach[l] * b.reach[l]) {
+          xi_x[k] = b.xi_x[l];
+          xi_y[k] = b.xi_y[l];
+          xi_z[k] = b.xi_z[l];
+          unloading[k] = unloading[e] = b.unloading[l] != 0;
+          xi_x[e] = -b.xi_x[l];
+          xi_y[e] = -b.xi_y[l];
+          xi_z[e] = -b.xi_z[l];
+        } else if (was_set[l]) {
+          xi_x[k] = xi_y[k] = xi_z[k] = xi_x[e] = xi_y[e] = xi_z[e] = 0.0;
+          unloading[k] = unloading[e] = 0;
+        }
       }
       count = 0;
     };
     for (std::size_t i = begin; i < end; ++i) {
-      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-      const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
-      for (std::uint32_t k = pairs_.upper[i]; k < pairs_.offsets[i + 1]; ++k) {
-        const std::uint32_t j = pairs_.neighbors[k];
-        const PairGeometry g = pair_geometry(xi, yi, zi, ri, p_, j, box_);
-        if (!g.touching()) {  // apart: the contact's history is reset (written only if set: most entries are)
-          pair_fx_[k] = pair_fy_[k] = pair_fz_[k] = pair_k_[k] = 0.0;
-          if (hist.unloading[k] || hist.xi_x[k] != 0 || hist.xi_y[k] != 0 || hist.xi_z[k] != 0) {
-            const std::uint32_t e = pairs_.mirror[k];
-            hist.xi_x[k] = hist.xi_y[k] = hist.xi_z[k] = 0.0;
-            hist.xi_x[e] = hist.xi_y[e] = hist.xi_z[e] = 0.0;
-            hist.unloading[k] = hist.unloading[e] = 0;
-          }
-          continue;
-        }
-        b.dx[count] = g.dx;
-        b.dy[count] = g.dy;
-        b.dz[count] = g.dz;
-        b.d2[count] = g.d2;
-        b.reach[count] = g.touch;
-        b.vx[count] = vxi - p_.vx[j];
-        b.vy[count] = vyi - p_.vy[j];
-        b.vz[count] = vzi - p_.vz[j];
-        b.xi_x[count] = hist.xi_x[k];
-        b.xi_y[count] = hist.xi_y[k];
-        b.xi_z[count] = hist.xi_z[k];
-        b.unloading[count] = hist.unloading[k];
-        if (!uniform) b.set_params(count, m.tables.pair(p_, i, j));
+      const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
+      const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+      for (std::uint32_t k = upper[i]; k < offsets[i + 1]; ++k) {
+        const std::uint32_t j = neighbors[k];
+        const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
+        b.dx[count] = dx;
+        b.dy[count] = dy;
+        b.dz[count] = dz;
+        b.d2[count] = dx * dx + dy * dy + dz * dz;
+        b.reach[count] = ri + radius[j];
+        b.vx[count] = vxi - vx[j];
+        b.vy[count] = vyi - vy[j];
+        b.vz[count] = vzi - vz[j];
+        const double sx = xi_x[k], sy = xi_y[k], sz = xi_z[k];
+        const std::uint8_t state = unloading[k];
+        b.xi_x[count] = sx;
+        b.xi_y[count] = sy;
+        b.xi_z[count] = sz;
+        b.unloading[count] = state;
+        was_set[count] = (state != 0) | (sx != 0) | (sy != 0) | (sz != 0);
+        if (!uniform) b.set_params(count, m.tables.pair(p, i, j));
         entry[count] = k;
-        if (++count == physics::ContactBatch::kLanes) flush();
+        if (++count == ContactBatch::kLanes) flush();
       }
     }
     if (count > 0) flush();
   });
 
-  // Largest sum(k_n + k_t) / m_i over particles, for the stiffness criterion. Arrays are read through local
-  // pointers: through the members the compiler must reload them after every store (possible aliasing).
-  const double* __restrict radius = p_.radius.data();
-  const double* __restrict mass = p_.mass.data();
-  const double* __restrict inv_mass = p_.inv_mass.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  const std::int32_t* __restrict species = p_.species.data();
+  // 2. Per block of particles: the plane contacts (batched for the vectorized law, the piston's by the scalar law
+  // with its own dead band), then each particle's sum in a fixed order: body forces, its row's pair forces in row
+  // order (the negated force of the other side is bitwise what its own evaluation would give: the law is odd), its
+  // planes in plane order. Then the half-kick and the maxima for the time-step criteria.
+  const double* __restrict mass = p.mass.data();
+  const double* __restrict inv_mass = p.inv_mass.data();
+  const std::int32_t* __restrict species = p.species.data();
   const double* __restrict weight_factor = m.tables.weight_factors().data();
-  const std::uint32_t* __restrict offsets = pairs_.offsets.data();
-  const std::uint32_t* __restrict upper = pairs_.upper.data();
-  const std::uint32_t* __restrict mirror = pairs_.mirror.data();
-  const double* __restrict pfx = pair_fx_.data();
-  const double* __restrict pfy = pair_fy_.data();
-  const double* __restrict pfz = pair_fz_.data();
-  const double* __restrict pk = pair_k_.data();
-  double* __restrict out_fx = p_.fx.data();
-  double* __restrict out_fy = p_.fy.data();
-  double* __restrict out_fz = p_.fz.data();
+  double* __restrict out_fx = p.fx.data();
+  double* __restrict out_fy = p.fy.data();
+  double* __restrict out_fz = p.fz.data();
   const std::array<int, kWallCount>& planes = m.planes.active;
   const int plane_count = m.planes.active_count;
+  const bool has_external = !loads.empty();
   const double gx = m.gx, gy = m.gy, gz = m.gz, fluid_vz = m.fluid.velocity_z();
+  const double drag_mu = m.exact_drag ? 0.0 : m.fluid.viscosity();
   const std::uint8_t* __restrict ghost = st.ghost.empty() ? nullptr : st.ghost.data();
   std::uint8_t* __restrict plane_contact = plane_contact_.data();
-  auto& walls_ = st.walls;
+  auto& walls = st.walls;
   const double half = kick ? kick->half : 0.0;
   const double viscosity = m.fluid.viscosity();
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  const auto maxima = parallel::max_reduce<3>(n, {0.0, 0.0, 0.0}, [&](std::size_t i, std::array<double, 3>& acc) {
-    if (ghost && ghost[i]) {  // its owner computes its force (the ghost's own row lacks the pairs beyond the halo)
-      if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
-      return;
-    }
-    const double ri = radius[i];
-    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-    const double weight = mass[i] * weight_factor[species[i]];
-    const double drag = physics::stokes_coefficient(drag_mu, ri);
-    double fx = weight * gx - drag * vxi;
-    double fy = weight * gy - drag * vyi;
-    double fz = weight * gz - drag * (vzi - fluid_vz);
-    if (has_external) {
-      fx += loads.fx[i];
-      fy += loads.fy[i];
-      fz += loads.fz[i];
-    }
-    double stiffness = 0;
+  constexpr std::size_t kBlock = 32;
+  const auto maxima = parallel::max_reduce_range<3>(
+      n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc) {
+        ContactBatch b;
+        std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
+        PairForce plane_force[kWallCount][kBlock];
+        std::uint8_t touching[kBlock];
+        for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
+          const std::size_t b1 = std::min(end, b0 + kBlock);
+          std::size_t count = 0;
+          auto flush = [&] {
+            evaluate(b, count, false);
+            for (std::size_t l = 0; l < count; ++l) {
+              const std::size_t s = lane_at[l] >> 3, i = b0 + s;
+              const int w = static_cast<int>(lane_at[l] & 7);
+              plane_force[w][s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+              physics::ContactHistory& h = walls[w];
+              h.unloading[i] = b.unloading[l] != 0;
+              if (!h.xi_x.empty()) {
+                h.xi_x[i] = b.xi_x[l];
+                h.xi_y[i] = b.xi_y[l];
+                h.xi_z[i] = b.xi_z[l];
+              }
+            }
+            count = 0;
+          };
+          for (std::size_t i = b0; i < b1; ++i) {
+            touching[i - b0] = 0;
+            if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
+          }
+          for (int q = 0; q < plane_count; ++q) {
+            const int w = planes[q];
+            const unsigned bit = 1u << w;
+            physics::ContactHistory& h = walls[w];
+            const bool spring = !h.xi_x.empty();
+            for (std::size_t i = b0; i < b1; ++i) {
+              if (ghost && ghost[i]) continue;  // its owner computes its force
+              double dist, nx, ny, nz;
+              walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_position, dist, nx, ny, nz);
+              const double ri = radius[i];
+              if (dist >= ri) {  // apart: reset the history (written only if set)
+                if (!(plane_contact[i] & bit)) continue;
+                if (h.unloading[i]) h.unloading[i] = 0;
+                if (spring && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0))
+                  h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+                continue;
+              }
+              touching[i - b0] |= bit;
+              if (w == kPiston) {  // the piston face moves; its dead band covers its reply to a switch
+                double none_x = 0, none_y = 0, none_z = 0;
+                const auto c = physics::contact_force({nx, ny, nz, ri - dist}, {vx[i], vy[i], vz[i] - piston_velocity},
+                                                      dt, m.tables.wall(p, i, kPiston), piston_law,
+                                                      {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
+                                                       spring ? h.xi_z[i] : none_z, h.unloading[i]});
+                plane_force[w][i - b0] = {c.fx, c.fy, c.fz, c.stiffness};
+                piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
+                piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
+                continue;
+              }
+              b.nx[count] = nx;
+              b.ny[count] = ny;
+              b.nz[count] = nz;
+              b.delta[count] = ri - dist;
+              b.vx[count] = vx[i];
+              b.vy[count] = vy[i];
+              b.vz[count] = vz[i];
+              b.xi_x[count] = spring ? h.xi_x[i] : 0.0;
+              b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
+              b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
+              b.unloading[count] = h.unloading[i];
+              b.set_params(count, m.tables.wall(p, i, static_cast<Wall>(w)));
+              lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
+              if (++count == ContactBatch::kLanes) flush();
+            }
+          }
+          if (count > 0) flush();
 
-    // Pair forces, gathered in row order: the lower index evaluated each pair, the other side takes its negative
-    // (bitwise what its own evaluation would give: the law is odd). Entries of pairs apart hold zeros.
-    const std::uint32_t split = upper[i], end = offsets[i + 1];
-    for (std::uint32_t k = offsets[i]; k < split; ++k) {
-      const std::uint32_t e = mirror[k];
-      fx -= pfx[e];
-      fy -= pfy[e];
-      fz -= pfz[e];
-      stiffness += pk[e];
-    }
-    for (std::uint32_t k = split; k < end; ++k) {
-      fx += pfx[k];
-      fy += pfy[k];
-      fz += pfz[k];
-      stiffness += pk[k];
-    }
-
-    if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
-    const unsigned may_be_set = plane_contact[i];
-    unsigned touching = 0;
-    for (int q = 0; q < plane_count; ++q) {
-      const int w = planes[q];
-      double dist, nx, ny, nz;
-      walls::plane_geometry(p_, i, static_cast<Wall>(w), box_, piston_position, dist, nx, ny, nz);
-      physics::ContactHistory& h = walls_[w];
-      if (dist >= ri) {  // apart: reset the history (written only if set)
-        if (!(may_be_set & (1u << w))) continue;
-        if (h.unloading[i]) h.unloading[i] = 0;
-        if (!h.xi_x.empty() && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0))
-          h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
-        continue;
-      }
-      touching |= 1u << w;
-      double none_x = 0, none_y = 0, none_z = 0;
-      const bool spring = !h.xi_x.empty();
-      const bool at_piston = w == kPiston;  // the piston face moves; its dead band covers its reply to a switch
-      const auto c = physics::contact_force(
-          {nx, ny, nz, ri - dist}, {vxi, vyi, vzi - (at_piston ? piston_velocity : 0.0)}, dt,
-          m.tables.wall(p_, i, static_cast<Wall>(w)), at_piston ? piston_law : m.law,
-          {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y, spring ? h.xi_z[i] : none_z, h.unloading[i]});
-      fx += c.fx;
-      fy += c.fy;
-      fz += c.fz;
-      stiffness += c.stiffness;
-      if (w == kPiston) {
-        piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
-        piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
-      }
-    }
-
-    plane_contact[i] = static_cast<std::uint8_t>(touching);
-
-    out_fx[i] = fx;
-    out_fy[i] = fy;
-    out_fz[i] = fz;
-    const double im = inv_mass[i];
-    acc[0] = std::max(acc[0], stiffness * im);
-    if (kick) {  // the step's closing half-kick: this particle's force is complete
-      const double a = half * im;
-      vx[i] += a * fx;
-      vy[i] += a * fy;
-      vz[i] += a * fz;
-      if (m.exact_drag) drag_decay(p_, i, half, viscosity, fluid_vz);
-    }
-    // Motion bounds for the dt criteria; std::max drops a NaN, so a non-finite value enters as +inf.
-    const double wz = vz[i] - fluid_vz;
-    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
-    const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
-    acc[1] = std::max(acc[1], v2 == v2 ? v2 : kInf);
-    acc[2] = std::max(acc[2], a2 == a2 ? a2 : kInf);
-  });
+          for (std::size_t i = b0; i < b1; ++i) {
+            if (ghost && ghost[i]) continue;  // the ghost's own row lacks the pairs beyond the halo
+            const double ri = radius[i];
+            const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+            const double weight = mass[i] * weight_factor[species[i]];
+            const double drag = physics::stokes_coefficient(drag_mu, ri);
+            double fx = weight * gx - drag * vxi;
+            double fy = weight * gy - drag * vyi;
+            double fz = weight * gz - drag * (vzi - fluid_vz);
+            if (has_external) {
+              fx += loads.fx[i];
+              fy += loads.fy[i];
+              fz += loads.fz[i];
+            }
+            double stiffness = 0;
+            for (std::uint32_t k = offsets[i], row_end = offsets[i + 1]; k < row_end; ++k) {
+              const PairForce& f = pair_force[k];
+              fx += f.fx;
+              fy += f.fy;
+              fz += f.fz;
+              stiffness += f.k;
+            }
+            const unsigned touched = touching[i - b0];
+            plane_contact[i] = static_cast<std::uint8_t>(touched);
+            for (int q = 0; q < plane_count && touched; ++q) {
+              const int w = planes[q];
+              if (!(touched & (1u << w))) continue;
+              const PairForce& f = plane_force[w][i - b0];
+              fx += f.fx;
+              fy += f.fy;
+              fz += f.fz;
+              stiffness += f.k;
+            }
+            out_fx[i] = fx;
+            out_fy[i] = fy;
+            out_fz[i] = fz;
+            const double im = inv_mass[i];
+            acc[0] = std::max(acc[0], stiffness * im);
+            if (kick) {  // the step's closing half-kick: this particle's force is complete
+              const double a = half * im;
+              vx[i] += a * fx;
+              vy[i] += a * fy;
+              vz[i] += a * fz;
+              if (m.exact_drag) drag_decay(p, i, half, viscosity, fluid_vz);
+            }
+            // Motion bounds for the dt criteria; std::max drops a NaN, so a non-finite value enters as +inf.
+            const double wz = vz[i] - fluid_vz;
+            const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
+            const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
+            acc[1] = std::max(acc[1], v2 == v2 ? v2 : kInf);
+            acc[2] = std::max(acc[2], a2 == a2 ? a2 : kInf);
+          }
+        }
+      });
   walls::PistonState& ps = st.piston;
   if (piston && domain) {  // the same sums over all processes, in global-id order
     std::vector<Domain::Contribution> parts;
     for (std::size_t i = 0; i < n; ++i)
       if (piston_force_[i] != 0 || piston_stiffness_[i] != 0)
-        parts.push_back({p_.id[i], {piston_force_[i], piston_stiffness_[i], piston_stiffness_[i] > 0 ? 1.0 : 0.0}});
+        parts.push_back({p.id[i], {piston_force_[i], piston_stiffness_[i], piston_stiffness_[i] > 0 ? 1.0 : 0.0}});
     const auto sums = domain->sum_by_id(parts);
     ps.particle_force = sums[0];
     ps.stiffness = sums[1];

@@ -84,8 +84,11 @@ class ForcePass {
   void forget_plane_contacts() { plane_contact_.clear(); }
 
  private:
-  std::vector<double> pair_fx_, pair_fy_, pair_fz_, pair_k_;  // per entry of a lower-index row: force on i, k_n + k_t
-  std::vector<double> piston_force_, piston_stiffness_;       // per particle, summed in index order (deterministic)
+  struct PairForce {
+    double fx, fy, fz, k;  // force on i [N], k_n + k_t [N/m]
+  };
+  std::vector<PairForce> pair_force_;                    // per entry of a lower-index row (one line per gather)
+  std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
   // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
   // from a plane whose bit is clear has nothing to reset there, and its history is not read.
   std::vector<std::uint8_t> plane_contact_;

@@ -53,13 +53,13 @@ void for_each_range(std::size_t n, Body&& body) {
   team.run(cut.chunks, [&](std::uint32_t c, int) { body(cut.begin(c), cut.end(c)); });
 }
 
-// Calls body(i, acc) for i in [0, n) and returns the elementwise maximum of the per-member acc arrays
-// (each starts at `init`). The maximum does not depend on the order, so neither does the result.
+// Calls body(begin, end, acc) for contiguous ranges that cover [0, n) once and returns the elementwise maximum of the
+// per-member acc arrays (each starts at `init`). The maximum does not depend on the order, so neither does the result.
 template <std::size_t K, class Body>
-std::array<double, K> max_reduce(std::size_t n, std::array<double, K> init, Body&& body) {
+std::array<double, K> max_reduce_range(std::size_t n, std::array<double, K> init, Body&& body) {
   Team& team = Team::instance();
   if (n < kSerialBelow || team.threads() <= 1) {
-    for (std::size_t i = 0; i < n; ++i) body(i, init);
+    if (n > 0) body(std::size_t{0}, n, init);
     return init;
   }
   struct alignas(64) Slot {
@@ -71,14 +71,21 @@ std::array<double, K> max_reduce(std::size_t n, std::array<double, K> init, Body
   const Chunking cut(n, members);
   team.run(cut.chunks, [&](std::uint32_t c, int m) {
     std::array<double, K> acc = slots[m].acc;
-    const std::size_t end = cut.end(c);
-    for (std::size_t i = cut.begin(c); i < end; ++i) body(i, acc);
+    body(cut.begin(c), cut.end(c), acc);
     slots[m].acc = acc;
   });
   std::array<double, K> result = init;
   for (int m = 0; m < members; ++m)
     for (std::size_t k = 0; k < K; ++k) result[k] = std::max(result[k], slots[m].acc[k]);
   return result;
+}
+
+// Calls body(i, acc) for i in [0, n); the maximum as max_reduce_range.
+template <std::size_t K, class Body>
+std::array<double, K> max_reduce(std::size_t n, std::array<double, K> init, Body&& body) {
+  return max_reduce_range<K>(n, init, [&](std::size_t begin, std::size_t end, std::array<double, K>& acc) {
+    for (std::size_t i = begin; i < end; ++i) body(i, acc);
+  });
 }
 
 }  // namespace sedem::parallel

@@ -31,7 +31,7 @@ void fill_random(ContactBatch& b, std::size_t count, Rng& rng, const physics::Pa
     b.dy[l] = y * s;
     b.dz[l] = z * s;
     b.d2[l] = b.dx[l] * b.dx[l] + b.dy[l] * b.dy[l] + b.dz[l] * b.dz[l];
-    b.reach[l] = 1e-4;
+    b.reach[l] = rng.uniform(0, 1) < 0.2 ? 0.9e-4 * rng.uniform(0.5, 1.0) : 1e-4;  // a fifth of the pairs apart
     const double speed = std::pow(10.0, rng.uniform(-7, -1));  // around and far beyond the dead bands
     b.vx[l] = speed * rng.normal();
     b.vy[l] = speed * rng.normal();
@@ -75,7 +75,7 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
   const physics::PairParams shared{3e8, 4e8, 0.05, 0.9, 0.3, 1e-6, 1e9};
   const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
   ASSERT_FALSE(targets.empty());
-  int switched = 0, capped = 0, rotated = 0;
+  int switched = 0, capped = 0, rotated = 0, apart = 0;
   for (std::int64_t target : targets) {
     hwy::SetSupportedTargetsForTest(target);
     Rng rng(7);
@@ -88,14 +88,38 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
       static ContactBatch vec, ref;
       fill_random(vec, count, rng, trial % 4 == 1 ? &shared : nullptr);
       std::memcpy(static_cast<void*>(&ref), &vec, sizeof(ContactBatch));
-      physics::normal_from_separation(vec, count);
-      physics::contact_forces(vec, count, law, dt);
-      physics::normal_from_separation_scalar(ref, count);
       const ContactBatch before = ref;
-      physics::contact_forces_scalar(ref, count, law, dt);
+      physics::pair_forces(vec, count, law, dt);
+      physics::pair_forces_scalar(ref, count, law, dt);
       expect_same(vec, ref, count, hwy::TargetName(target));
       if (HasFatalFailure()) break;
+      // The same contacts with their geometry given (as planes are), the touching ones only.
+      static ContactBatch given_vec, given_ref;
+      std::size_t touching = 0;
+      for (std::size_t l = 0; l < count; ++l) {
+        if (!(before.d2[l] < before.reach[l] * before.reach[l])) continue;
+        given_ref.nx[touching] = ref.nx[l];
+        given_ref.ny[touching] = ref.ny[l];
+        given_ref.nz[touching] = ref.nz[l];
+        given_ref.delta[touching] = ref.delta[l];
+        given_ref.vx[touching] = before.vx[l];
+        given_ref.vy[touching] = before.vy[l];
+        given_ref.vz[touching] = before.vz[l];
+        given_ref.xi_x[touching] = before.xi_x[l];
+        given_ref.xi_y[touching] = before.xi_y[l];
+        given_ref.xi_z[touching] = before.xi_z[l];
+        given_ref.unloading[touching] = before.unloading[l];
+        given_ref.set_params(touching, before.params(l));
+        ++touching;
+      }
+      given_ref.uniform = nullptr;
+      std::memcpy(static_cast<void*>(&given_vec), &given_ref, sizeof(ContactBatch));
+      physics::contact_forces(given_vec, touching, law, dt);
+      physics::contact_forces_scalar(given_ref, touching, law, dt);
+      expect_same(given_vec, given_ref, touching, hwy::TargetName(target));
+      if (HasFatalFailure()) break;
       for (std::size_t l = 0; l < count; ++l) {  // the regimes the trials went through
+        apart += !(before.d2[l] < before.reach[l] * before.reach[l]);
         switched += before.unloading[l] != ref.unloading[l];
         const double xi0 = std::sqrt(before.xi_x[l] * before.xi_x[l] + before.xi_y[l] * before.xi_y[l] +
                                      before.xi_z[l] * before.xi_z[l]);
@@ -109,6 +133,7 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
     }
   }
   hwy::SetSupportedTargetsForTest(0);
+  EXPECT_GT(apart, 100);
   EXPECT_GT(switched, 100);
   EXPECT_GT(capped, 100);
   EXPECT_GT(rotated, 100);

@@ -14,8 +14,8 @@ namespace sedem::physics {
 
 struct ContactBatch {
   static constexpr std::size_t kLanes = 64;  // contacts per batch; a multiple of every vector length
-  // Inputs of a pair (set_separation): the separation d = x_i - x_j [m], |d|^2 [m^2] and the reach r_i + r_j [m];
-  // normal_from_separation turns them into the geometry below. A plane contact sets the geometry directly.
+  // Inputs of a pair: the separation d = x_i - x_j [m], |d|^2 [m^2] and the reach r_i + r_j [m]; pair_forces turns
+  // them into the geometry below. A plane contact sets the geometry directly.
   alignas(64) double dx[kLanes], dy[kLanes], dz[kLanes], d2[kLanes], reach[kLanes];
   // Geometry: unit normal from j (or the plane) to i and the overlap delta > 0 [m].
   alignas(64) double nx[kLanes], ny[kLanes], nz[kLanes], delta[kLanes];
@@ -46,12 +46,14 @@ struct ContactBatch {
   std::size_t pad(std::size_t count);
 };
 
-// Lanes [0, count) (count <= kLanes): normal and overlap from the separation, as evaluate_pair does for one pair.
-void normal_from_separation(ContactBatch& batch, std::size_t count);
-// Lanes [0, count): the law, advancing the history over dt (contact_force for each lane).
+// Lanes [0, count) (count <= kLanes) of pairs, from their separations: the normal and overlap (written to the
+// geometry arrays), then the law advancing the history over dt where d2 < reach^2; lanes apart give zero force and a
+// reset history (what the force pass stores for a pair apart).
+void pair_forces(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt);
+// Lanes [0, count) of touching contacts with their geometry set (planes): the law (contact_force for each lane).
 void contact_forces(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt);
-// The same, one lane at a time through the scalar law: the reference of the vectorized one.
-void normal_from_separation_scalar(ContactBatch& batch, std::size_t count);
+// The same, one lane at a time through the scalar law: the references of the vectorized ones.
+void pair_forces_scalar(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt);
 void contact_forces_scalar(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt);
 
 // The SIMD target the dispatch chose on this machine (e.g. "AVX3"), for the run's summary.
