@@ -39,22 +39,22 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       simd ? physics::contact_forces(b, count, m.law, dt) : physics::contact_forces_scalar(b, count, m.law, dt);
   };
   // Arrays through local pointers: through the members the compiler must reload them after every store.
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict radius = p.radius.data();
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  const std::uint32_t* __restrict offsets = pairs.offsets.data();
-  const std::uint32_t* __restrict upper = pairs.upper.data();
-  const std::uint32_t* __restrict neighbors = pairs.neighbors.data();
-  const std::uint32_t* __restrict mirror = pairs.mirror.data();
-  PairForce* __restrict pair_force = pair_force_.data();
-  double* __restrict xi_x = hist.xi_x.data();
-  double* __restrict xi_y = hist.xi_y.data();
-  double* __restrict xi_z = hist.xi_z.data();
-  std::uint8_t* __restrict unloading = hist.unloading.data();
+  const double* const x_all = p.x.data();
+  const double* const y_all = p.y.data();
+  const double* const z_all = p.z.data();
+  const double* const radius_all = p.radius.data();
+  double* const vx_all = p.vx.data();
+  double* const vy_all = p.vy.data();
+  double* const vz_all = p.vz.data();
+  const std::uint32_t* const offsets_all = pairs.offsets.data();
+  const std::uint32_t* const upper_all = pairs.upper.data();
+  const std::uint32_t* const neighbors_all = pairs.neighbors.data();
+  const std::uint32_t* const mirror_all = pairs.mirror.data();
+  PairForce* const pair_force_all = pair_force_.data();
+  double* const xi_x_all = hist.xi_x.data();
+  double* const xi_y_all = hist.xi_y.data();
+  double* const xi_z_all = hist.xi_z.data();
+  std::uint8_t* const unloading_all = hist.unloading.data();
 
   // 1. Each pair once, from its lower index, in batches for the vectorized law (bitwise the scalar law of each pair;
   // pairs apart give zeros). The entry of the pair in the other row gets the negated force, so that every row sums
@@ -62,6 +62,22 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // same (xi odd, state equal); a pair apart resets both (written only if set: most entries are not).
   const physics::PairParams* uniform = m.tables.uniform_pair();
   parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
+    const double* __restrict x = x_all;
+    const double* __restrict y = y_all;
+    const double* __restrict z = z_all;
+    const double* __restrict radius = radius_all;
+    double* __restrict vx = vx_all;
+    double* __restrict vy = vy_all;
+    double* __restrict vz = vz_all;
+    const std::uint32_t* __restrict offsets = offsets_all;
+    const std::uint32_t* __restrict upper = upper_all;
+    const std::uint32_t* __restrict neighbors = neighbors_all;
+    const std::uint32_t* __restrict mirror = mirror_all;
+    PairForce* __restrict pair_force = pair_force_all;
+    double* __restrict xi_x = xi_x_all;
+    double* __restrict xi_y = xi_y_all;
+    double* __restrict xi_z = xi_z_all;
+    std::uint8_t* __restrict unloading = unloading_all;
     ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
     b.uniform = uniform;
     std::uint32_t entry[ContactBatch::kLanes];
@@ -121,31 +137,54 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // with its own dead band), then each particle's sum in a fixed order: body forces, its row's pair forces in row
   // order (the negated force of the other side is bitwise what its own evaluation would give: the law is odd), its
   // planes in plane order. Then the half-kick and the maxima for the time-step criteria.
-  const double* __restrict mass = p.mass.data();
-  const double* __restrict inv_mass = p.inv_mass.data();
-  const std::int32_t* __restrict species = p.species.data();
-  const double* __restrict weight_factor = m.tables.weight_factors().data();
-  double* __restrict out_fx = p.fx.data();
-  double* __restrict out_fy = p.fy.data();
-  double* __restrict out_fz = p.fz.data();
+  const double* const mass_all = p.mass.data();
+  const double* const inv_mass_all = p.inv_mass.data();
+  const std::int32_t* const species_all = p.species.data();
+  const double* const weight_factor_all = m.tables.weight_factors().data();
+  double* const out_fx_all = p.fx.data();
+  double* const out_fy_all = p.fy.data();
+  double* const out_fz_all = p.fz.data();
   const std::array<int, kWallCount>& planes = m.planes.active;
   const int plane_count = m.planes.active_count;
   const bool has_external = !loads.empty();
   const double gx = m.gx, gy = m.gy, gz = m.gz, fluid_vz = m.fluid.velocity_z();
   const double drag_mu = m.exact_drag ? 0.0 : m.fluid.viscosity();
-  const std::uint8_t* __restrict ghost = st.ghost.empty() ? nullptr : st.ghost.data();
-  std::uint8_t* __restrict plane_contact = plane_contact_.data();
+  const std::uint8_t* const ghost_all = st.ghost.empty() ? nullptr : st.ghost.data();
+  std::uint8_t* const plane_contact_all = plane_contact_.data();
   auto& walls = st.walls;
   const double half = kick ? kick->half : 0.0;
   const double viscosity = m.fluid.viscosity();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::size_t kBlock = 32;
+  bool on[kWallCount] = {};
+  for (int q = 0; q < plane_count; ++q) on[planes[q]] = true;
+  const double width = box.width;
   const auto maxima = parallel::max_reduce_range<3>(
-      n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc) {
+      n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
+        const double* __restrict x = x_all;
+        const double* __restrict y = y_all;
+        const double* __restrict z = z_all;
+        const double* __restrict radius = radius_all;
+        double* __restrict vx = vx_all;
+        double* __restrict vy = vy_all;
+        double* __restrict vz = vz_all;
+        const std::uint32_t* __restrict offsets = offsets_all;
+        PairForce* __restrict pair_force = pair_force_all;
+        const double* __restrict mass = mass_all;
+        const double* __restrict inv_mass = inv_mass_all;
+        const std::int32_t* __restrict species = species_all;
+        const double* __restrict weight_factor = weight_factor_all;
+        double* __restrict out_fx = out_fx_all;
+        double* __restrict out_fy = out_fy_all;
+        double* __restrict out_fz = out_fz_all;
+        const std::uint8_t* __restrict ghost = ghost_all;
+        std::uint8_t* __restrict plane_contact = plane_contact_all;
+        double acc[3] = {acc_out[0], acc_out[1], acc_out[2]};  // in registers: acc_out may alias the arrays
         ContactBatch b;
         std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
         PairForce plane_force[kWallCount][kBlock];
         std::uint8_t touching[kBlock];
+        bool near[kBlock];
         for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
           const std::size_t b1 = std::min(end, b0 + kBlock);
           std::size_t count = 0;
@@ -165,17 +204,24 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             }
             count = 0;
           };
+          // Which particles of the block may touch a plane, or have a plane history to reset: the distances as
+          // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none).
           for (std::size_t i = b0; i < b1; ++i) {
+            const double ri = radius[i];
+            near[i - b0] = (plane_contact[i] != 0) | (on[kBottom] & (z[i] < ri)) | (on[kXLow] & (x[i] < ri)) |
+                           (on[kXHigh] & (width - x[i] < ri)) | (on[kYLow] & (y[i] < ri)) |
+                           (on[kYHigh] & (width - y[i] < ri)) | (on[kPiston] & (piston_position - z[i] < ri));
             touching[i - b0] = 0;
-            if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
           }
+          if (piston)
+            for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
           for (int q = 0; q < plane_count; ++q) {
             const int w = planes[q];
             const unsigned bit = 1u << w;
             physics::ContactHistory& h = walls[w];
             const bool spring = !h.xi_x.empty();
             for (std::size_t i = b0; i < b1; ++i) {
-              if (ghost && ghost[i]) continue;  // its owner computes its force
+              if (!near[i - b0] || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
               double dist, nx, ny, nz;
               walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_position, dist, nx, ny, nz);
               const double ri = radius[i];
@@ -269,6 +315,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             acc[2] = std::max(acc[2], a2 == a2 ? a2 : kInf);
           }
         }
+        for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];
       });
   walls::PistonState& ps = st.piston;
   if (piston && domain) {  // the same sums over all processes, in global-id order
