@@ -38,7 +38,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
     local.step();
     check_step(local);
     const int flags = domain.control();
-    if (flags != 0) domain.gather(local.live_state());
+    if (flags != 0) domain.gather(local.synced_state());
     if (flags & kStopDue) {
       status = kInterruptedStatus;
       break;
@@ -46,7 +46,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   }
   release_stop_signals(previous);
   if (status != 0) return status;
-  domain.gather(local.live_state());
+  domain.gather(local.synced_state());
   domain.stats(local.live_state(), local.phase_times());
   return 0;
 }
@@ -93,7 +93,7 @@ int Engine::agreed(int flags) const {
 void Engine::sync(System& view) const {
 #if SEDEM_HAVE_MPI
   if (domain)
-    if (const SystemState* state = domain->gather(local->live_state())) view.restore(*state);
+    if (const SystemState* state = domain->gather(local->synced_state())) view.restore(*state);
 #else
   (void)view;
 #endif

@@ -57,9 +57,9 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   std::uint8_t* const unloading_all = hist.unloading.data();
 
   // 1. Each pair once, from its lower index, in batches for the vectorized law (bitwise the scalar law of each pair;
-  // pairs apart give zeros). The entry of the pair in the other row gets the negated force, so that every row sums
-  // its own entries in order: a - f and a + (-f) are the same IEEE operation. The mirror entry's history is the
-  // same (xi odd, state equal); a pair apart resets both (written only if set: most entries are not).
+  // pairs apart give zeros and reset the history, written only if set: most entries are not). Only the entries of
+  // the rows in hand are written, so that no two threads write one cache line: the other side reads the force in
+  // the gather below, and its history entry is left to mirror_history (the pass reads upper entries only).
   const physics::PairParams* uniform = m.tables.uniform_pair();
   parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
     const double* __restrict x = x_all;
@@ -72,7 +72,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const std::uint32_t* __restrict offsets = offsets_all;
     const std::uint32_t* __restrict upper = upper_all;
     const std::uint32_t* __restrict neighbors = neighbors_all;
-    const std::uint32_t* __restrict mirror = mirror_all;
     PairForce* __restrict pair_force = pair_force_all;
     double* __restrict xi_x = xi_x_all;
     double* __restrict xi_y = xi_y_all;
@@ -86,20 +85,16 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     auto flush = [&] {
       evaluate(b, count, true);
       for (std::size_t l = 0; l < count; ++l) {
-        const std::uint32_t k = entry[l], e = mirror[k];
+        const std::uint32_t k = entry[l];
         pair_force[k] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-        pair_force[e] = {-b.fx[l], -b.fy[l], -b.fz[l], b.stiffness[l]};
         if (b.d2[l] < b.reach[l] * b.reach[l]) {
           xi_x[k] = b.xi_x[l];
           xi_y[k] = b.xi_y[l];
           xi_z[k] = b.xi_z[l];
-          unloading[k] = unloading[e] = b.unloading[l] != 0;
-          xi_x[e] = -b.xi_x[l];
-          xi_y[e] = -b.xi_y[l];
-          xi_z[e] = -b.xi_z[l];
+          unloading[k] = b.unloading[l] != 0;
         } else if (was_set[l]) {
-          xi_x[k] = xi_y[k] = xi_z[k] = xi_x[e] = xi_y[e] = xi_z[e] = 0.0;
-          unloading[k] = unloading[e] = 0;
+          xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
+          unloading[k] = 0;
         }
       }
       count = 0;
@@ -170,6 +165,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         double* __restrict vz = vz_all;
         const std::uint32_t* __restrict offsets = offsets_all;
         PairForce* __restrict pair_force = pair_force_all;
+        const std::uint32_t* __restrict upper = upper_all;
+        const std::uint32_t* __restrict mirror = mirror_all;
         const double* __restrict mass = mass_all;
         const double* __restrict inv_mass = inv_mass_all;
         const std::int32_t* __restrict species = species_all;
@@ -263,7 +260,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           if (count > 0) flush();
 
           for (std::size_t i = b0; i < b1; ++i) {
-            if (ghost && ghost[i]) continue;  // the ghost's own row lacks the pairs beyond the halo
+            if (ghost && ghost[i])
+              continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
             const double ri = radius[i];
             const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
             const double weight = mass[i] * weight_factor[species[i]];
@@ -277,7 +275,17 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               fz += loads.fz[i];
             }
             double stiffness = 0;
-            for (std::uint32_t k = offsets[i], row_end = offsets[i + 1]; k < row_end; ++k) {
+            // The lower entries: the pair was evaluated from the other side, this side takes the negative.
+            const std::uint32_t split = upper[i], row_end = offsets[i + 1];
+            for (std::uint32_t k = offsets[i]; k < split; ++k) {
+              const std::uint32_t e = mirror[k];
+              const PairForce& f = pair_force[e];
+              fx -= f.fx;
+              fy -= f.fy;
+              fz -= f.fz;
+              stiffness += f.k;
+            }
+            for (std::uint32_t k = split; k < row_end; ++k) {
               const PairForce& f = pair_force[k];
               fx += f.fx;
               fy += f.fy;
@@ -337,6 +345,21 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     }
   }
   return {maxima[0], maxima[1], maxima[2]};
+}
+
+void ForcePass::mirror_history(State& st) {
+  const neighbor::PairList& pairs = st.pairs;
+  physics::ContactHistory& h = st.history;
+  const std::size_t n = pairs.offsets.empty() ? 0 : pairs.offsets.size() - 1;
+  parallel::for_each(n, [&](std::size_t i) {
+    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) {
+      const std::uint32_t e = pairs.mirror[k];
+      h.xi_x[k] = -h.xi_x[e];
+      h.xi_y[k] = -h.xi_y[e];
+      h.xi_z[k] = -h.xi_z[e];
+      h.unloading[k] = h.unloading[e];
+    }
+  });
 }
 
 void for_each_contact(const State& st, const Model& m, const std::function<void(const ContactRecord&)>& visit) {

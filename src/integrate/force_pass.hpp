@@ -80,6 +80,9 @@ class ForcePass {
   // contacts.
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
                      const HalfKick* kick = nullptr);
+  // compute() advances the history of each pair at its upper entry (j > i) only. This sets every lower entry to
+  // the mirror of its pair's upper one (xi odd, state equal), for whatever reads the whole list.
+  static void mirror_history(State& state);
   // The particles were replaced or reordered (restore, a distributed rebuild): forget which touched a plane.
   void forget_plane_contacts() { plane_contact_.clear(); }
 

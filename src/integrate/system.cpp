@@ -114,6 +114,7 @@ System::System(const SystemConfig& c, Particles particles) {
 
 void System::rebuild(bool count) {
   const auto t0 = std::chrono::steady_clock::now();
+  sync_history();  // the carry-over and the migration read every entry
   Particles& p = st_.particles;
   if (domain_) {
     forces_.forget_plane_contacts();  // the local particles change
@@ -141,6 +142,7 @@ void System::rebuild(bool count) {
 void System::compute_forces(double dt, const HalfKick* kick) {
   const auto t0 = std::chrono::steady_clock::now();
   maxima_ = forces_.compute(st_, model_, loads_, domain_, dt, kick);
+  history_synced_ = false;
   // Over all processes it is reduced with the motion bounds (one reduction per step).
   if (!domain_) st_.step_ratio_min = maxima_.stiffness > 0 ? 1.0 / maxima_.stiffness : kInf;
   times_.forces += seconds_since(t0);
@@ -301,7 +303,15 @@ void System::distributed_list() {
   domain_->fill_history(st_);
 }
 
+void System::sync_history() const {
+  if (history_synced_) return;
+  // The lower entries are derived from the upper ones: refreshing them does not change the logical state.
+  ForcePass::mirror_history(const_cast<State&>(st_));
+  history_synced_ = true;
+}
+
 State System::state() const {
+  sync_history();
   State s = st_;
   s.ghost.clear();
   return s;
@@ -328,6 +338,7 @@ void System::restore(const State& s) {
   st_.pairs = s.pairs;
   neighbor::link_mirrors(st_.pairs);
   st_.history = s.history;
+  history_synced_ = false;
   st_.walls = s.walls;
   forces_.forget_plane_contacts();
   st_.copy_counters(s);

@@ -45,7 +45,10 @@ class System {
   const Particles& particles() const { return st_.particles; }
   const Box& box() const { return model_.box; }
   const neighbor::PairList& pairs() const { return st_.pairs; }
-  const physics::ContactHistory& pair_history() const { return st_.history; }
+  const physics::ContactHistory& pair_history() const {
+    sync_history();
+    return st_.history;
+  }
   const physics::ContactHistory& wall_history(Wall w) const { return st_.walls[w]; }
   std::int64_t neighbor_builds() const { return st_.neighbor_builds; }
   const PhaseTimes& phase_times() const { return times_; }
@@ -71,7 +74,13 @@ class System {
   // and particle count; throws RuntimeError otherwise.
   State state() const;
   void restore(const State& state);
+  // The state in place. Its pair history is complete at the upper entries (j > i), the ones the pass reads;
+  // synced_state() also brings every lower entry up to date (for a gather of the whole state).
   const State& live_state() const { return st_; }
+  const State& synced_state() const {
+    sync_history();
+    return st_;
+  }
 
   ContactSummary contact_summary() const { return sedem::contact_summary(st_, model_); }
   void for_each_contact(const std::function<void(const ContactRecord&)>& visit) const {
@@ -102,6 +111,7 @@ class System {
 
  private:
   void compute_forces(double dt, const HalfKick* kick = nullptr);
+  void sync_history() const;  // every lower entry of the pair history to the mirror of its upper entry
   void rebuild(bool count = true);
   // Distributed runs: the list over this process's particles at their build positions, then the history by id.
   void distributed_list();
@@ -120,7 +130,8 @@ class System {
   ExternalLoads loads_;
   Domain* domain_ = nullptr;
   bool frozen_ = false;
-  PassMaxima maxima_;  // of this process's particles at the last force evaluation
+  mutable bool history_synced_ = false;  // whether the lower entries mirror the upper ones
+  PassMaxima maxima_;                    // of this process's particles at the last force evaluation
   PhaseTimes times_;
 };
 

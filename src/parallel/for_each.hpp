@@ -13,14 +13,14 @@ namespace sedem::parallel {
 
 inline constexpr std::size_t kSerialBelow = 1024;
 
-// A loop of n iterations in `chunks` pieces: about four per member (a late member's share is taken by the others),
-// none smaller than 256 iterations.
+// A loop of n iterations in `chunks` pieces: up to sixteen per member, so that the members finish close together
+// (and a late member's share is taken by the others), none smaller than 128 iterations.
 struct Chunking {
   std::size_t n;
   std::uint32_t chunks;
   Chunking(std::size_t n_, int members) : n(n_) {
-    const std::size_t most = std::max<std::size_t>(1, n / 256);
-    chunks = static_cast<std::uint32_t>(std::min<std::size_t>(most, 4 * static_cast<std::size_t>(members)));
+    const std::size_t most = std::max<std::size_t>(1, n / 128);
+    chunks = static_cast<std::uint32_t>(std::min<std::size_t>(most, 16 * static_cast<std::size_t>(members)));
   }
   std::size_t begin(std::uint32_t c) const { return n * c / chunks; }
   std::size_t end(std::uint32_t c) const { return n * (c + 1) / chunks; }
