@@ -148,6 +148,32 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   rename_onto(tmp, path, true);
 }
 
+void write_file_atomic_by(const std::filesystem::path& path,
+                          const std::function<void(const std::filesystem::path& tmp)>& write) {
+  const auto tmp = with_suffix(path, ".tmp");
+  std::error_code ignored;
+  std::filesystem::remove(tmp, ignored);  // a link is removed, not followed
+  try {
+    write(tmp);
+  } catch (...) {
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) {
+    const int err = errno;
+    std::filesystem::remove(tmp, ignored);
+    throw_errno("open", tmp, err);
+  }
+  const int err = ::fsync(fd) != 0 ? errno : 0;
+  ::close(fd);
+  if (err != 0) {
+    std::filesystem::remove(tmp, ignored);
+    throw_errno("fsync", tmp, err);
+  }
+  rename_onto(tmp, path, true);
+}
+
 AtomicStream::AtomicStream(std::filesystem::path path)
     : path_(std::move(path)), part_path_(with_suffix(path_, ".part")), fd_(open_for_writing(part_path_)) {
   buffer_.reserve(stream_buffer_bytes);

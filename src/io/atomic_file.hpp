@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -12,6 +13,12 @@ namespace sedem::io {
 // Writes content to path + ".tmp", fsyncs it and renames it onto path. On failure removes the .tmp and
 // throws RuntimeError naming the path and the system's reason.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+// The same for a file that a library writes itself: write(tmp) creates and fills path + ".tmp" (a file of that
+// name, or a link, is removed first), then it is fsynced and renamed onto path. If write throws, the .tmp is
+// removed and the exception passes on.
+void write_file_atomic_by(const std::filesystem::path& path,
+                          const std::function<void(const std::filesystem::path& tmp)>& write);
 
 // 64-bit FNV-1a of `data`, continuing from `hash` (start with kFnvOffset): the checksum of a streamed file.
 inline constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;

@@ -43,6 +43,11 @@ class Handle {
   Handle& operator=(const Handle&) = delete;
   operator hid_t() const { return id_; }
   bool ok() const { return id_ >= 0; }
+  hid_t release() {  // the caller closes it (and checks the result)
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
 
  private:
   hid_t id_;
@@ -137,56 +142,50 @@ std::vector<std::string> split(const std::string& s) {
 
 }  // namespace
 
-void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+void write_checkpoint(const std::filesystem::path& path, const std::string& scenario_toml, const RunProgress& r,
+                      const SystemState& s) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  // Build the file in memory (core driver without backing store), then write its image atomically.
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  H5Pset_fapl_core(fapl, 1 << 20, 0);
-  Handle file(H5Fcreate("sedem-checkpoint", H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
-  if (!file.ok()) throw RuntimeError("checkpoint: cannot create the HDF5 file image");
-  Writer w(file);
-  w.scalar<std::int64_t>("format_version", kCheckpointFormat);
-  w.text("scenario", c.scenario_toml);
+  // Written by HDF5 straight from the state's arrays into path.tmp (no copy of the state, no file image in memory).
+  write_file_atomic_by(path, [&](const std::filesystem::path& tmp) {
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw RuntimeError(fmt::format("checkpoint: cannot create {}", tmp.string()));
+    Writer w(file);
+    w.scalar<std::int64_t>("format_version", kCheckpointFormat);
+    w.text("scenario", scenario_toml);
 
-  const RunProgress& r = c.progress;
-  w.group("progress");
-  w.vector<double>("progress/times", {r.next_series, r.next_track, r.next_snapshot, r.last_series_time, r.wall_seconds,
-                                      r.output_seconds});
-  w.vector<std::uint64_t>("progress/counts",
-                          {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
-  w.vector<std::uint64_t>("progress/checksums", {r.timeseries_checksum, r.tracks_checksum});
-  w.vector("progress/pvd_times", r.pvd_times);
-  w.text("progress/pvd_files", join(r.pvd_files));
+    w.group("progress");
+    w.vector<double>("progress/times", {r.next_series, r.next_track, r.next_snapshot, r.last_series_time,
+                                        r.wall_seconds, r.output_seconds});
+    w.vector<std::uint64_t>("progress/counts",
+                            {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
+    w.vector<std::uint64_t>("progress/checksums", {r.timeseries_checksum, r.tracks_checksum});
+    w.vector("progress/pvd_times", r.pvd_times);
+    w.text("progress/pvd_files", join(r.pvd_files));
 
-  const SystemState& s = c.system;
-  w.group("system");
-  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-    if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field);
-  });
-  w.vector<double>("system/controller", {s.dt, s.time, s.step_vmax, s.step_amax, s.step_ratio_min});
-  w.vector<std::int64_t>("system/counters", {s.steps, s.neighbor_builds});
-  w.group("system/pairs");
-  w.vector("system/pairs/offsets", s.pairs.offsets);
-  w.vector("system/pairs/neighbors", s.pairs.neighbors);
-  physics::ContactHistory::for_each_field(
-      [&](const char* name, auto field, auto) { w.vector(std::string("system/pairs/") + name, s.history.*field); });
-  w.group("system/walls");
-  for (int k = 0; k < kWallCount; ++k) {
-    const std::string g = fmt::format("system/walls/{}", k);
-    w.group(g);
+    w.group("system");
+    Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
+      if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field);
+    });
+    w.vector<double>("system/controller", {s.dt, s.time, s.step_vmax, s.step_amax, s.step_ratio_min});
+    w.vector<std::int64_t>("system/counters", {s.steps, s.neighbor_builds});
+    w.group("system/pairs");
+    w.vector("system/pairs/offsets", s.pairs.offsets);
+    w.vector("system/pairs/neighbors", s.pairs.neighbors);
     physics::ContactHistory::for_each_field(
-        [&](const char* name, auto field, auto) { w.vector(g + "/" + name, s.walls[k].*field); });
-  }
-  const walls::PistonState& ps = s.piston;
-  w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
-                                     ps.cake_porosity, ps.resistance});
-  w.vector<std::int64_t>("system/piston_counters", {ps.contacts, ps.cake_step});
-  H5Fflush(file, H5F_SCOPE_GLOBAL);
-  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
-  if (size <= 0) throw RuntimeError("checkpoint: cannot take the HDF5 file image");
-  std::string image(static_cast<std::size_t>(size), '\0');
-  H5Fget_file_image(file, image.data(), image.size());
-  write_file_atomic(path, image);
+        [&](const char* name, auto field, auto) { w.vector(std::string("system/pairs/") + name, s.history.*field); });
+    w.group("system/walls");
+    for (int k = 0; k < kWallCount; ++k) {
+      const std::string g = fmt::format("system/walls/{}", k);
+      w.group(g);
+      physics::ContactHistory::for_each_field(
+          [&](const char* name, auto field, auto) { w.vector(g + "/" + name, s.walls[k].*field); });
+    }
+    const walls::PistonState& ps = s.piston;
+    w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
+                                       ps.cake_porosity, ps.resistance});
+    w.vector<std::int64_t>("system/piston_counters", {ps.contacts, ps.cake_step});
+    if (H5Fclose(file.release()) < 0) throw RuntimeError(fmt::format("checkpoint: cannot write {}", tmp.string()));
+  });
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {

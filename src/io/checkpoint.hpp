@@ -32,9 +32,13 @@ struct Checkpoint {
   SystemState system;
 };
 
-// Writes the checkpoint atomically (file image in memory, then tmp + fsync + rename): the previous checkpoint
-// stays until the new one is complete. Every dataset carries HDF5's Fletcher-32 checksum.
-void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+// Writes the checkpoint atomically (HDF5 writes path.tmp from the arrays in place, then fsync + rename): the
+// previous checkpoint stays until the new one is complete. Every dataset carries HDF5's Fletcher-32 checksum.
+void write_checkpoint(const std::filesystem::path& path, const std::string& scenario_toml, const RunProgress& progress,
+                      const SystemState& system);
+inline void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+  write_checkpoint(path, c.scenario_toml, c.progress, c.system);
+}
 
 // Reads a checkpoint (format 2 or 3); throws RuntimeError naming the file and the dataset when it is missing, of
 // another format version, or fails its checksum.
