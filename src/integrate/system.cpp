@@ -87,6 +87,7 @@ System::System(const SystemConfig& c, Particles particles) {
   model_.law.switch_velocity = c.switch_band * model_.v_settle;
   model_.law.regularized_friction = c.regularized_friction;
   model_.law.regularization_velocity = c.regularization_velocity;
+  model_.law.friction_cap = c.friction_cap;
   model_.skin = c.skin;
 
   // The time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes.

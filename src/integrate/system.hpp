@@ -28,7 +28,8 @@ struct SystemConfig {
   double switch_band = 0;  // v_h / v_t of the L/U dead band; 0: the paper's literal switch
   bool regularized_friction = false;
   double regularization_velocity = 1e-3;  // [m/s]
-  double skin = 0;                        // [m]
+  physics::FrictionCap friction_cap = physics::FrictionCap::kElastic;
+  double skin = 0;  // [m]
   DtConfig dt;
 };
 

@@ -49,6 +49,9 @@ SystemConfig system_config(const Scenario& s) {
   c.switch_band = s.switch_band;
   c.regularized_friction = s.friction_model == "regularized";
   c.regularization_velocity = s.regularization_velocity;
+  c.friction_cap = s.friction_cap == "net"        ? physics::FrictionCap::kNet
+                   : s.friction_cap == "thornton" ? physics::FrictionCap::kThornton
+                                                  : physics::FrictionCap::kElastic;
   c.skin = s.skin;
   c.dt.adaptive = s.dt_mode != "fixed";
   c.dt.fixed = s.dt_value;

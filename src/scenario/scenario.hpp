@@ -91,6 +91,7 @@ struct Scenario {
   double tangential_damping = 0.1;        // zeta_t [1]
   std::string friction_model = "spring";  // | "regularized" (research option, PHYSICS §6)
   double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"
+  std::string friction_cap = "elastic";   // F_max = k_fr f_el | "net" (k_fr max(f_el - F_ad, 0)) | "thornton"
 
   // [walls]
   double bottom_friction = -1;  // [1]; resolved from material.friction if < 0

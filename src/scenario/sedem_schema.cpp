@@ -116,9 +116,15 @@ Schema make_schema() {
              "chatter_guard", &S::chatter_guard, "1", non_negative,
              "dead band at least this times the kick (1-B) f_el dt/m* of one switch (5 brings softened beds to rest); 0 = off"),
          field("tangential_damping", &S::tangential_damping, "1", non_negative, "tangential damping ratio zeta_t"),
-         choice("friction_model", &S::friction_model, {"spring", "regularized"}, "friction law (PHYSICS §6)"),
+         choice(
+             "friction_model", &S::friction_model, {"spring", "regularized"},
+             "friction law (PHYSICS §6): the Cundall-Strack spring, or the research option -F_max v_t/sqrt(v_t^2 + "
+             "v_eps^2), which with a small regularization_velocity is the paper's sign law (6) (it creeps at ~v_eps)"),
          field("regularization_velocity", &S::regularization_velocity, "m/s", positive,
-               "v_eps of the regularized friction law")}}},
+               "v_eps of the regularized friction law"),
+         choice("friction_cap", &S::friction_cap, {"elastic", "net", "thornton"},
+                "normal force of the Coulomb cap F_max = k_fr x: f_el (PHYSICS §6), the net load max(f_el - F_ad, 0), "
+                "or f_el + F_ad (Thornton's adhesion-aware sliding); research options of §15 E17")}}},
       {"walls",
        {{field("bottom_friction", &S::bottom_friction, "1", non_negative, "friction coefficient at the floor")
              .default_note("auto: [material] friction"),

@@ -125,6 +125,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.tangential_damping, b.tangential_damping);
   EXPECT_EQ(a.friction_model, b.friction_model);
   EXPECT_EQ(a.regularization_velocity, b.regularization_velocity);
+  EXPECT_EQ(a.friction_cap, b.friction_cap);
   EXPECT_EQ(a.bottom_friction, b.bottom_friction);
   EXPECT_EQ(a.bottom_adhesion, b.bottom_adhesion);
   EXPECT_EQ(a.rigid_walls, b.rigid_walls);
@@ -271,6 +272,7 @@ switch_band = 0
 tangential_damping = 0.2
 friction_model = "regularized"
 regularization_velocity = 1e-4
+friction_cap = "thornton"
 [walls]
 bottom_adhesion = 10
 rigid = true
@@ -612,6 +614,8 @@ TEST(Loader, BadEnumStringsListTheChoices) {
       {"[insertion]\nmode = \"grid\"\n",
        "demo.toml:2:8: [insertion] mode = \"grid\": expected one of \"random\", \"file\", \"column\""},
       {"[time_step]\nmode = 1\n", "demo.toml:2:8: [time_step] mode = 1: expected one of \"adaptive\", \"fixed\""},
+      {"[contact]\nfriction_cap = \"coulomb\"\n",
+       "demo.toml:2:16: [contact] friction_cap = \"coulomb\": expected one of \"elastic\", \"net\", \"thornton\""},
       {"[material.dlvo]\nform = \"exact\"\n",
        "demo.toml:2:8: [material.dlvo] form = \"exact\": expected one of \"consistent\", \"literal\""},
       {"[[species]]\ncount = 1\ndistribution = { kind = \"gauss\" }\n",

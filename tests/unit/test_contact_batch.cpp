@@ -1,10 +1,12 @@
 // The vectorized contact law (physics/contact/contact_batch.hpp) against the scalar law, bit for bit: on random
 // contacts of every regime (loading and unloading switches, springs rotated, capped and not, no friction, adhesion,
-// the regularized option), on every SIMD target this build carries, and through whole steps of a packed system.
+// the regularized option, each friction cap), on every SIMD target this build carries, and through whole steps of a
+// packed system.
 #include <gtest/gtest.h>
 
 #include <hwy/targets.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -45,7 +47,7 @@ void fill_random(ContactBatch& b, std::size_t count, Rng& rng, const physics::Pa
     const double k_h = std::pow(10.0, rng.uniform(6, 9));
     b.set_params(l, {k_h, 1.5 * k_h, rng.uniform(0, 1) < 0.5 ? 0.0 : std::sqrt(k_h) * 1e-4, rng.uniform(0.5, 1.0),
                      rng.uniform(0, 1) < 0.2 ? 0.0 : rng.uniform(0.05, 0.6),
-                     rng.uniform(0, 1) < 0.5 ? 0.0 : 1e-6 * rng.uniform(0, 5), rng.uniform(0, 1e10)});
+                     rng.uniform(0, 1) < 0.5 ? 0.0 : std::pow(10.0, rng.uniform(-8, -1)), rng.uniform(0, 1e10)});
   }
 }
 
@@ -75,7 +77,8 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
   const physics::PairParams shared{3e8, 4e8, 0.05, 0.9, 0.3, 1e-6, 1e9};
   const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
   ASSERT_FALSE(targets.empty());
-  int switched = 0, capped = 0, rotated = 0;
+  int switched = 0, capped = 0, rotated = 0, net_zero = 0;
+  int caps[3] = {0, 0, 0};
   for (std::int64_t target : targets) {
     hwy::SetSupportedTargetsForTest(target);
     Rng rng(7);
@@ -83,6 +86,7 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
       physics::LawSettings law;
       law.switch_velocity = trial % 3 == 0 ? 0.0 : 1e-4;
       law.regularized_friction = trial % 7 == 3;
+      law.friction_cap = static_cast<physics::FrictionCap>((trial / 3) % 3);  // elastic, net, thornton
       const double dt = trial % 5 == 0 ? 0.0 : 1e-8;
       const std::size_t count = 1 + static_cast<std::size_t>(rng.uniform(0, ContactBatch::kLanes - 1));
       static ContactBatch vec, ref;
@@ -102,8 +106,15 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
         const double fn = ref.fx[l] * ref.nx[l] + ref.fy[l] * ref.ny[l] + ref.fz[l] * ref.nz[l];
         const double ft =
             std::hypot(ref.fx[l] - fn * ref.nx[l], ref.fy[l] - fn * ref.ny[l], ref.fz[l] - fn * ref.nz[l]);
-        const double f_max = ref.params(l).friction * ref.elastic[l];
-        capped += !law.regularized_friction && f_max > 0 && ft > (1 - 1e-9) * f_max;
+        const double f_el = ref.elastic[l], f_ad = ref.params(l).adhesion_force;
+        const double f_cap = law.friction_cap == physics::FrictionCap::kElastic ? f_el
+                             : law.friction_cap == physics::FrictionCap::kNet   ? std::max(f_el - f_ad, 0.0)
+                                                                                : f_el + f_ad;
+        const double f_max = ref.params(l).friction * f_cap;
+        const bool is_capped = !law.regularized_friction && f_max > 0 && ft > (1 - 1e-9) * f_max;
+        capped += is_capped;
+        caps[static_cast<int>(law.friction_cap)] += is_capped && f_ad > 0;
+        net_zero += law.friction_cap == physics::FrictionCap::kNet && ref.params(l).friction > 0 && f_el < f_ad;
         rotated += xi0 > 0 && xi0 < 1e-6;
       }
     }
@@ -112,6 +123,8 @@ TEST(ContactBatch, VectorLawIsBitwiseTheScalarLawOnEveryTarget) {
   EXPECT_GT(switched, 100);
   EXPECT_GT(capped, 100);
   EXPECT_GT(rotated, 100);
+  for (int cap = 0; cap < 3; ++cap) EXPECT_GT(caps[cap], 30) << "adhesive lanes at the cap, friction_cap " << cap;
+  EXPECT_GT(net_zero, 100);  // the net cap at zero: adhesion above f_el
 }
 
 // A packed lattice of two sizes in random motion: every particle in contact with its neighbours and the floor. The

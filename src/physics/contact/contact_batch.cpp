@@ -76,7 +76,13 @@ void ContactForces(ContactBatch& b, std::size_t count, const LawSettings& s, dou
     const auto sliding_law = hn::Not(hn::Le(friction, zero));  // friction <= 0: the normal force only
     if (!hn::AllFalse(d, sliding_law)) {
       const V tx = hn::Sub(vx, hn::Mul(vn, nx)), ty = hn::Sub(vy, hn::Mul(vn, ny)), tz = hn::Sub(vz, hn::Mul(vn, nz));
-      const V f_max = hn::Mul(friction, f_el);
+      // The cap's normal force: f_el, max(f_n, 0) = (f_n < 0) ? 0 : f_n (std::max), or f_el + F_ad.
+      V f_cap = f_el;
+      if (s.friction_cap == FrictionCap::kNet)
+        f_cap = hn::IfThenElse(hn::Lt(f_n, zero), zero, f_n);
+      else if (s.friction_cap == FrictionCap::kThornton)
+        f_cap = hn::Add(f_el, adhesion);
+      const V f_max = hn::Mul(friction, f_cap);
       if (s.regularized_friction) {
         const V scale = hn::Div(hn::Neg(f_max), hn::Sqrt(hn::Add(dot(tx, ty, tz, tx, ty, tz), eps2)));
         fx = hn::IfThenElse(sliding_law, hn::Add(fx, hn::Mul(scale, tx)), fx);

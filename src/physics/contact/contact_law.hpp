@@ -1,5 +1,6 @@
 // The contact law of one pair (or sphere–plane) contact: Hertz with hysteresis (PHYSICS.md §4), constant
-// adhesion while in contact (§5) and the Cundall–Strack tangential spring without rotation (§6).
+// adhesion while in contact (§5) and the Cundall–Strack tangential spring without rotation (§6), capped by
+// F_max = k_fr f_el or, as research options (FrictionCap), by k_fr times the net or the adhesion-shifted load.
 //
 // Conventions: n points from j (or the wall) to i; overlap delta > 0 when touching; v is the relative
 // velocity v_i − v_j (half-step velocity); the returned force acts on i (j gets its negative).
@@ -23,11 +24,19 @@ struct PairParams {
   double switch_kick;     // chatter guard g (1 - B)/m* [1/kg]: the dead band is at least switch_kick f_el dt
 };
 
+// The normal force that caps friction, F_max = k_fr x (this force) (§6; the alternatives test §15 E17):
+enum class FrictionCap : std::uint8_t {
+  kElastic,   // f_el: the elastic force of the current branch (default)
+  kNet,       // max(f_el - F_ad, 0): the net load only (the interpretive hypothesis E17 d)
+  kThornton,  // f_el - F_ad + 2 F_ad = f_el + F_ad: adhesion-aware sliding (Thornton's JKR cap)
+};
+
 // Settings shared by every contact of a run.
 struct LawSettings {
   double switch_velocity = 0;             // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
   bool regularized_friction = false;      // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
   double regularization_velocity = 1e-3;  // v_eps [m/s]
+  FrictionCap friction_cap = FrictionCap::kElastic;
 };
 
 // History of one contact, held beside its neighbour entry (pairs) or per particle and plane (walls).
@@ -90,7 +99,10 @@ inline ContactForce contact_force(const ContactGeometry& g, const RelativeVeloci
   if (p.friction <= 0) return out;
 
   const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;  // tangential relative velocity
-  const double f_max = p.friction * f_el;
+  const double f_cap = s.friction_cap == FrictionCap::kElastic ? f_el
+                       : s.friction_cap == FrictionCap::kNet   ? std::max(f_n, 0.0)
+                                                               : f_el + p.adhesion_force;
+  const double f_max = p.friction * f_cap;
   if (s.regularized_friction) {
     const double scale =
         -f_max / std::sqrt(tx * tx + ty * ty + tz * tz + s.regularization_velocity * s.regularization_velocity);
