@@ -38,7 +38,8 @@ struct Estimates {
   double c_domain = 0, c = 0, mu = 0, drho = 0, v_st = 0, v_t = 0, t0 = 0;
   double e_eff = 0, k_h = 0, k_h_wall = 0, m_ref = 0, tc = 0, tc_wall = 0;
   double dt_coll = 0, dt_stat = 0, dt_drag = 0, dt_estimate = 0;  // the adaptive criteria at the start
-  double e_min = 0;                                              // softening bound on E*
+  double dt_paper = 0;  // the paper's rule at v_max = v_t ("paper" mode; infinite otherwise)
+  double e_min = 0;     // softening bound on E*
 };
 
 Estimates estimate(const Scenario& s, const Particles& p) {
@@ -88,6 +89,13 @@ Estimates estimate(const Scenario& s, const Particles& p) {
   e.dt_stat = load > 0 ? s.stiffness_fraction * std::sqrt(mass / (6 * 1.89 * k_n)) : 1e300;
   e.dt_drag = e.mu > 0 ? s.drag_fraction * mass / physics::stokes_coefficient(e.mu, e.r_min) : 1e300;
   e.dt_estimate = std::min({e.dt_coll, e.dt_stat, e.dt_drag});
+  e.dt_paper = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; s.dt_mode == "paper" && i < e.total; ++i) {  // as the engine: the smallest over particles
+    const Material& mi = s.species.empty() ? s.material : s.species[static_cast<std::size_t>(p.species[i])].material;
+    e.dt_paper = std::min(e.dt_paper,
+                          physics::paper_time_step(s.paper_factor, p.radius[i], mi.density - s.fluid_density,
+                                                   physics::paper_modulus(mi.youngs_modulus, mi.poisson_ratio), e.v_t));
+  }
   // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
   const double f_max = m.adhesion * e.r_ref + 10 * e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
   e.e_min = 0.75 * f_max / (std::sqrt(0.5 * e.r_ref) * std::pow(0.01 * e.r_ref, 1.5));
@@ -122,7 +130,13 @@ void print_check(const Scenario& s) {
              e.v_st, e.v_t);
   fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", e.tc, e.tc_wall);
   double dt = s.dt_value;
-  if (s.dt_mode != "fixed") {
+  if (s.dt_mode == "paper") {
+    dt = std::min(e.dt_paper, e.dt_drag);
+    fmt::print(
+        "  dt (the paper's rule, k_t = {:g}): {:.3g} s at v_max = v_t, rising as v_max^(-1/5) as the bed comes to rest; "
+        "the adaptive estimate is {:.3g} s (collision {:.3g} s, stiffness (settled bed) {:.3g} s, drag {:.3g} s)\n",
+        s.paper_factor, e.dt_paper, e.dt_estimate, e.dt_coll, e.dt_stat, e.dt_drag);
+  } else if (s.dt_mode != "fixed") {
     dt = e.dt_estimate;
     fmt::print("  dt estimate: collision {:.3g} s, stiffness (settled bed) {:.3g} s, drag {:.3g} s -> {:.3g} s\n",
                e.dt_coll, e.dt_stat, e.dt_drag, dt);

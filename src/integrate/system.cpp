@@ -90,8 +90,19 @@ System::System(const SystemConfig& c, Particles particles) {
   model_.law.friction_cap = c.friction_cap;
   model_.skin = c.skin;
 
-  // The time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes.
-  dt_control_ = DtController(c.dt, 0.5 * m_min, model_.tables.k_hertz_max());
+  // The time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes; for the paper's rule the
+  // particle with the smallest r (drho/K)^(2/5), whose paper step is the smallest.
+  PaperStepParticle paper;
+  for (std::size_t i = 0; c.dt.paper && i < n; ++i) {
+    const physics::SpeciesMaterial& sp = species[static_cast<std::size_t>(p.species[i])];
+    const PaperStepParticle candidate{p.radius[i], sp.density - c.material.fluid_density,
+                                      physics::paper_modulus(sp.youngs_modulus, sp.poisson_ratio)};
+    auto step = [](const PaperStepParticle& q) {
+      return physics::paper_time_step(1.0, q.radius, q.density_difference, q.modulus, 1.0);
+    };
+    if (i == 0 || step(candidate) < step(paper)) paper = candidate;
+  }
+  dt_control_ = DtController(c.dt, 0.5 * m_min, model_.tables.k_hertz_max(), paper);
 
   rebuild();
   compute_forces(0.0);

@@ -54,6 +54,8 @@ SystemConfig system_config(const Scenario& s) {
                                                   : physics::FrictionCap::kElastic;
   c.skin = s.skin;
   c.dt.adaptive = s.dt_mode != "fixed";
+  c.dt.paper = s.dt_mode == "paper";
+  c.dt.paper_factor = s.paper_factor;
   c.dt.fixed = s.dt_value;
   c.dt.collision_fraction = s.collision_fraction;
   c.dt.stiffness_fraction = s.stiffness_fraction;

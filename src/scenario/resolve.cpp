@@ -294,6 +294,23 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       check_piston(root, s, csv.particles, is);
   }
   check_duplicates(root, s, is);
+  for (std::size_t k = 0; s.dt_mode == "paper" && k < std::max<std::size_t>(1, s.species.size()); ++k) {
+    const double density = s.species.empty() ? s.material.density : s.species[k].material.density;
+    if (density == s.fluid_density)
+      is.error(root.at_path("time_step.mode").node(),
+               fmt::format("[time_step] mode = \"paper\": the paper's rule is proportional to (rho_p - rho_f)^(2/5) "
+                           "and gives dt = 0 for particles of the fluid's density ({:g} kg/m^3); expected \"adaptive\" "
+                           "or \"fixed\"",
+                           density));
+  }
+  if (s.dt_mode == "paper")
+    is.warn(
+        root.at_path("time_step.mode").node(),
+        fmt::format("[time_step] mode = \"paper\": the seed paper's rule dt = k_t r (25 pi^2 drho^2/(9 K^2 "
+                    "v_max))^(1/5) (k_t = {:g}) ignores the stiffening of loaded and adhesive contacts and grows as "
+                    "the bed comes to rest, past the stability bound: unstable by design (a research option, "
+                    "PHYSICS §9, §15 E17)",
+                    s.paper_factor));
   for (std::size_t k = 0; k < s.profile_times.size(); ++k)
     if (k > 0 && s.profile_times[k] <= s.profile_times[k - 1])
       is.error(root.at_path("output.profile_times").node(),

@@ -99,8 +99,9 @@ struct Scenario {
   bool rigid_walls = false;     // E*_wall = E/(1-nu^2) instead of same-material
 
   // [time_step]
-  std::string dt_mode = "adaptive";  // | "fixed"
+  std::string dt_mode = "adaptive";  // | "fixed" | "paper" (the seed paper's rule, unstable by design)
   double dt_value = 0;               // fixed dt [s]
+  double paper_factor = 0.1;         // k_t of the paper's rule [1]
   double collision_fraction = 0.02;  // k_c [1]
   double stiffness_fraction = 0.2;   // c_s [1]
   double drag_fraction = 0.05;       // [1]

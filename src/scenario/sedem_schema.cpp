@@ -132,10 +132,17 @@ Schema make_schema() {
              .default_note("auto: [material] adhesion"),
          field("rigid", &S::rigid_walls, "rigid walls: E*_wall = E/(1-nu^2)")}}},
       {"time_step",
-       {{choice("mode", &S::dt_mode, {"adaptive", "fixed"}, "time step control (PHYSICS §9)"),
+       {{choice("mode", &S::dt_mode, {"adaptive", "fixed", "paper"},
+                "time step control (PHYSICS §9); \"paper\": the seed paper's rule dt = k_t r (25 pi^2 drho^2/(9 K^2 "
+                "v_max))^(1/5), K = (2/3) E/(1-nu^2), which ignores the stiffening of loaded contacts: unstable by "
+                "design (a research option, §15 E17)"),
          field("value", &S::dt_value, "s", positive, "the fixed time step")
              .when([](const S& s) { return s.dt_mode == "fixed"; }, "mode = \"fixed\"", true)
              .default_note("none"),
+         field("paper_factor", &S::paper_factor, "1", in(0, 1, "()"),
+               "k_t of the paper's rule (the paper: 0 < k_t < 1, no value given; 0.1 gives 2.3e-8 s at v_t for the "
+               "seed parameters)")
+             .when([](const S& s) { return s.dt_mode == "paper"; }, "mode = \"paper\""),
          field("collision_fraction", &S::collision_fraction, "1", in(0, 1, "(]"), "k_c: dt_coll = k_c t_c"),
          field("stiffness_fraction", &S::stiffness_fraction, "1", in(0, 1.4, "(]"), "c_s of dt_stat"),
          field("drag_fraction", &S::drag_fraction, "1", in(0, 1, "(]"), "dt_drag / tau_min"),

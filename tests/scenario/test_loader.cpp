@@ -131,6 +131,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.rigid_walls, b.rigid_walls);
   EXPECT_EQ(a.dt_mode, b.dt_mode);
   EXPECT_EQ(a.dt_value, b.dt_value);
+  EXPECT_EQ(a.paper_factor, b.paper_factor);
   EXPECT_EQ(a.collision_fraction, b.collision_fraction);
   EXPECT_EQ(a.stiffness_fraction, b.stiffness_fraction);
   EXPECT_EQ(a.drag_fraction, b.drag_fraction);
@@ -379,6 +380,25 @@ TEST(Loader, SuspiciousValuesAreWarnedAbout) {
   EXPECT_NE(warnings(piston + "start_height = 0.5\n").find("[piston] start_height = 0.5: 50 x [domain] height"),
             std::string::npos);
   EXPECT_EQ(warnings(piston + "start_height = 0.05\n"), "");
+  // The paper's time-step rule is accepted, with its warning at the key (issue 14).
+  const std::string paper = std::string(minimal) + "[time_step]\nmode = \"paper\"\npaper_factor = 0.3\n";
+  EXPECT_NE(warnings(paper).find("demo.toml:5:8: [time_step] mode = \"paper\": the seed paper's rule dt = k_t r (25 "
+                                 "pi^2 drho^2/(9 K^2 v_max))^(1/5) (k_t = 0.3) ignores the stiffening"),
+            std::string::npos)
+      << warnings(paper);
+  EXPECT_NE(warnings(paper).find("unstable by design"), std::string::npos);
+  EXPECT_EQ(load(paper).scenario.paper_factor, 0.3);
+  EXPECT_NE(warnings(std::string(minimal) + "[time_step]\npaper_factor = 0.3\n")
+                .find("[time_step] paper_factor = 0.3: ignored unless mode = \"paper\""),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(minimal) + "[time_step]\nmode = \"paper\"\npaper_factor = 1\n")
+                .find("[time_step] paper_factor = 1: expected a value in (0, 1) (dimensionless)"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(minimal) + "[fluid]\ndensity = 2500\n[time_step]\nmode = \"paper\"\n")
+                .find("demo.toml:7:8: [time_step] mode = \"paper\": the paper's rule is proportional to (rho_p - "
+                      "rho_f)^(2/5) and gives dt = 0 for particles of the fluid's density (2500 kg/m^3)"),
+            std::string::npos)
+      << error_of(std::string(minimal) + "[fluid]\ndensity = 2500\n[time_step]\nmode = \"paper\"\n");
   EXPECT_NE(error_of(piston + "start_height = 1e300\n").find("demo.toml:6:16: [piston] start_height = 1e300: more "
                                                               "than 1000 x [domain] height"),
             std::string::npos);
@@ -613,7 +633,8 @@ TEST(Loader, BadEnumStringsListTheChoices) {
        "demo.toml:2:11: [domain] lateral = \"period\": expected one of \"walls\", \"periodic\""},
       {"[insertion]\nmode = \"grid\"\n",
        "demo.toml:2:8: [insertion] mode = \"grid\": expected one of \"random\", \"file\", \"column\""},
-      {"[time_step]\nmode = 1\n", "demo.toml:2:8: [time_step] mode = 1: expected one of \"adaptive\", \"fixed\""},
+      {"[time_step]\nmode = 1\n",
+       "demo.toml:2:8: [time_step] mode = 1: expected one of \"adaptive\", \"fixed\", \"paper\""},
       {"[contact]\nfriction_cap = \"coulomb\"\n",
        "demo.toml:2:16: [contact] friction_cap = \"coulomb\": expected one of \"elastic\", \"net\", \"thornton\""},
       {"[material.dlvo]\nform = \"exact\"\n",

@@ -1,5 +1,5 @@
 // The research options of issue 14 (PHYSICS §15 E17): the friction cap on the elastic, the net or the
-// adhesion-shifted load.
+// adhesion-shifted load, and the seed paper's time-step rule (time_step.mode = "paper").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -118,6 +118,54 @@ TEST(FrictionCap, TheScenarioKeyReachesTheLaw) {
     const System sys = build_system(s, validation::make_particles({{{5e-4, 5e-4, 5e-4}}}, 5e-5));
     EXPECT_EQ(sys.model().law.friction_cap, cap) << name;
   }
+}
+
+// The paper's rule: dt = k_t r (25 pi^2 drho^2 / (9 K^2 v_max))^(1/5), K = (2/3) E/(1 - nu^2), at the largest speed
+// of a known state; nothing else limits it here (no contact, the drag and skin bounds far above).
+TEST(PaperTimeStep, EqualsTheFormulaForAKnownState) {
+  Scenario s = validation::base_scenario(5e-5);
+  s.dt_mode = "paper";
+  s.paper_factor = 0.3;
+  s.g = 0;
+  Particles p = validation::make_particles({{{2e-4, 5e-4, 5e-4}}, {{8e-4, 5e-4, 5e-4}}}, 5e-5);
+  p.vx[0] = 4e-3;
+  p.vz[1] = -7e-3;  // v_max = 7e-3 m/s
+  System sys = build_system(s, std::move(p));
+  const double pi = 3.14159265358979323846;
+  const double K = (2.0 / 3.0) * 1e11 / (1 - 0.2 * 0.2), drho = 2500 - 1000, v = 7e-3;
+  const double expected = 0.3 * 5e-5 * std::pow(25 * pi * pi * drho * drho / (9 * K * K * v), 0.2);
+  EXPECT_NEAR(sys.dt(), expected, 1e-14 * expected);
+  const DtCriteria c = sys.dt_criteria();
+  EXPECT_EQ(c.collision, std::numeric_limits<double>::infinity()) << "the paper's rule replaces the collision bound";
+  EXPECT_GT(c.drag, 100 * expected);
+  EXPECT_GT(c.motion, 100 * expected);
+  // PHYSICS §9 through the same rule: k_t = 0.1 at v_t with mu(C = 0.1) is 2.3e-8 s (the issue's "paper's dt").
+  const double v_t = 2 * 5e-5 * 5e-5 * drho * 9.81 / (9 * 1e-3 * std::pow(1 - 0.1 / 0.6, -1.5));
+  EXPECT_NEAR(0.1 / 0.3 * expected * std::pow(v / v_t, 0.2), 2.3e-8, 0.05e-8);
+}
+
+// Unstable by design: a sphere held on the floor by K_ad = 100 N/m and nearly at rest. The adaptive step resolves
+// the stiffened contact (below the Verlet bound 2 sqrt(m/k) of its stiffness k = k_n + k_t); the paper's rule sees
+// only v_max = 1e-8 m/s and steps past that bound.
+TEST(PaperTimeStep, IgnoresTheStiffnessOfAnAdhesiveContact) {
+  auto build = [](const std::string& mode) {
+    Scenario s = validation::base_scenario(5e-5);
+    s.dt_mode = mode;
+    s.g = 0;
+    s.material.adhesion = 100;
+    s.material.restitution_energy = 1;
+    validation::sync_material(s);
+    const double r = 5e-5, f_ad = 100 * 2 * r;
+    const double delta = std::pow(f_ad / validation::wall_k_hertz(s, r), 2.0 / 3.0);  // at rest on the floor
+    Particles p = validation::make_particles({{{5e-4, 5e-4, r - delta}}}, r);
+    p.vx[0] = 1e-8;
+    return build_system(s, std::move(p));
+  };
+  const System adaptive = build("adaptive"), paper = build("paper");
+  const double bound = 2 * adaptive.dt_criteria().stiffness / 0.2;  // c_s = 0.2: stiffness = c_s sqrt(m/k)
+  EXPECT_LT(adaptive.dt(), 0.5 * bound);
+  EXPECT_GT(paper.dt(), 1.5 * bound);
+  EXPECT_EQ(paper.dt(), paper.dt_criteria().paper);
 }
 
 }  // namespace

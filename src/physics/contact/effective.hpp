@@ -1,6 +1,10 @@
-// Mixing rules for unlike materials and sizes (PHYSICS.md §3) and the Hertz stiffness prefactor (§4).
+// Mixing rules for unlike materials and sizes (PHYSICS.md §3), the Hertz stiffness prefactor (§4), the Hertz contact
+// time and the seed paper's time-step rule (§9).
 #pragma once
 #include <cmath>
+#include <limits>
+
+#include "core/units.hpp"
 
 namespace sedem::physics {
 
@@ -28,6 +32,14 @@ inline double hertz_max_overlap(double m_eff, double k_hertz, double v) {
 }
 inline double hertz_contact_time(double m_eff, double k_hertz, double v) {
   return kContactTimeFactor * hertz_max_overlap(m_eff, k_hertz, v) / v;
+}
+// The seed paper's adaptive time step (§9): dt = k_t r (25 pi^2 drho^2 / (9 K^2 v_max))^(1/5) with the paper's modulus
+// K = (2/3) E/(1 - nu^2) [Pa] (paper_modulus), r the radius [m], drho = rho_p - rho_f [kg/m^3] and v_max the largest
+// particle speed [m/s]; infinite at v_max = 0. It is k_t delta_max/v_max for R = r and ignores load stiffening. [s]
+inline double paper_modulus(double e, double nu) { return (2.0 / 3.0) * e / (1 - nu * nu); }
+inline double paper_time_step(double k_t, double radius, double drho, double modulus, double v_max) {
+  if (!(v_max > 0)) return std::numeric_limits<double>::infinity();
+  return k_t * radius * std::pow(25 * units::pi * units::pi * drho * drho / (9 * modulus * modulus * v_max), 0.2);
 }
 // Adhesion radius R_ad = 2R* (sphere pair: r for equal spheres; sphere-plane: 2r), §5.
 inline double adhesion_radius(double r_eff) { return 2 * r_eff; }
