@@ -1,6 +1,6 @@
 // `sedem check`: the particles placed as `run` would place them, N and C, t0 and the Stokes speeds, the Hertz
-// contact times, the dt estimates, the steps and wall time to expect, the piston and the softening bound (§9);
-// and the sanity checks on those numbers that `check` and `run` share.
+// contact times, the dt estimates, the steps and wall time to expect, the piston, the softening bound (§9) and the
+// table of dimensionless groups (§15); and the sanity checks on those numbers that `check` and `run` share.
 #include "app/check.hpp"
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "core/units.hpp"
 #include "physics/body/drag.hpp"
 #include "physics/contact/effective.hpp"
+#include "physics/dimensionless_groups.hpp"
 #include "physics/dlvo.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
@@ -110,6 +111,50 @@ std::string material_key(const Scenario& s, std::size_t k, const std::string& ke
 
 }  // namespace
 
+std::vector<physics::GroupEntry> scenario_groups(const Scenario& s, const Particles& p) {
+  const Estimates e = estimate(s, p);
+  const Material& m = *e.m;
+  physics::GroupInputs in;
+  in.radius = e.r_ref;
+  in.density = m.density;
+  in.density_difference = e.drho;
+  in.youngs_modulus = m.youngs_modulus;
+  in.poisson_ratio = m.poisson_ratio;
+  in.paper_hertz = s.hertz == "paper";
+  in.rigid_walls = s.rigid_walls;
+  in.restitution = m.restitution_energy;
+  in.friction = m.friction;
+  in.adhesion = m.adhesion;
+  in.g = s.g;
+  in.viscosity = s.viscosity;
+  in.suspension_viscosity = e.mu;
+  in.has_piston = s.piston_mode != "none";
+  in.piston_load = s.piston_pressure - s.outlet_pressure;
+  in.dt = s.dt_mode == "fixed" ? s.dt_value : s.dt_mode == "paper" ? std::min(e.dt_paper, e.dt_drag) : e.dt_estimate;
+  in.switch_band = s.switch_band;
+  in.chatter_guard = s.chatter_guard;
+  return physics::dimensionless_groups(in);
+}
+
+void print_groups(const std::vector<physics::GroupEntry>& groups, const std::vector<physics::GroupEntry>* softened) {
+  const auto number = [](double v) { return std::isnan(v) ? std::string("n/a") : fmt::format("{:.4g}", v); };
+  fmt::print("  {:<11} {:<64} {:<5} {:>11}", "symbol", "quantity (pair of the largest particles)", "unit",
+             softened ? "original" : "value");
+  if (softened) fmt::print(" {:>11} {:>10}  {}", "softened", "ratio", "(groups: > 10 % is changed)");
+  fmt::print("\n");
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const physics::GroupEntry& g = groups[k];
+    fmt::print("  {:<11} {:<64} {:<5} {:>11}", g.symbol, g.meaning, g.unit, number(g.value));
+    if (softened) {
+      const double after = (*softened)[k].value;
+      fmt::print(" {:>11} {:>10}", number(after), number(after / g.value));
+      if (g.is_group && !(std::isnan(g.value) && std::isnan(after)))  // a row that applies to neither: no verdict
+        fmt::print("  {}", physics::group_changed(g.value, after) ? "CHANGED" : "kept");
+    }
+    fmt::print("\n");
+  }
+}
+
 void print_check(const Scenario& s) {
   // Place the particles exactly as `run` would, so that check and run agree on validity (a random placement that
   // cannot fit fails here too).
@@ -168,6 +213,8 @@ void print_check(const Scenario& s) {
   fmt::print(
       "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
       e.e_min, e.e_eff, e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+  fmt::print("dimensionless groups (PHYSICS §15; `sedem soften` shows how a softer E changes them):\n");
+  print_groups(scenario_groups(s, p), nullptr);
 }
 
 std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) {

@@ -6,12 +6,22 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "physics/dimensionless_groups.hpp"
 #include "scenario/scenario.hpp"
 
 namespace sedem::app {
 
-// Prints the quantities of `sedem check`: N per species, C, t0, v_St, contact time, dt estimate, steps, wall time.
+// Prints the quantities of `sedem check`: N per species, C, t0, v_St, contact time, dt estimate, steps, wall time,
+// and the table of dimensionless groups.
 void print_check(const Scenario& scenario);
+
+// The dimensionless groups (physics/dimensionless_groups.hpp) of a scenario with its placed particles: the pair of
+// the largest particles, their material, the time step `run` starts with (fixed, paper or the adaptive estimate).
+std::vector<physics::GroupEntry> scenario_groups(const Scenario& scenario, const Particles& particles);
+
+// Prints the groups as a table with units to stdout: one column, or with `softened` the softened values, their ratio
+// and, for each group, "CHANGED" (more than 10 % apart) or "kept".
+void print_groups(const std::vector<physics::GroupEntry>& groups, const std::vector<physics::GroupEntry>* softened);
 
 // The sanity checks of a scenario with its placed particles: returns the warnings (rho_p <= rho_f, a particle
 // Reynolds number above 0.1, a fixed dt above the estimate, E below the softening bound), each naming where the

@@ -132,7 +132,8 @@ TEST_F(Cli, CheckPrintsTheCharacteristicNumbers) {
   const auto r = sedem("check " + (fs::path(SEDEM_SOURCE_DIR) / "examples" / "sedimentation.toml").string());
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* s : {"N = 2000", "t0 = ", "1.2232 s", "v_St = 0.008175", "Hertz contact time", "dt estimate",
-                        "steps", "estimated wall time", " h "})
+                        "steps", "estimated wall time", " h ", "dimensionless groups", "Bond number F_ad/w_b",
+                        "Stokes number rho_p v_St d/(9 mu0)", "0.2271"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 }
 
