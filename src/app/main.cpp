@@ -1,5 +1,5 @@
-// sedem command line: run, resume, sweep, check, validate, plot, help. Exit status: 0 done, 1 a fault during the run,
-// 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
+// sedem command line: run, resume, sweep, check, soften, validate, plot, help. Exit status: 0 done, 1 a fault during
+// the run, 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +22,7 @@
 #include "app/check.hpp"
 #include "app/mpi_run.hpp"
 #include "app/runner.hpp"
+#include "app/soften.hpp"
 #include "app/sweep.hpp"
 #include "app/validate.hpp"
 #include "core/edit_distance.hpp"
@@ -154,6 +155,17 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   check->add_option("file", file, "scenario file (TOML)")->required();
   check->add_option("--set", sets, "override a key (repeatable)");
 
+  sedem::app::SoftenOptions soften_options;
+  auto* soften = app.add_subcommand(
+      "soften",
+      "write a scenario at another Young's modulus with the rescalings the physics needs (K_ad, piston, "
+      "fixed dt) and print its dimensionless groups before and after");
+  soften->add_option("file", soften_options.file, "scenario file (TOML)")->required();
+  soften->add_option("--modulus", soften_options.modulus, "the new Young's modulus E_soft [Pa]")->required();
+  soften->add_option("--output,-o", soften_options.output,
+                     "the softened scenario (default: FILE's stem + -E<E_soft>.toml beside FILE)");
+  soften->add_flag("--force", soften_options.force, "replace an existing output file");
+
   auto* validate = app.add_subcommand("validate", "run the built-in physics checks and print a table");
   validate->add_option("--threads,-j", threads, "OpenMP threads")->check(CLI::Range(0, kMaxThreads));
 
@@ -210,6 +222,11 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       sedem::app::print_check(load(file, sets));
       fmt::print("scenario is valid\n");
       return 0;
+    }
+    if (*soften) {
+      if (soften->count("--output") > 0 && soften_options.output.empty())
+        throw sedem::InputError("--output is empty: expected the path of the softened scenario file (NEW.toml)");
+      return sedem::app::soften_scenario(soften_options);
     }
     if (*validate) return sedem::app::run_validation(threads, std::cout) ? 0 : 1;
     if (*plot) {
