@@ -1,6 +1,6 @@
 // `sedem check`: the particles placed as `run` would place them, N and C, t0 and the Stokes speeds, the Hertz
-// contact times, the dt estimates, the steps and wall time to expect, the piston and the softening bound (§9);
-// and the sanity checks on those numbers that `check` and `run` share.
+// contact times, the dt estimates, the steps and wall time to expect, the piston, the softening bound (§9) and the
+// table of dimensionless groups (§15); and the sanity checks on those numbers that `check` and `run` share.
 #include "app/check.hpp"
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "core/units.hpp"
 #include "physics/body/drag.hpp"
 #include "physics/contact/effective.hpp"
+#include "physics/dimensionless_groups.hpp"
 #include "physics/dlvo.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
@@ -38,7 +39,8 @@ struct Estimates {
   double c_domain = 0, c = 0, mu = 0, drho = 0, v_st = 0, v_t = 0, t0 = 0;
   double e_eff = 0, k_h = 0, k_h_wall = 0, m_ref = 0, tc = 0, tc_wall = 0;
   double dt_coll = 0, dt_stat = 0, dt_drag = 0, dt_estimate = 0;  // the adaptive criteria at the start
-  double e_min = 0;                                              // softening bound on E*
+  double dt_paper = 0;  // the paper's rule at v_max = v_t ("paper" mode; infinite otherwise)
+  double e_min = 0;     // softening bound on E*
 };
 
 Estimates estimate(const Scenario& s, const Particles& p) {
@@ -88,6 +90,13 @@ Estimates estimate(const Scenario& s, const Particles& p) {
   e.dt_stat = load > 0 ? s.stiffness_fraction * std::sqrt(mass / (6 * 1.89 * k_n)) : 1e300;
   e.dt_drag = e.mu > 0 ? s.drag_fraction * mass / physics::stokes_coefficient(e.mu, e.r_min) : 1e300;
   e.dt_estimate = std::min({e.dt_coll, e.dt_stat, e.dt_drag});
+  e.dt_paper = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; s.dt_mode == "paper" && i < e.total; ++i) {  // as the engine: the smallest over particles
+    const Material& mi = s.species.empty() ? s.material : s.species[static_cast<std::size_t>(p.species[i])].material;
+    e.dt_paper = std::min(e.dt_paper,
+                          physics::paper_time_step(s.paper_factor, p.radius[i], mi.density - s.fluid_density,
+                                                   physics::paper_modulus(mi.youngs_modulus, mi.poisson_ratio), e.v_t));
+  }
   // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
   const double f_max = m.adhesion * e.r_ref + 10 * e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
   e.e_min = 0.75 * f_max / (std::sqrt(0.5 * e.r_ref) * std::pow(0.01 * e.r_ref, 1.5));
@@ -101,6 +110,50 @@ std::string material_key(const Scenario& s, std::size_t k, const std::string& ke
 }
 
 }  // namespace
+
+std::vector<physics::GroupEntry> scenario_groups(const Scenario& s, const Particles& p) {
+  const Estimates e = estimate(s, p);
+  const Material& m = *e.m;
+  physics::GroupInputs in;
+  in.radius = e.r_ref;
+  in.density = m.density;
+  in.density_difference = e.drho;
+  in.youngs_modulus = m.youngs_modulus;
+  in.poisson_ratio = m.poisson_ratio;
+  in.paper_hertz = s.hertz == "paper";
+  in.rigid_walls = s.rigid_walls;
+  in.restitution = m.restitution_energy;
+  in.friction = m.friction;
+  in.adhesion = m.adhesion;
+  in.g = s.g;
+  in.viscosity = s.viscosity;
+  in.suspension_viscosity = e.mu;
+  in.has_piston = s.piston_mode != "none";
+  in.piston_load = s.piston_pressure - s.outlet_pressure;
+  in.dt = s.dt_mode == "fixed" ? s.dt_value : s.dt_mode == "paper" ? std::min(e.dt_paper, e.dt_drag) : e.dt_estimate;
+  in.switch_band = s.switch_band;
+  in.chatter_guard = s.chatter_guard;
+  return physics::dimensionless_groups(in);
+}
+
+void print_groups(const std::vector<physics::GroupEntry>& groups, const std::vector<physics::GroupEntry>* softened) {
+  const auto number = [](double v) { return std::isnan(v) ? std::string("n/a") : fmt::format("{:.4g}", v); };
+  fmt::print("  {:<11} {:<64} {:<5} {:>11}", "symbol", "quantity (pair of the largest particles)", "unit",
+             softened ? "original" : "value");
+  if (softened) fmt::print(" {:>11} {:>10}  {}", "softened", "ratio", "(groups: > 10 % is changed)");
+  fmt::print("\n");
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const physics::GroupEntry& g = groups[k];
+    fmt::print("  {:<11} {:<64} {:<5} {:>11}", g.symbol, g.meaning, g.unit, number(g.value));
+    if (softened) {
+      const double after = (*softened)[k].value;
+      fmt::print(" {:>11} {:>10}", number(after), number(after / g.value));
+      if (g.is_group && !(std::isnan(g.value) && std::isnan(after)))  // a row that applies to neither: no verdict
+        fmt::print("  {}", physics::group_changed(g.value, after) ? "CHANGED" : "kept");
+    }
+    fmt::print("\n");
+  }
+}
 
 void print_check(const Scenario& s) {
   // Place the particles exactly as `run` would, so that check and run agree on validity (a random placement that
@@ -122,7 +175,13 @@ void print_check(const Scenario& s) {
              e.v_st, e.v_t);
   fmt::print("  Hertz contact time at v_St: pair {:.4g} s, sphere-wall {:.4g} s\n", e.tc, e.tc_wall);
   double dt = s.dt_value;
-  if (s.dt_mode != "fixed") {
+  if (s.dt_mode == "paper") {
+    dt = std::min(e.dt_paper, e.dt_drag);
+    fmt::print(
+        "  dt (the paper's rule, k_t = {:g}): {:.3g} s at v_max = v_t, rising as v_max^(-1/5) as the bed comes to rest; "
+        "the adaptive estimate is {:.3g} s (collision {:.3g} s, stiffness (settled bed) {:.3g} s, drag {:.3g} s)\n",
+        s.paper_factor, e.dt_paper, e.dt_estimate, e.dt_coll, e.dt_stat, e.dt_drag);
+  } else if (s.dt_mode != "fixed") {
     dt = e.dt_estimate;
     fmt::print("  dt estimate: collision {:.3g} s, stiffness (settled bed) {:.3g} s, drag {:.3g} s -> {:.3g} s\n",
                e.dt_coll, e.dt_stat, e.dt_drag, dt);
@@ -154,6 +213,8 @@ void print_check(const Scenario& s) {
   fmt::print(
       "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
       e.e_min, e.e_eff, e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+  fmt::print("dimensionless groups (PHYSICS §15; `sedem soften` shows how a softer E changes them):\n");
+  print_groups(scenario_groups(s, p), nullptr);
 }
 
 std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) {

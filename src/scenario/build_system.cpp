@@ -49,8 +49,13 @@ SystemConfig system_config(const Scenario& s) {
   c.switch_band = s.switch_band;
   c.regularized_friction = s.friction_model == "regularized";
   c.regularization_velocity = s.regularization_velocity;
+  c.friction_cap = s.friction_cap == "net"        ? physics::FrictionCap::kNet
+                   : s.friction_cap == "thornton" ? physics::FrictionCap::kThornton
+                                                  : physics::FrictionCap::kElastic;
   c.skin = s.skin;
   c.dt.adaptive = s.dt_mode != "fixed";
+  c.dt.paper = s.dt_mode == "paper";
+  c.dt.paper_factor = s.paper_factor;
   c.dt.fixed = s.dt_value;
   c.dt.collision_fraction = s.collision_fraction;
   c.dt.stiffness_fraction = s.stiffness_fraction;
