@@ -16,22 +16,20 @@ inline void cpu_relax() {
 #endif
 }
 
-// Waits until `done(value)` holds: about 2000 pauses (a few microseconds), then yields for up to 100 us, then sleeps
-// on `value` (counted in `sleepers`, so that whoever changes it knows to notify).
+// Waits until `done(value)` holds: spins with pauses for up to 50 us (the gap between two loops of a step is shorter),
+// then sleeps on `value` (counted in `sleepers`, so that whoever changes it knows to notify). No yield: with other
+// work on the machine, a yield hands the core to it for a whole time slice, while a sleeper is woken at once.
 template <class T, class Done>
 T wait_until(const std::atomic<T>& value, std::atomic<int>& sleepers, Done done) {
   T now = value.load(std::memory_order_acquire);
-  for (int i = 0; i < 2000 && !done(now); ++i) {
+  if (done(now)) return now;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
+  for (int i = 1;; ++i) {
     cpu_relax();
     now = value.load(std::memory_order_acquire);
+    if (done(now)) return now;
+    if (i % 64 == 0 && std::chrono::steady_clock::now() >= until) break;
   }
-  if (done(now)) return now;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(100);
-  while (!done(now) && std::chrono::steady_clock::now() < until) {
-    std::this_thread::yield();
-    now = value.load(std::memory_order_acquire);
-  }
-  if (done(now)) return now;
   sleepers.fetch_add(1, std::memory_order_seq_cst);
   while (!done(now = value.load(std::memory_order_seq_cst))) value.wait(now, std::memory_order_seq_cst);
   sleepers.fetch_sub(1, std::memory_order_relaxed);
