@@ -9,6 +9,8 @@
 
 #include "integrate/system.hpp"
 #include "io/csv.hpp"
+#include "core/random.hpp"
+#include "physics/contact/contact_batch.hpp"
 #include "physics/contact/contact_law.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
@@ -65,6 +67,48 @@ void BM_ContactForce(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ContactForce);
+
+// The pair law over one batch of 64 touching contacts of a settled bed's kind (random normals, overlaps of
+// 1e-11..1e-9 m, slow sliding, springs half set), vectorized (arg 1, the dispatched target) and lane by lane through
+// the scalar law (arg 0): items = contacts, so the report's items/s is the inverse of ns per contact.
+void BM_PairBatch(benchmark::State& state) {
+  using physics::ContactBatch;
+  const bool simd = state.range(0) != 0;
+  static ContactBatch start;
+  Rng rng(11);
+  const physics::PairParams p{3.47e8, 5.2e8, 2e-3, 0.9, 0.1, 0.0, 1e9};
+  for (std::size_t l = 0; l < ContactBatch::kLanes; ++l) {
+    double x = rng.normal(), y = rng.normal(), z = rng.normal();
+    const double dist = 1e-4 - std::pow(10.0, rng.uniform(-11, -9)), scale = dist / std::sqrt(x * x + y * y + z * z);
+    start.dx[l] = x * scale;
+    start.dy[l] = y * scale;
+    start.dz[l] = z * scale;
+    start.d2[l] = start.dx[l] * start.dx[l] + start.dy[l] * start.dy[l] + start.dz[l] * start.dz[l];
+    start.reach[l] = 1e-4;
+    start.vx[l] = 1e-6 * rng.normal();
+    start.vy[l] = 1e-6 * rng.normal();
+    start.vz[l] = 1e-6 * rng.normal();
+    const double xi = l % 2 ? 1e-10 : 0.0;
+    start.xi_x[l] = xi * rng.normal();
+    start.xi_y[l] = xi * rng.normal();
+    start.xi_z[l] = xi * rng.normal();
+    start.unloading[l] = l % 3 == 0;
+  }
+  start.uniform = &p;
+  static ContactBatch b;
+  b = start;  // then the law runs on its own history, step after step
+  const physics::LawSettings law{};
+  for (auto _ : state) {
+    if (simd)
+      physics::pair_forces(b, ContactBatch::kLanes, law, 2e-8);
+    else
+      physics::pair_forces_scalar(b, ContactBatch::kLanes, law, 2e-8);
+    benchmark::DoNotOptimize(b.fx[0]);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(ContactBatch::kLanes));
+  state.SetLabel(simd ? "vector law, " + physics::simd_target() : "scalar law");
+}
+BENCHMARK(BM_PairBatch)->Arg(0)->Arg(1);
 
 void BM_PairListBuild(benchmark::State& state) {
   System sys = settled_bed();

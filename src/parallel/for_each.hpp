@@ -11,7 +11,14 @@
 
 namespace sedem::parallel {
 
-inline constexpr std::size_t kSerialBelow = 1024;
+// Loops shorter than this run on the calling thread alone. On the 2-core VM of the benchmarks a second thread made
+// loops of a few thousand particles slower (the settled bed of 2000: 0.62x of one thread), because in index order
+// the neighbours of a thread's particles are spread over the other thread's cache lines; see README, Performance.
+inline constexpr std::size_t kDefaultSerialBelow = 8192;
+// The threshold; the environment variable SEDEM_SERIAL_BELOW sets it at start-up (a test hook: the thread-count
+// tests lower it so that small systems do run in parallel).
+std::size_t serial_below();
+void set_serial_below(std::size_t n);
 
 // A loop of n iterations in `chunks` pieces: up to sixteen per member, so that the members finish close together
 // (and a late member's share is taken by the others), none smaller than 128 iterations.
@@ -30,7 +37,7 @@ struct Chunking {
 template <class Body>
 void for_each(std::size_t n, Body&& body) {
   Team& team = Team::instance();
-  if (n < kSerialBelow || team.threads() <= 1) {
+  if (n < serial_below() || team.threads() <= 1) {
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
@@ -45,7 +52,7 @@ void for_each(std::size_t n, Body&& body) {
 template <class Body>
 void for_each_range(std::size_t n, Body&& body) {
   Team& team = Team::instance();
-  if (n < kSerialBelow || team.threads() <= 1) {
+  if (n < serial_below() || team.threads() <= 1) {
     if (n > 0) body(std::size_t{0}, n);
     return;
   }
@@ -58,7 +65,7 @@ void for_each_range(std::size_t n, Body&& body) {
 template <std::size_t K, class Body>
 std::array<double, K> max_reduce_range(std::size_t n, std::array<double, K> init, Body&& body) {
   Team& team = Team::instance();
-  if (n < kSerialBelow || team.threads() <= 1) {
+  if (n < serial_below() || team.threads() <= 1) {
     if (n > 0) body(std::size_t{0}, n, init);
     return init;
   }

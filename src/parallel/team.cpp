@@ -2,6 +2,8 @@
 // member can never take a chunk of the next loop), and the waits: a short busy spin, yields, then a futex sleep.
 #include "parallel/team.hpp"
 
+#include "parallel/for_each.hpp"
+
 #include <chrono>
 #include <cstdlib>
 
@@ -116,6 +118,21 @@ void Team::run_erased(std::uint32_t chunks, Function function, void* context) {
 }
 
 void set_threads(int threads) { Team::instance().set_threads(threads); }
+
+namespace {
+// SEDEM_SERIAL_BELOW overrides the default (for tests of the parallel paths on small systems).
+std::size_t initial_serial_below() {
+  if (const char* env = std::getenv("SEDEM_SERIAL_BELOW")) {
+    char* end = nullptr;
+    const unsigned long long n = std::strtoull(env, &end, 10);
+    if (end != env && *end == '\0') return static_cast<std::size_t>(n);
+  }
+  return kDefaultSerialBelow;
+}
+std::atomic<std::size_t> serial_below_threshold{initial_serial_below()};
+}  // namespace
+std::size_t serial_below() { return serial_below_threshold.load(std::memory_order_relaxed); }
+void set_serial_below(std::size_t n) { serial_below_threshold.store(n, std::memory_order_relaxed); }
 int threads() { return Team::instance().threads(); }
 
 }  // namespace sedem::parallel

@@ -30,8 +30,8 @@ class Team {
       for (std::uint32_t c = 0; c < chunks; ++c) job(c, 0);
       return;
     }
-    run_erased(chunks, [](void* ctx, std::uint32_t chunk, int member) { (*static_cast<Job*>(ctx))(chunk, member); },
-               &job);
+    run_erased(
+        chunks, [](void* ctx, std::uint32_t chunk, int member) { (*static_cast<Job*>(ctx))(chunk, member); }, &job);
   }
 
  private:
@@ -47,11 +47,11 @@ class Team {
   std::vector<std::thread> workers_;
   Function function_ = nullptr;
   void* context_ = nullptr;
-  std::atomic<std::uint64_t> limit_{0};     // generation << 32 | the chunks of that loop
-  std::atomic<std::uint64_t> next_{0};      // generation << 32 | the next chunk to claim
+  std::atomic<std::uint64_t> limit_{0};       // generation << 32 | the chunks of that loop
+  std::atomic<std::uint64_t> next_{0};        // generation << 32 | the next chunk to claim
   std::atomic<std::uint32_t> generation_{0};  // what waiting members watch: bumped for each loop and to stop
-  std::atomic<std::uint32_t> done_{0};      // chunks finished in the current loop
-  std::atomic<int> sleepers_{0};            // threads blocked in a wait (a notify is needed)
+  std::atomic<std::uint32_t> done_{0};        // chunks finished in the current loop
+  std::atomic<int> sleepers_{0};              // threads blocked in a wait (a notify is needed)
   std::atomic<bool> stopping_{false};
 };
 

@@ -125,7 +125,11 @@ TEST_F(Resume, ExtendingAFinishedRunEqualsTheLongerRun) {
 }
 
 TEST_F(Resume, OneAndTwoThreadsAcrossAResumeAreBitwiseIdentical) {
-  // 1500 particles: above the serial threshold, so two threads really split the loops.
+  // 1500 particles, with the serial threshold lowered so that two threads really split the loops.
+  setenv("SEDEM_SERIAL_BELOW", "256", 1);
+  struct Restore {
+    ~Restore() { unsetenv("SEDEM_SERIAL_BELOW"); }
+  } restore;
   auto args = [&](const fs::path& out, double duration, int threads) {
     auto a = run_args(out, duration, threads);
     a.insert(a.end(), {"--set", "domain.height=8e-3"});

@@ -8,10 +8,10 @@
 
 #include "core/random.hpp"
 #include "integrate/system.hpp"
+#include "parallel/team.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "validation/checks.hpp"
-#include "parallel/team.hpp"
 
 namespace sedem {
 namespace {
@@ -209,6 +209,8 @@ TEST(Invariants, OneAndTwoThreadsGiveIdenticalBits) {
     return p;
   }();
   const int saved = parallel::threads();
+  const std::size_t saved_below = parallel::serial_below();
+  parallel::set_serial_below(256);  // 2000 particles: parallel loops on 2 threads
   std::vector<Particles> results;
   std::vector<double> times;
   for (int threads : {1, 2}) {
@@ -224,6 +226,7 @@ TEST(Invariants, OneAndTwoThreadsGiveIdenticalBits) {
     times.push_back(sys.time());
   }
   parallel::set_threads(saved);
+  parallel::set_serial_below(saved_below);
   EXPECT_EQ(times[0], times[1]);
   const Particles& a = results[0];
   const Particles& b = results[1];
