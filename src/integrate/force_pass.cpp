@@ -26,7 +26,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   piston_law.switch_velocity = std::max(m.law.switch_velocity, m.piston.band());
   const double piston_position = st.piston.position, piston_velocity = st.piston.velocity;
   const bool simd = m.simd_law;
-  pair_force_.resize(pairs.entries());
+  pair_force_.resize(pairs.pair_count);
   if (plane_contact_.size() != n) plane_contact_.assign(n, 0xFF);  // unknown: every plane's history may be set
   if (piston && piston_force_.size() != n) {                       // a distributed rebuild changes the local particles
     piston_force_.assign(n, 0.0);
@@ -49,7 +49,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const std::uint32_t* const offsets_all = pairs.offsets.data();
   const std::uint32_t* const upper_all = pairs.upper.data();
   const std::uint32_t* const neighbors_all = pairs.neighbors.data();
-  const std::uint32_t* const mirror_all = pairs.mirror.data();
+  const std::uint32_t* const slot_all = pairs.slot.data();
   PairForce* const pair_force_all = pair_force_.data();
   double* const xi_x_all = hist.xi_x.data();
   double* const xi_y_all = hist.xi_y.data();
@@ -72,6 +72,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const std::uint32_t* __restrict offsets = offsets_all;
     const std::uint32_t* __restrict upper = upper_all;
     const std::uint32_t* __restrict neighbors = neighbors_all;
+    const std::uint32_t* __restrict slot = slot_all;
     PairForce* __restrict pair_force = pair_force_all;
     double* __restrict xi_x = xi_x_all;
     double* __restrict xi_y = xi_y_all;
@@ -86,7 +87,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       evaluate(b, count, true);
       for (std::size_t l = 0; l < count; ++l) {
         const std::uint32_t k = entry[l];
-        pair_force[k] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+        pair_force[slot[k]] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
         if (b.d2[l] < b.reach[l] * b.reach[l]) {
           xi_x[k] = b.xi_x[l];
           xi_y[k] = b.xi_y[l];
@@ -166,7 +167,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         const std::uint32_t* __restrict offsets = offsets_all;
         PairForce* __restrict pair_force = pair_force_all;
         const std::uint32_t* __restrict upper = upper_all;
-        const std::uint32_t* __restrict mirror = mirror_all;
+        const std::uint32_t* __restrict slot = slot_all;
         const double* __restrict mass = mass_all;
         const double* __restrict inv_mass = inv_mass_all;
         const std::int32_t* __restrict species = species_all;
@@ -278,15 +279,14 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             // The lower entries: the pair was evaluated from the other side, this side takes the negative.
             const std::uint32_t split = upper[i], row_end = offsets[i + 1];
             for (std::uint32_t k = offsets[i]; k < split; ++k) {
-              const std::uint32_t e = mirror[k];
-              const PairForce& f = pair_force[e];
+              const PairForce& f = pair_force[slot[k]];
               fx -= f.fx;
               fy -= f.fy;
               fz -= f.fz;
               stiffness += f.k;
             }
             for (std::uint32_t k = split; k < row_end; ++k) {
-              const PairForce& f = pair_force[k];
+              const PairForce& f = pair_force[slot[k]];
               fx += f.fx;
               fy += f.fy;
               fz += f.fz;

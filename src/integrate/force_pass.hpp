@@ -90,7 +90,7 @@ class ForcePass {
   struct PairForce {
     double fx, fy, fz, k;  // force on i [N], k_n + k_t [N/m]
   };
-  std::vector<PairForce> pair_force_;                    // per entry of a lower-index row (one line per gather)
+  std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
   // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
   // from a plane whose bit is clear has nothing to reset there, and its history is not read.

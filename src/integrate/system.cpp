@@ -146,6 +146,8 @@ void System::rebuild(bool count) {
     std::swap(carried_, st_.history);
     st_.history.assign(st_.pairs.entries());
     st_.history.carry(carried_, builder_.carried(), neighbor::PairListBuilder::kNone);
+    carried_ = physics::ContactHistory{};  // neither the old history nor the map stays between builds (memory)
+    builder_.release_carried();
   }
   if (count) ++st_.neighbor_builds;
   times_.neighbors += seconds_since(t0);

@@ -150,6 +150,7 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
     }
   });
   link_mirrors(list);
+  old_ = PairList{};  // the previous list is not kept between builds (memory)
 }
 
 void link_mirrors(PairList& list) {
@@ -167,6 +168,16 @@ void link_mirrors(PairList& list) {
       list.mirror[k] = static_cast<std::uint32_t>(std::lower_bound(first, last, static_cast<std::uint32_t>(i)) -
                                                   list.neighbors.data());
     }
+  });
+  // The pairs numbered in list order: row i's upper entries take the slots after those of rows < i; a lower entry
+  // takes the slot of its mirror.
+  list.slot.resize(list.entries());
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.upper[i]; k < list.offsets[i + 1]; ++k) list.slot[k] = next++;
+  list.pair_count = next;
+  parallel::for_each(n, [&](std::size_t i) {
+    for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) list.slot[k] = list.slot[list.mirror[k]];
   });
 }
 

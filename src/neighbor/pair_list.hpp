@@ -17,13 +17,19 @@ struct PairList {
   std::vector<std::uint32_t> neighbors;  // j, ascending within each row
   std::vector<std::uint32_t> mirror;     // entry of the same pair in row j (derived: not part of the state)
   std::vector<std::uint32_t> upper;      // first entry of row i with j > i (derived)
+  // Per entry, the pair's index among the pairs (the upper entries, numbered in list order), for per-pair arrays
+  // that both rows of a pair read (derived).
+  std::vector<std::uint32_t> slot;
+  std::size_t pair_count = 0;  // number of pairs (derived)
   std::size_t entries() const { return neighbors.size(); }
 };
 
-// Fills list.mirror and list.upper from offsets and neighbors (rows ascending, every pair present in both rows).
+// Fills list.mirror, list.upper, list.slot and list.pair_count from offsets and neighbors (rows ascending, every pair
+// present in both rows).
 void link_mirrors(PairList& list);
 
-// Builds the pair list of all pairs closer than r_i + r_j + skin. Keeps its grid and scratch between builds.
+// Builds the pair list of all pairs closer than r_i + r_j + skin. Keeps its cell grid between builds; the previous
+// list only while it builds the next.
 class PairListBuilder {
  public:
   // Rebuilds `list` for the current positions; afterwards carried()[k] is the entry of the previous `list` (the
@@ -31,6 +37,7 @@ class PairListBuilder {
   void build(const Particles& p, const Box& box, double skin, double max_radius, PairList& list);
   static constexpr std::uint32_t kNone = 0xffffffffu;
   const std::vector<std::uint32_t>& carried() const { return carried_; }
+  void release_carried() { carried_ = {}; }  // once the history has followed (memory)
 
   std::int64_t builds() const { return builds_; }
   void set_builds(std::int64_t builds) { builds_ = builds; }  // when a run is resumed
