@@ -24,6 +24,26 @@ def percentile(values, q):
     return v[f] if f == c else v[f] + (v[c] - v[f]) * (k - f)
 
 
+def snapshot_heights(member, t):
+    """Mean particle height z [m] in the snapshot nearest to time t and in the last snapshot (snapshots.pvd; VTK
+    PolyData with raw appended arrays, UInt64 block headers)."""
+    import re
+    import struct
+    with open(os.path.join(member, "snapshots.pvd"), encoding="utf-8") as f:
+        sets = re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', f.read())
+    def mean_z(name):
+        with open(os.path.join(member, name), "rb") as f:
+            data = f.read()
+        head = data[:data.index(b"<AppendedData")].decode("ascii", "replace")
+        n = int(re.search(r'NumberOfPoints="(\d+)"', head).group(1))
+        offset = int(re.search(r'Name="Points"[^>]*offset="(\d+)"', head).group(1))
+        base = data.index(b"_", data.index(b"<AppendedData")) + 1 + offset + 8  # past the block's length
+        xyz = struct.unpack_from("<%dd" % (3 * n), data, base)
+        return sum(xyz[2::3]) / n
+    near = min(sets, key=lambda s: abs(float(s[0]) - t))
+    return mean_z(near[1]), mean_z(sets[-1][1])
+
+
 def column_at(path, name, t):
     """Value of timeseries column `name` at the last row with time <= t, and at the last row."""
     with open(path, newline="", encoding="utf-8") as f:
@@ -38,7 +58,7 @@ def main():
     root = sys.argv[1]
     landed = float(sys.argv[sys.argv.index("--landed") + 1]) if "--landed" in sys.argv else 0.3
     print("| K_ad [N/m] | seed | t reached [s] | coordination | deposit C | porosity 1 − C | max overlap / r | "
-          "kinetic energy [J] | layer height change after t = %g s | steps | mean Δt [s] | wall [s] |" % landed)
+          "kinetic energy [J] | mean height change after t = %g s | steps | mean Δt [s] | wall [s] |" % landed)
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for member in sorted(glob.glob(os.path.join(root, "*", "seed_*"))):
         if not os.path.isdir(member):
@@ -61,10 +81,10 @@ def main():
         top = percentile([z + r for z, r in parts], 0.99)
         solid = sum(4.0 / 3.0 * math.pi * r ** 3 for _, r in parts)
         c = solid / (width * width * top)
-        before, after, _ = column_at(os.path.join(member, "timeseries.csv"), "paper_layer_height", landed)
+        before, after = snapshot_heights(member, landed)
         change = (after - before) / before if before > 0 else float("nan")
         print(f"| {point} | {seed} | {fin['time']:.3f} | {fin['mean_coordination']:.3f} | {c:.3f} | {1 - c:.3f} | "
-              f"{fin['max_overlap_ratio']:.2e} | {fin['kinetic_energy']:.2e} | {100 * change:+.2f} % | "
+              f"{fin['max_overlap_ratio']:.2e} | {fin['kinetic_energy']:.2e} | {100 * change:+.3f} % | "
               f"{s['steps']:.3g} | {s['mean_dt']:.3g} | {s['wall_seconds']:.0f} |")
 
 
