@@ -202,6 +202,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             }
             count = 0;
           };
+          bool any_near = false;
           // Which particles of the block may touch a plane, or have a plane history to reset: the distances as
           // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none).
           for (std::size_t i = b0; i < b1; ++i) {
@@ -210,10 +211,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
                            (on[kXHigh] & (width - x[i] < ri)) | (on[kYLow] & (y[i] < ri)) |
                            (on[kYHigh] & (width - y[i] < ri)) | (on[kPiston] & (piston_position - z[i] < ri));
             touching[i - b0] = 0;
+            any_near |= near[i - b0];
           }
           if (piston)
             for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
-          for (int q = 0; q < plane_count; ++q) {
+          for (int q = 0; q < plane_count && any_near; ++q) {  // a block far from every plane skips them
             const int w = planes[q];
             const unsigned bit = 1u << w;
             physics::ContactHistory& h = walls[w];
