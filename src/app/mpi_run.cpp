@@ -34,6 +34,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   const StopSignals previous = catch_stop_signals();
   int status = 0;
   while (local.time() < s.duration) {
+    if (local.time() + local.dt() >= s.duration) break;  // the last step, after the loop
     domain.set_control(stop_signal() != 0 ? kStopDue : 0);
     local.step();
     check_step(local);
@@ -47,6 +48,11 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
   release_stop_signals(previous);
   if (status != 0) return status;
   domain.gather(local.synced_state());
+  if (local.time() < s.duration) {  // rank 0 checkpoints the state before it, then all take it
+    local.step_to(s.duration);
+    check_step(local);
+    domain.gather(local.synced_state());
+  }
   domain.stats(local.live_state(), local.phase_times());
   return 0;
 }

@@ -99,10 +99,10 @@ int resume_run(const fs::path& given, std::optional<double> until, const RunOpti
       throw InputError(fmt::format("--until {}: expected a finite time [s] after the checkpoint's t = {:.6g} s", *until,
                                    c.system.time));
     scenario.duration = *until;
-  } else if (c.system.time >= scenario.duration) {
+  } else if (c.system.time + c.system.dt >= scenario.duration) {  // at or before the last step (run_loop.cpp)
     if (outputs_complete(dir))
       throw InputError(fmt::format("{}: the run is finished (t = {:.6g} s); pass --until T to extend it",
-                                   given.string(), c.system.time));
+                                   given.string(), scenario.duration));
     if (is_root() && !options.quiet)
       fmt::print(stderr, "sedem: {}: the run is finished but its final outputs are incomplete; writing them\n",
                  dir.string());

@@ -2,6 +2,7 @@
 // progress line, and the note on faults that says which checkpoint is kept.
 #include "app/run_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -133,7 +134,6 @@ class RunLoop {
     const std::int64_t steps_before = live.steps();
     auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
     std::int64_t last_steps = live.steps();
-    double last_time = live.time();
     int status = 0;
     // A resumed run already has its checkpoint; a fresh one writes its first early.
     double checkpoint_every =
@@ -142,6 +142,7 @@ class RunLoop {
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds), so that a
       // distributed run agrees on them within the step's own reduction.
       const double t = live.time() + live.dt();
+      if (t >= s_.duration) break;  // the last step, after the loop
       auto now = std::chrono::steady_clock::now();
       int flags = 0;
       if (t >= progress_.next_series || (!tracked_.empty() && t >= progress_.next_track) ||
@@ -172,9 +173,7 @@ class RunLoop {
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= s_.progress_interval) {
         const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
-        const double sim_rate = (live.time() - last_time) / since;
-        const double eta =
-            sim_rate > 0 ? (s_.duration - live.time()) / sim_rate : std::numeric_limits<double>::infinity();
+        const double eta = eta_seconds(live.time(), s_.duration, wall_now());
         fmt::print(stderr,
                    "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
                    "ETA {}{}\n",
@@ -185,18 +184,24 @@ class RunLoop {
                                      : std::string());
         last_progress = now;
         last_steps = live.steps();
-        last_time = live.time();
       }
     }
     release_stop_signals(previous);
     if (status != 0) return status;
+    // The last step ends exactly at the duration. The checkpoint holds the state before it, so `resume --until`
+    // continues exactly as an uninterrupted longer run would (with the full step here; the final off-interval row
+    // and snapshot are dropped and rewritten), and `resume` of this finished checkpoint, should the final outputs
+    // fail (a kill, a full disk), takes the same last step and writes them again. summary.json comes last, so its
+    // presence means the run directory is complete. (A checkpoint from before this rule holds t >= duration and
+    // has no last step left.)
     engine_.sync(sys_);
+    if (live.time() < s_.duration) {
+      checkpoint(wall_now());
+      live.step_to(s_.duration);
+      check_step(live);
+      engine_.sync(sys_);
+    }
     rank_summary_ = engine_.rank_summary(options_.imbalance);
-    // The checkpoint at the end precedes the final outputs, so `resume --until` continues exactly as an
-    // uninterrupted longer run would (the final off-interval row and snapshot are dropped and rewritten). Should the
-    // final outputs then fail (a kill, a full disk), `sedem resume` of this finished checkpoint writes them again;
-    // summary.json comes last, so its presence means the run directory is complete.
-    checkpoint(wall_now());
     finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
     return 0;
   }
@@ -303,6 +308,11 @@ class RunLoop {
 };
 
 }  // namespace
+
+double eta_seconds(double t, double duration, double wall_so_far) {
+  if (!(t > 0)) return std::numeric_limits<double>::infinity();
+  return std::max(0.0, duration - t) * wall_so_far / t;
+}
 
 StopSignals catch_stop_signals() {
   g_stop_signal = 0;

@@ -18,6 +18,11 @@ namespace sedem::app {
 int run_loop(const Scenario& scenario, const std::filesystem::path& dir, const RunOptions& options, System system,
              const io::RunProgress* resume_from, const Engine& engine);
 
+// The progress line's estimate of the wall time left [s]: the whole run's pace so far (wall_so_far seconds of wall
+// time for t of simulated time, over every session of a resumed run), so that a run whose bed phase steps slower
+// than its suspension phase is not judged by its fast start alone; infinite before any simulated time.
+double eta_seconds(double t, double duration, double wall_so_far);
+
 // SIGINT, SIGTERM and SIGHUP (a closed terminal) while a loop steps: catch_stop_signals() clears the caught signal and installs the handler,
 // stop_signal() is the signal caught since (0: none), release_stop_signals() puts the previous handlers back.
 using SignalHandler = decltype(SIG_DFL);

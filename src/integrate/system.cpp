@@ -204,6 +204,19 @@ void System::move_piston(double dt) {
   model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
 }
 
+void System::step_to(double t_end) {
+  const double remaining = t_end - st_.time;
+  if (!(remaining > 0 && remaining <= st_.dt))
+    throw RuntimeError(fmt::format("step_to({:.17g}): expected a time after t = {:.17g} s and at most one step "
+                                   "(dt = {:.6g} s) ahead",
+                                   t_end, st_.time, st_.dt));
+  const double dt = st_.dt;
+  st_.dt = remaining;
+  step();
+  st_.time = t_end;
+  st_.dt = dt;
+}
+
 void System::step() {
   Particles& p = st_.particles;
   const std::size_t n = p.size();

@@ -39,6 +39,9 @@ class System {
 
   // One velocity-Verlet step with the current dt, then the next dt is chosen (adaptive mode).
   void step();
+  // A run's last step: one step of t_end - time() (0 < t_end - time() <= dt()), after which time() is t_end exactly.
+  // dt() stays the step the controller had chosen.
+  void step_to(double t_end);
 
   double time() const { return st_.time; }
   std::int64_t steps() const { return st_.steps; }

@@ -182,4 +182,38 @@ TEST_F(EndOfRun, FormatTwoCheckpointStillResumes) {
   expect_same_results(reference, out);
 }
 
+// Issue 19.14: the final time overshot the duration by up to one step. The last step now ends exactly at the
+// duration (adaptive and fixed steps), the checkpoint holds the state before it, and resume completes or extends
+// from there.
+TEST_F(EndOfRun, RunEndsExactlyAtItsDuration) {
+  auto last_time = [](const fs::path& csv) {
+    const std::string text = read(csv);
+    const std::size_t end = text.find_last_not_of('\n'), start = text.rfind('\n', end);
+    return std::stod(text.substr(start + 1, text.find(',', start + 1) - start - 1));
+  };
+  const double duration = 0.0123;  // not a multiple of the output interval or of the step
+  for (const auto& sets : std::vector<std::vector<std::string>>{
+           {}, {"time_step.mode=fixed", "time_step.value=7e-7", "output.timeseries_interval=0.0123"}}) {
+    const fs::path out = dir_ / ("run" + std::to_string(sets.size()));
+    ASSERT_EQ(sedem(run_args(out, duration, sets)), 0) << read(log_);
+    EXPECT_EQ(last_time(out / "timeseries.csv"), duration);
+    EXPECT_NE(read(out / "summary.json").find("\"time\": 0.0123,"), std::string::npos) << read(out / "summary.json");
+    const sedem::io::Checkpoint c = sedem::io::read_checkpoint(out / "checkpoint.h5");
+    EXPECT_LT(c.system.time, duration);
+    EXPECT_GE(c.system.time + c.system.dt, duration);
+    // The series has exactly one row at the end, also when the end is on the output interval.
+    const std::string series = read(out / "timeseries.csv");
+    EXPECT_EQ(series.find("\n0.0123,"), series.rfind("\n0.0123,")) << series;
+  }
+  // Its final outputs lost, resume takes the same last step again.
+  const fs::path out = dir_ / "run0", copy = dir_ / "copy";
+  fs::copy(out, copy, fs::copy_options::recursive);
+  fs::remove(copy / "summary.json");
+  fs::remove(copy / "particles_final.csv");
+  fs::rename(copy / "timeseries.csv", copy / "timeseries.csv.part");
+  fs::rename(copy / "tracks.csv", copy / "tracks.csv.part");
+  ASSERT_EQ(sedem({"resume", copy.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
+  expect_same_results(out, copy);
+}
+
 }  // namespace
