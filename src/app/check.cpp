@@ -97,8 +97,11 @@ Estimates estimate(const Scenario& s, const Particles& p) {
                           physics::paper_time_step(s.paper_factor, p.radius[i], mi.density - s.fluid_density,
                                                    physics::paper_modulus(mi.youngs_modulus, mi.poisson_ratio), e.v_t));
   }
-  // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5).
-  const double f_max = m.adhesion * e.r_ref + 10 * e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
+  // Softening bound (§9): max overlap <= 1 % r needs E* >= (3/4) F_max / (sqrt(R*) (0.01 r)^1.5), with F_max the
+  // adhesion plus the larger of 10 weights and a piston's load on one particle's share of its area, (P - P0) d^2.
+  const double weights = 10 * e.drho * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3) * s.g;
+  const double pressed = s.piston_mode != "none" ? (s.piston_pressure - s.outlet_pressure) * 4 * e.r_ref * e.r_ref : 0;
+  const double f_max = m.adhesion * e.r_ref + std::max(weights, pressed);
   e.e_min = 0.75 * f_max / (std::sqrt(0.5 * e.r_ref) * std::pow(0.01 * e.r_ref, 1.5));
   return e;
 }
@@ -205,15 +208,23 @@ void print_check(const Scenario& s) {
     const double v_free = s.filter_resistance > 0
                               ? (s.piston_pressure - s.outlet_pressure) / (s.viscosity * s.filter_resistance)
                               : std::numeric_limits<double>::infinity();
+    // The defaults of pressure and filter resistance are the seed paper's case values: say so where they were not
+    // given.
+    auto origin = [&](const char* key) {
+      return s.where.count(key) ? std::string() : std::string(" (default: the seed paper's case value)");
+    };
+    const bool own_filter = s.where.count("piston.filter_resistance") || s.where.count("piston.filter_permeability");
     fmt::print(
-        "  piston ({}): P_press = {:.4g} Pa, R_m = {:.4g} 1/m, free speed {:.4g} m/s: from z = {:.4g} mm to the "
+        "  piston ({}): P_press = {:.4g} Pa{}, R_m = {:.4g} 1/m{}, free speed {:.4g} m/s: from z = {:.4g} mm to the "
         "sediment's final height takes about {:.3g} s\n",
-        s.piston_mode, s.piston_pressure, s.filter_resistance, v_free, 1e3 * s.piston_start,
+        s.piston_mode, s.piston_pressure, origin("piston.pressure"), s.filter_resistance,
+        own_filter ? std::string() : origin("piston.filter_resistance"), v_free, 1e3 * s.piston_start,
         (s.piston_start - e.solid_volume / (s.width * s.width * 0.6)) / v_free);
   }
   fmt::print(
-      "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + 10 weights (E* here {:.3g} Pa){}\n",
-      e.e_min, e.e_eff, e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+      "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + {} (E* here {:.3g} Pa){}\n",
+      e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights", e.e_eff,
+      e.e_eff < e.e_min ? "  WARNING: too soft" : "");
   fmt::print("dimensionless groups (PHYSICS §15; `sedem soften` shows how a softer E changes them):\n");
   print_groups(scenario_groups(s, p), nullptr);
 }
@@ -266,9 +277,9 @@ std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) 
     const std::string key =
         s.species.empty() ? "material.youngs_modulus" : material_key(s, e.ref_species, "youngs_modulus");
     warnings.push_back(fmt::format("{}: [{}] youngs_modulus = {:g} Pa: E* = {:.3g} Pa is below the softening bound "
-                                   "{:.3g} Pa (PHYSICS §9): overlaps may exceed 1 % of r under adhesion + 10 weights",
+                                   "{:.3g} Pa (PHYSICS §9): overlaps may exceed 1 % of r under adhesion + {}",
                                    location(s, key), key.substr(0, key.rfind('.')), e.m->youngs_modulus, e.e_eff,
-                                   e.e_min));
+                                   e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights"));
   }
   return warnings;
 }

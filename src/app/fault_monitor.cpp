@@ -94,9 +94,17 @@ FaultMonitor::FaultMonitor(const Scenario& s, const System& sys)
                   1e-30;
 }
 
-void FaultMonitor::check(const System& sys, const ContactSummary& c) const {
+void FaultMonitor::check(const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
   check_finite(sys);
+  if (!warned_overlap_ && c.max_overlap_ratio > kOverlapBound && c.max_overlap_ratio <= max_overlap_) {
+    warned_overlap_ = true;
+    fmt::print(stderr,
+               "sedem: warning: at t = {:.6g} s (step {}) the largest overlap reached {:.3g} of the radius, above the "
+               "{:g} % the model assumes (the softening bound, `sedem check`): E is soft for these loads and the "
+               "results may depend on it (this warning is given once)\n",
+               sys.time(), sys.steps(), c.max_overlap_ratio, 100 * kOverlapBound);
+  }
   if (c.max_overlap_ratio > max_overlap_) {
     std::int64_t a = -1, b = -1;
     double worst = 0;

@@ -21,11 +21,16 @@ void check_finite(const System& sys);
 class FaultMonitor {
  public:
   FaultMonitor(const Scenario& s, const System& sys);
-  void check(const System& sys, const ContactSummary& c) const;
+  // Also warns, once, on stderr when the largest overlap first passes kOverlapBound of the radius (the bound the
+  // model assumes; below max_overlap it is not a fault).
+  void check(const System& sys, const ContactSummary& c);
+
+  static constexpr double kOverlapBound = 0.01;
 
  private:
   double max_overlap_, energy_bound_ = 0;
   bool has_input_;
+  bool warned_overlap_ = false;
 };
 
 }  // namespace sedem::app

@@ -198,7 +198,9 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
 
   try {
     if (*help) {
-      std::cout << (scenario_reference ? sedem::scenario_reference_markdown() : app.help());
+      // The whole command list (app.help() would describe the selected subcommand, `help` itself).
+      std::cout << (scenario_reference ? sedem::scenario_reference_markdown()
+                                       : app.get_formatter()->make_help(&app, "sedem", CLI::AppFormatMode::Normal));
       return 0;
     }
     if (*run) {

@@ -117,6 +117,18 @@ void apply_override(toml::table& root, const std::string& text, Issues& is) {
   const std::string label = "--set " + text;
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) return is.error_text(label + ": expected dotted.key=value");
+  if (const std::string key = text.substr(0, eq); key.find('[') != std::string::npos) {
+    // species[0].radius -> species.0.radius: an index is a key of its own after a dot.
+    std::string dotted;
+    for (std::size_t i = 0; i < key.size(); ++i) {
+      if (key[i] == '[')
+        dotted += '.';
+      else if (key[i] != ']')
+        dotted += key[i];
+    }
+    return is.error_text(fmt::format("{}: an array entry is written with a dot before its index: --set {}{}", label,
+                                     dotted, text.substr(eq)));
+  }
   toml::table doc;
   try {
     doc = toml::parse("v = " + text.substr(eq + 1), label);

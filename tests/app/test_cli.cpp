@@ -6,14 +6,17 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "app/run_loop.hpp"
 #include "scenario/loader.hpp"
 
 namespace {
@@ -172,6 +175,46 @@ TEST_F(Cli, MistypedCommandsAndAbsurdOptionsExitTwo) {
   EXPECT_EQ(seeds.status, 2) << seeds.output;
   EXPECT_NE(seeds.output.find("--seed-list 1,,2: item 2 is empty"), std::string::npos) << seeds.output;
   EXPECT_FALSE(fs::exists(dir_ / "s"));
+}
+
+// Issue 18 (onboarding): `sedem help` lists the commands, not the help subcommand's own usage; an array index
+// written as in C gets the dotted form back.
+TEST_F(Cli, HelpListsTheCommandsAndSetSuggestsTheDottedIndex) {
+  const auto help = sedem("help");
+  ASSERT_EQ(help.status, 0) << help.output;
+  for (const char* command : {"run", "resume", "sweep", "check", "soften", "validate", "plot"})
+    EXPECT_NE(help.output.find(fmt::format("\n  {} ", command)), std::string::npos) << command << "\n" << help.output;
+  const auto set = sedem("check " + scenario_.string() + " --set 'species[0].radius=1e-5'");
+  EXPECT_EQ(set.status, 2) << set.output;
+  EXPECT_NE(set.output.find("--set species.0.radius=1e-5"), std::string::npos) << set.output;
+  EXPECT_EQ(sedem("check " + scenario_.string() + " --set species.0.radius=4e-5").status, 0);
+}
+
+// Issue 18 (onboarding): a run whose overlaps pass 1 % of r (the model's bound) but stay below the fault limit says
+// so once.
+TEST_F(Cli, OverlapAboveTheBoundIsWarnedOnce) {
+  const fs::path out = dir_ / "soft";
+  const auto r = sedem("run " + scenario_.string() +
+                       " --set material.youngs_modulus=1e4 --set output.max_overlap=0.3 --set run.duration=0.2 "
+                       "--quiet --output " +
+                       out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string warning = "the largest overlap reached";
+  const auto first = r.output.find(warning);
+  ASSERT_NE(first, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(warning, first + 1), std::string::npos) << r.output;
+  // At the default stiffness of the file the bound holds and nothing is said.
+  const auto stiff = sedem("run " + scenario_.string() + " --quiet --output " + (dir_ / "stiff").string());
+  ASSERT_EQ(stiff.status, 0) << stiff.output;
+  EXPECT_EQ(stiff.output.find(warning), std::string::npos) << stiff.output;
+}
+
+// The progress line's ETA follows the whole run's pace: 40 s of wall for the first 0.4 s leaves 60 s for 0.6 s more,
+// whatever the last seconds' rate.
+TEST(Progress, EtaFollowsTheWholeRunsPace) {
+  EXPECT_DOUBLE_EQ(sedem::app::eta_seconds(0.4, 1.0, 40), 60);
+  EXPECT_EQ(sedem::app::eta_seconds(1.0, 1.0, 40), 0);
+  EXPECT_TRUE(std::isinf(sedem::app::eta_seconds(0, 1.0, 0.5)));
 }
 
 TEST(Readme, ScenarioReferenceIsCurrent) {
