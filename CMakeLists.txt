@@ -22,6 +22,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(hwy REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math (Student's t of the sweep statistics)
 
 # Release: fast, but keep IEEE semantics (no -ffast-math): results must be reproducible bit for bit.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
@@ -73,7 +74,7 @@ target_include_directories(sedem_lib PUBLIC src)
 target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
-                                      nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy)
+                                      nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy Boost::headers)
 if(SEDEM_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(sedem_lib PUBLIC MPI::MPI_C)

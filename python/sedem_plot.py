@@ -71,9 +71,6 @@ RASTERIZE_ABOVE = 5000  # particles in one figure above which vector outputs (sv
 PHI0 = 0.40
 PAPER_POWER = (0.21, 0.53)       # phi - phi0 = 0.21 K^0.53
 PAPER_RECIPROCAL = (0.77, 3.35)  # 1/(phi - phi0) = 0.77/K - 3.35 (and the sign-corrected + 3.35)
-# Two-sided 95 % Student t quantiles by degrees of freedom (for ci95 when ensemble.csv is absent).
-T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
-       12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
 
 
 class InputProblem(Exception):
@@ -896,10 +893,11 @@ def plot_sweep_height(sweep, note):
 
 
 def t95(dof):
+    """Two-sided 95 % quantile of Student's t (scipy), for ci95 when ensemble.csv is absent."""
     if dof <= 0:
         return math.nan
-    below = [k for k in T95 if k <= dof]
-    return T95[max(below)] if dof <= 30 else 1.96
+    from scipy.stats import t as student_t
+    return float(student_t.ppf(0.975, dof))
 
 
 def porosity_series(sweep, column, note):

@@ -34,7 +34,7 @@ std::filesystem::path self_executable(const char* argv0);
 // "1,2" -> {1, 2}; "[0,7],[1,2]" -> {[0,7], [1,2]}; "\"a,b\",c" -> {"a,b", c}.
 std::vector<std::string> split_set_values(std::string_view list);
 
-// Two-sided 95 % quantile of Student's t with `dof` degrees of freedom (tabulated for 1..30, 1.96 beyond).
+// Two-sided 95 % quantile of Student's t with `dof` degrees of freedom (Boost.Math); NaN below 1.
 double student_t95(int dof);
 
 // Mean, sample standard deviation (n - 1) and 95 % confidence half-width t(n-1) s / sqrt(n) of the values;

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <boost/math/distributions/students_t.hpp>
 
 #include "app/sweep_internal.hpp"
 #include "io/atomic_file.hpp"
@@ -119,13 +120,9 @@ void write_aggregates(const fs::path& dir, const std::vector<Parameter>& params,
 }  // namespace sweep_detail
 
 double student_t95(int dof) {
-  // t_{0.975, dof}, dof = 1..30.
-  static constexpr std::array<double, 30> t = {12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060,
-                                               2.2622,  2.2281, 2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199,
-                                               2.1098,  2.1009, 2.0930, 2.0860, 2.0796, 2.0739, 2.0687, 2.0639,
-                                               2.0595,  2.0555, 2.0518, 2.0484, 2.0452, 2.0423};
   if (dof < 1) return kNaN;
-  return dof <= 30 ? t[static_cast<std::size_t>(dof - 1)] : 1.96;
+  // t_{0.975, dof}: the upper 2.5 % point of Student's t (Boost.Math).
+  return boost::math::quantile(boost::math::complement(boost::math::students_t(dof), 0.025));
 }
 
 EnsembleStats ensemble_stats(std::span<const double> values) {

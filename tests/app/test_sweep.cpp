@@ -234,11 +234,16 @@ TEST_F(Sweep, SplitsListsAndComputesStatistics) {
   const auto s = sedem::app::ensemble_stats(v);
   EXPECT_DOUBLE_EQ(s.mean, 2);
   EXPECT_DOUBLE_EQ(s.std, 1);
-  EXPECT_DOUBLE_EQ(s.ci95, 4.3027 / std::sqrt(3.0));
+  EXPECT_NEAR(s.ci95, 4.302652730 / std::sqrt(3.0), 1e-9);
   const std::vector<double> one{5};
   EXPECT_TRUE(std::isnan(sedem::app::ensemble_stats(one).ci95));
-  EXPECT_DOUBLE_EQ(sedem::app::student_t95(1), 12.7062);
-  EXPECT_DOUBLE_EQ(sedem::app::student_t95(100), 1.96);
+  // t_{0.975, dof} (Abramowitz & Stegun, Table 26.10, and its asymptote): smooth through 30 -> 31 degrees of freedom
+  // (a table that stopped at 30 stepped to 1.96 there, a 4 % error).
+  EXPECT_NEAR(sedem::app::student_t95(1), 12.70620474, 1e-7);
+  EXPECT_NEAR(sedem::app::student_t95(30), 2.042272456, 1e-8);
+  EXPECT_NEAR(sedem::app::student_t95(31), 2.039513446, 1e-8);
+  EXPECT_NEAR(sedem::app::student_t95(100), 1.983971519, 1e-8);
+  EXPECT_TRUE(std::isnan(sedem::app::student_t95(0)));
 }
 
 }  // namespace
