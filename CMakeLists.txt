@@ -102,5 +102,10 @@ if(SEDEM_BENCH)
   add_subdirectory(bench)
 endif()
 
-# `sedem plot` runs the script copied beside the binary.
+# `sedem plot` runs the script copied beside the binary, with the Python package (python/sedem) beside it.
 configure_file(python/sedem_plot.py ${CMAKE_BINARY_DIR}/python/sedem_plot.py COPYONLY)
+file(GLOB SEDEM_PYTHON_PACKAGE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/sedem/*.py)
+foreach(file ${SEDEM_PYTHON_PACKAGE})
+  get_filename_component(name ${file} NAME)
+  configure_file(${file} ${CMAKE_BINARY_DIR}/python/sedem/${name} COPYONLY)
+endforeach()

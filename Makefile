@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 PYTHON ?= /usr/bin/python3
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev libhdf5-dev libhwy-dev libboost-dev hdf5-tools python3-matplotlib python3-numpy \
-                python3-scipy
+                python3-scipy python3-pandas python3-pip python3-setuptools
 # Distributed runs (`mpirun -np N sedem run ...`) and the tests of label mpi: Open MPI. MPI=OFF builds the serial
 # program only (CMake's default) and installs neither.
 MPI ?= ON

@@ -31,6 +31,10 @@ foreach(folder ${SEDEM_TEST_FOLDERS})
   add_dependencies(sedem_${folder}_tests sedem)
   gtest_discover_tests(sedem_${folder}_tests PROPERTIES LABELS "${SEDEM_TEST_LABELS_${folder}}" DISCOVERY_TIMEOUT 60)
 endforeach()
+# The Python package (python/sedem) and examples/python: unittest on the real binary (label app).
+add_test(NAME Python.PackageAndQuickstart COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests)
+set_tests_properties(Python.PackageAndQuickstart PROPERTIES LABELS app ENVIRONMENT
+  "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
 file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(SEDEM_SLOW_SOURCES)
