@@ -14,6 +14,7 @@ option(SEDEM_NATIVE "Tune for this CPU (-march=native)" OFF)
 option(SEDEM_SANITIZE "Build everything with AddressSanitizer + UBSan at -O1 -g (make test-asan, build-asan/)" OFF)
 option(SEDEM_MPI "Distributed runs over MPI (Open MPI from Debian: libopenmpi-dev, openmpi-bin)" OFF)
 option(SEDEM_FUZZ "Build only the library and the libFuzzer targets of tests/fuzz (make fuzz, build-fuzz/; clang)" OFF)
+option(SEDEM_PYTHON "The Python module sedem._core (pybind11; Debian: pybind11-dev, python3-dev)" OFF)
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
@@ -69,18 +70,24 @@ list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 if(NOT SEDEM_MPI)
   list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/mpi/.*")
 endif()
-add_library(sedem_lib STATIC ${SEDEM_LIB_SOURCES})
-target_include_directories(sedem_lib PUBLIC src)
-target_compile_definitions(sedem_lib PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
+# The library's settings, shared by sedem_lib and its position-independent twin of the Python module.
+function(sedem_configure_library target)
+  target_include_directories(${target} PUBLIC src)
+  target_compile_definitions(${target} PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
                                               SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
-target_link_libraries(sedem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
-                                      nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy Boost::headers)
+  target_link_libraries(${target} PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
+                                         nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy Boost::headers)
+  if(SEDEM_MPI)
+    target_link_libraries(${target} PUBLIC MPI::MPI_C)
+    # The C API only: no deprecated C++ bindings (Open MPI and MPICH spellings).
+    target_compile_definitions(${target} PUBLIC SEDEM_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  endif()
+endfunction()
 if(SEDEM_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
-  target_link_libraries(sedem_lib PUBLIC MPI::MPI_C)
-  # The C API only: no deprecated C++ bindings (Open MPI and MPICH spellings).
-  target_compile_definitions(sedem_lib PUBLIC SEDEM_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 endif()
+add_library(sedem_lib STATIC ${SEDEM_LIB_SOURCES})
+sedem_configure_library(sedem_lib)
 
 if(SEDEM_FUZZ)  # the library and the fuzz targets only
   # The fuzz targets are single-threaded. clang (<= 16 at least) rejects lambdas that capture structured bindings
@@ -93,6 +100,23 @@ endif()
 
 add_executable(sedem src/app/main.cpp)
 target_link_libraries(sedem PRIVATE sedem_lib)
+
+# The Python module sedem._core (python/bindings/core.cpp, pybind11), beside the package in build/python/sedem. It
+# links a position-independent copy of the library, so that the sedem binary keeps its own code generation.
+if(SEDEM_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "SEDEM_PYTHON=ON needs pybind11 (Debian: apt-get install pybind11-dev python3-dev), or "
+                        "configure with -DSEDEM_PYTHON=OFF")
+  endif()
+  add_library(sedem_lib_pic STATIC ${SEDEM_LIB_SOURCES})
+  sedem_configure_library(sedem_lib_pic)
+  set_target_properties(sedem_lib_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(sedem_core MODULE python/bindings/core.cpp)
+  target_link_libraries(sedem_core PRIVATE sedem_lib_pic)
+  set_target_properties(sedem_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/sedem)
+endif()
 
 if(SEDEM_TESTS)
   enable_testing()

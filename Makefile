@@ -11,6 +11,11 @@ MPI ?= ON
 ifeq ($(MPI),ON)
 DEB_PACKAGES += libopenmpi-dev openmpi-bin
 endif
+# The Python module sedem._core (pybind11) beside the package in $(BUILD)/python/sedem; PYTHON_MODULE=OFF skips it.
+PYTHON_MODULE ?= ON
+ifeq ($(PYTHON_MODULE),ON)
+DEB_PACKAGES += pybind11-dev python3-dev
+endif
 # Only for `make bench`: the competition it runs beside sedem (bench/anchors/), the Debian packages of those of its
 # programs that are missing. ANCHORS=OFF runs sedem alone (run_bench.py --no-anchors) and installs none.
 ANCHORS ?= ON
@@ -48,7 +53,7 @@ ifeq ($(ANCHORS),ON)
 endif
 
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_MPI=$(MPI) >/dev/null
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSEDEM_MPI=$(MPI) -DSEDEM_PYTHON=$(PYTHON_MODULE) >/dev/null
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build

@@ -34,7 +34,10 @@ endforeach()
 # The Python package (python/sedem) and examples/python: unittest on the real binary (label app).
 add_test(NAME Python.PackageAndQuickstart COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(Python.PackageAndQuickstart PROPERTIES LABELS app ENVIRONMENT
-  "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+  "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg;SEDEM_CORE_BUILT=$<IF:$<BOOL:${SEDEM_PYTHON}>,1,0>")
+if(SEDEM_PYTHON)
+  add_dependencies(sedem_app_tests sedem_core)  # built with the tests (ctest runs what is built)
+endif()
 file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(SEDEM_SLOW_SOURCES)

@@ -23,14 +23,15 @@ def read_csv(path, growing=None):
     """A sedem CSV as (DataFrame with the units dropped from the column names, {column: unit}).
 
     growing: the file is a stream still being written (a .part file), so an unfinished last line is dropped; by
-    default, when the name ends in .part. Lines starting with '#' are skipped."""
+    default, when the name ends in .part. Lines starting with '#' are skipped. Numbers are read back exactly (round
+    trip), not by pandas' faster approximate parser."""
     if growing is None:
         growing = str(path).endswith(".part")
     with open(path, newline="") as f:
         text = f.read()
     if growing:
         text = text[:text.rfind("\n") + 1]
-    frame = pd.read_csv(io.StringIO(text), comment="#", skipinitialspace=True)
+    frame = pd.read_csv(io.StringIO(text), comment="#", skipinitialspace=True, float_precision="round_trip")
     units = {}
     renamed = {}
     for column in frame.columns:

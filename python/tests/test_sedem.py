@@ -84,8 +84,54 @@ class Runs(unittest.TestCase):
                        check=True, capture_output=True, cwd=SOURCE, env=env)
         import matplotlib.image
         for name in ("quickstart_series.png", "quickstart_packing.png"):
-            pixels = matplotlib.image.imread(os.path.join(out, name))
+            pixels = matplotlib.image.imread(os.path.join(out, "figures", name))
             self.assertGreater(np.std(pixels[..., :3]), 0.01, name)  # not blank
+
+
+TINY = {"run": {"duration": 0.004, "seed": 3}, "domain": {"width": 5e-4, "height": 1e-3},
+        "material": {"youngs_modulus": 1e6}, "species": [{"radius": 5e-5, "count": 40}],
+        "output": {"track": [0, 7]}}
+
+
+@unittest.skipUnless(os.environ.get("SEDEM_CORE_BUILT") == "1", "the build has no sedem._core (SEDEM_PYTHON=OFF)")
+class Engine(unittest.TestCase):
+    def test_a_system_steps_and_its_arrays_are_views(self):
+        system = sedem.System(TINY)
+        self.assertEqual(system.size, 40)
+        z = system.arrays["z"]
+        before = z.copy()
+        system.step(200)
+        self.assertEqual(system.steps, 200)
+        self.assertFalse(np.array_equal(z, before))  # the same array, updated in place by the steps
+        self.assertTrue(np.all(z < before))  # settling
+        with self.assertRaises(ValueError):
+            z[0] = 1.0  # read-only
+        system.run_until(0.003)
+        self.assertEqual(system.time, 0.003)
+
+    def test_the_engine_in_python_gives_the_bits_of_sedem_run(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "tiny.toml")
+            with open(path, "w") as f:
+                f.write(sedem.to_toml(TINY))
+            cli = sedem.run(path, os.path.join(d, "out"), threads=1)
+            system = sedem.System(path)
+            system.run_until(TINY["run"]["duration"])
+            final = cli.particles.sort_values("id")
+            arrays = system.arrays
+            order = np.argsort(arrays["id"])
+            for column in ("x", "y", "z"):  # written with 17 digits: bitwise
+                np.testing.assert_array_equal(arrays[column][order], final[column].to_numpy(), err_msg=column)
+            for column in ("vx", "vy", "vz"):  # written with 10 significant digits
+                np.testing.assert_allclose(arrays[column][order], final[column].to_numpy(), rtol=1e-9, atol=1e-15,
+                                           err_msg=column)
+            self.assertEqual(system.steps, cli.summary["steps"])
+
+    def test_bad_input_raises_value_error_naming_the_key(self):
+        bad = dict(TINY, material={"youngs_modulus": -1})
+        with self.assertRaises(ValueError) as caught:
+            sedem.System(bad)
+        self.assertIn("youngs_modulus", str(caught.exception))
 
 
 class Install(unittest.TestCase):
