@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <system_error>
@@ -28,8 +29,11 @@ std::string csv_header(std::span<const std::string> names) {
 
 namespace {
 
+// The columns read, by header name: x, y, z, radius required, species optional; the others are ignored.
 constexpr std::array<std::string_view, 5> column_names{"x", "y", "z", "radius", "species"};
-constexpr std::string_view expected_header = "x,y,z,radius or x,y,z,radius,species";
+constexpr std::size_t species_column = 4;
+constexpr std::string_view expected_header =
+    "the columns x, y, z, radius (metres; in any order, a unit written as x[m]), species optional, others ignored";
 constexpr std::size_t max_reported_errors = 20;
 
 std::string_view trim(std::string_view s) {
@@ -75,48 +79,45 @@ std::optional<double> parse_double(std::string_view field, std::string& error) {
   return value;
 }
 
+// Where each read column sits in a row (position in the header), and the header's width.
+struct Layout {
+  std::array<std::size_t, 5> position{};
+  std::size_t columns = 0;
+  std::string header;  // as written, for the column-count message
+};
+
 class RowParser {
  public:
-  RowParser(std::string file, ParticleCsv& out) : file_(std::move(file)), out_(out) {}
+  RowParser(std::string file, ParticleCsv& out, Layout layout, std::span<const std::string> species_names)
+      : file_(std::move(file)), out_(out), layout_(std::move(layout)), species_names_(species_names) {}
 
   void parse(std::size_t line_number, std::string_view line) {
     line_ = line_number;
     const auto fields = split_fields(line);
-    const std::size_t columns = out_.has_species ? 5 : 4;
-    if (fields.size() != columns) {
-      fail(fmt::format("{} columns", fields.size()),
-           fmt::format("{} ({})", columns, out_.has_species ? "x,y,z,radius,species" : "x,y,z,radius"));
+    if (fields.size() != layout_.columns) {
+      fail(fmt::format("{} columns", fields.size()), fmt::format("{} ({})", layout_.columns, layout_.header));
       return;
     }
     std::array<double, 4> v{};
     bool is_ok = true;
     for (std::size_t c = 0; c < 4; ++c) {
+      const std::string_view text = fields[layout_.position[c]];
       std::string error;
-      const auto value = parse_double(fields[c], error);
+      const auto value = parse_double(text, error);
       if (!value) {
-        fail(fmt::format("{} = {} {}", column_names[c], as_shown(fields[c]), error), "a finite number [m]");
+        fail(fmt::format("{} = {} {}", column_names[c], as_shown(text), error), "a finite number [m]");
         is_ok = false;
       } else if (!std::isfinite(*value)) {
-        fail(fmt::format("{} = {} is not finite", column_names[c], as_shown(fields[c])), "a finite number [m]");
+        fail(fmt::format("{} = {} is not finite", column_names[c], as_shown(text)), "a finite number [m]");
         is_ok = false;
       } else if (c == 3 && *value <= 0.0) {
-        fail(fmt::format("radius = {} is not positive", as_shown(fields[c])), "radius > 0 [m]");
+        fail(fmt::format("radius = {} is not positive", as_shown(text)), "radius > 0 [m]");
         is_ok = false;
       }
       v[c] = value.value_or(0.0);
     }
     std::int32_t species = 0;
-    if (out_.has_species) {
-      const auto field = fields[4];
-      const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), species);
-      if (field.empty() || end != field.data() + field.size() || ec != std::errc{}) {
-        fail(fmt::format("species = {} is not an integer", as_shown(field)), "an integer in [0, 2147483647]");
-        is_ok = false;
-      } else if (species < 0) {
-        fail(fmt::format("species = {} is negative", as_shown(field)), "an integer >= 0");
-        is_ok = false;
-      }
-    }
+    if (out_.has_species && !parse_species(fields[layout_.position[species_column]], species)) is_ok = false;
     if (!is_ok) return;
     out_.x.push_back(v[0]);
     out_.y.push_back(v[1]);
@@ -124,6 +125,27 @@ class RowParser {
     out_.radius.push_back(v[3]);
     out_.species.push_back(species);
     out_.line.push_back(line_);
+  }
+
+  // An index >= 0, or the name of a [[species]] entry (its index then).
+  bool parse_species(std::string_view field, std::int32_t& species) {
+    const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), species);
+    if (!field.empty() && end == field.data() + field.size() && ec == std::errc{}) {
+      if (species >= 0) return true;
+      fail(fmt::format("species = {} is negative", as_shown(field)), "an integer >= 0");
+      return false;
+    }
+    const auto named = std::find(species_names_.begin(), species_names_.end(), field);
+    if (named != species_names_.end()) {
+      species = static_cast<std::int32_t>(named - species_names_.begin());
+      return true;
+    }
+    std::vector<std::string> quoted;
+    for (const auto& name : species_names_) quoted.push_back(fmt::format("\"{}\"", name));
+    fail(fmt::format("species = {} is not an integer{}", as_shown(field), quoted.empty() ? "" : " or a species name"),
+         quoted.empty() ? std::string("an integer in [0, 2147483647]")
+                        : fmt::format("an integer in [0, 2147483647] or one of {}", fmt::join(quoted, ", ")));
+    return false;
   }
 
   void fail(const std::string& what, const std::string& expected) {
@@ -141,15 +163,48 @@ class RowParser {
  private:
   std::string file_;
   ParticleCsv& out_;
+  Layout layout_;
+  std::span<const std::string> species_names_;
   std::size_t line_ = 0, error_count_ = 0;
   std::vector<std::string> errors_;
 };
 
+constexpr std::size_t missing = std::numeric_limits<std::size_t>::max();
+
+// Finds the read columns in the header by name; a trailing unit "[m]" is accepted on the lengths ("[1]" or "[-]"
+// on species). Returns what is wrong with the header, empty when it is usable.
+std::string read_header(std::string_view line, Layout& layout) {
+  const auto names = split_fields(line);
+  layout.position.fill(missing);
+  layout.columns = names.size();
+  layout.header = std::string(line);
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    std::string_view name = names[k], unit;
+    if (const auto open = name.find('['); open != std::string_view::npos && name.ends_with(']')) {
+      unit = trim(name.substr(open + 1, name.size() - open - 2));
+      name = trim(name.substr(0, open));
+    }
+    const auto c = static_cast<std::size_t>(std::find(column_names.begin(), column_names.end(), name) -
+                                            column_names.begin());
+    if (c == column_names.size()) continue;  // a column sedem does not read
+    if (layout.position[c] != missing) return fmt::format("column {} appears twice", name);
+    const bool is_length = c != species_column;
+    if (!unit.empty() && (is_length ? unit != "m" : unit != "1" && unit != "-"))
+      return fmt::format("column {} has the unit [{}]; sedem reads {}", names[k], unit,
+                         is_length ? "metres, [m]" : "an index or a name, [1]");
+    layout.position[c] = k;
+  }
+  for (std::size_t c = 0; c < species_column; ++c)
+    if (layout.position[c] == missing) return fmt::format("no column {}", column_names[c]);
+  return {};
+}
+
 }  // namespace
 
-ParticleCsvParse parse_particle_csv(const std::filesystem::path& path) {
+ParticleCsvParse parse_particle_csv(const std::filesystem::path& path, std::span<const std::string> species_names) {
   const auto file = path.string();
   ParticleCsvParse result;
+  Layout layout;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     result.problems.push_back(fmt::format("{}: cannot open particle file: expected a readable CSV file", file));
@@ -171,16 +226,15 @@ ParticleCsvParse parse_particle_csv(const std::filesystem::path& path) {
   };
 
   ParticleCsv& out = result.particles;
-  const auto header = split_fields(next_line());
-  const bool is_header_4 = header.size() == 4 && std::equal(header.begin(), header.end(), column_names.begin());
-  const bool is_header_5 = header.size() == 5 && std::equal(header.begin(), header.end(), column_names.begin());
-  const bool is_header_ok = is_header_4 || is_header_5;
+  const std::string_view header_line = trim(next_line());
+  const std::string header_problem = read_header(header_line, layout);
+  const bool is_header_ok = header_problem.empty();
   if (!is_header_ok)
-    result.problems.push_back(fmt::format("{}:1: header {} is not recognised: expected {}", file,
-                                          as_shown(fmt::format("{}", fmt::join(header, ","))), expected_header));
-  out.has_species = is_header_5;
+    result.problems.push_back(fmt::format("{}:1: header {}: {}: expected {}", file, as_shown(header_line),
+                                          header_problem, expected_header));
+  out.has_species = is_header_ok && layout.position[species_column] != missing;
 
-  RowParser parser(file, out);
+  RowParser parser(file, out, layout, species_names);
   for (std::size_t line_number = 2; !rest.empty(); ++line_number) {
     const auto line = next_line();
     if (trim(line).empty()) continue;
@@ -194,8 +248,8 @@ ParticleCsvParse parse_particle_csv(const std::filesystem::path& path) {
   return result;
 }
 
-ParticleCsv read_particle_csv(const std::filesystem::path& path) {
-  ParticleCsvParse result = parse_particle_csv(path);
+ParticleCsv read_particle_csv(const std::filesystem::path& path, std::span<const std::string> species_names) {
+  ParticleCsvParse result = parse_particle_csv(path, species_names);
   if (!result.problems.empty()) throw InputError(std::move(result.problems));
   return std::move(result.particles);
 }

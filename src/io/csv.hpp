@@ -1,5 +1,5 @@
 // CSV text: deterministic row and header formatting for outputs, and the reader of the particle insertion file
-// (columns x,y,z,radius[,species]).
+// (columns x, y, z, radius and optionally species, found by header name).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -24,11 +24,13 @@ struct ParticleCsv {
   std::size_t size() const { return x.size(); }
 };
 
-// Reads a file whose first line is the header "x,y,z,radius" or "x,y,z,radius,species" (blank lines are skipped,
-// CRLF and a UTF-8 BOM are accepted). Throws InputError listing every bad row as
-// "file:LINE: <what is wrong>: expected ..." (column count, non-number, non-finite, radius <= 0, species not an
-// integer >= 0), or when the file cannot be read, has a wrong header or no rows.
-ParticleCsv read_particle_csv(const std::filesystem::path& path);
+// Reads a file whose first line names the columns: x, y, z, radius required, species optional, in any order, each
+// name with an optional unit suffix ("x[m]"; metres only); other columns are ignored, so a run's particles_final.csv
+// is accepted. Blank lines are skipped, CRLF and a UTF-8 BOM are accepted. A species is an index >= 0 or one of
+// `species_names` (its index). Throws InputError listing every bad row as "file:LINE: <what is wrong>: expected ..."
+// (column count, non-number, non-finite, radius <= 0, species neither an index nor a name), or when the file cannot
+// be read, has a header without the required columns, or no rows.
+ParticleCsv read_particle_csv(const std::filesystem::path& path, std::span<const std::string> species_names = {});
 
 // What read_particle_csv reads, without throwing: the rows that parse (none after a header it does not recognise),
 // the number of non-blank lines after the first (parsed or not), and the messages read_particle_csv would throw,
@@ -38,6 +40,6 @@ struct ParticleCsvParse {
   std::size_t rows = 0;
   std::vector<std::string> problems;
 };
-ParticleCsvParse parse_particle_csv(const std::filesystem::path& path);
+ParticleCsvParse parse_particle_csv(const std::filesystem::path& path, std::span<const std::string> species_names = {});
 
 }  // namespace sedem::io

@@ -177,10 +177,49 @@ INSTANTIATE_TEST_SUITE_P(
         BadCsvCase{"negative_species", "x,y,z,radius,species\n1,2,3,4,-1\n", "2: species = \"-1\" is negative"},
         BadCsvCase{"fractional_species", "x,y,z,radius,species\n1,2,3,4,1.5\n",
                    "2: species = \"1.5\" is not an integer"},
-        BadCsvCase{"wrong_header", "x,y,radius,z\n1,2,3,4\n", "1: header \"x,y,radius,z\" is not recognised"},
+        BadCsvCase{"wrong_header", "x,y,z,r\n1,2,3,4\n", "1: header \"x,y,z,r\": no column radius"},
+        BadCsvCase{"twice", "x,y,z,radius,x[m]\n1,2,3,4,5\n", "1: header \"x,y,z,radius,x[m]\": column x appears twice"},
+        BadCsvCase{"millimetres", "x[mm],y[mm],z[mm],radius[mm]\n1,2,3,4\n",
+                   "1: header \"x[mm],y[mm],z[mm],radius[mm]\": column x[mm] has the unit [mm]; sedem reads metres"},
+        BadCsvCase{"unknown_species_name", "x,y,z,radius,species\n1,2,3,4,sand\n",
+                   "2: species = \"sand\" is not an integer"},
         BadCsvCase{"missing_header", "1,2,3,4\n", "1: header"},
         BadCsvCase{"no_rows", "x,y,z,radius\n\n", " no particle rows"}),
     [](const auto& info) { return std::string(info.param.label); });
+
+// Columns by header name: any order, a unit suffix [m], extra columns ignored (sedem's own particles_final.csv), and
+// species as an index or as the name of a [[species]] entry.
+TEST_F(IoTest, ReadParticleCsvFindsColumnsByName) {
+  put(dir_ / "final.csv",
+      "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n7,1,5e-05,0.1,0.2,0.3,1,2,3,4,5\n3,0,2.5e-05,0.4,0.5,0.6,"
+      "not,read,at,all,x\n");
+  const auto f = read_particle_csv(dir_ / "final.csv");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_TRUE(f.has_species);
+  EXPECT_EQ(f.x, (std::vector<double>{0.1, 0.4}));
+  EXPECT_EQ(f.z, (std::vector<double>{0.3, 0.6}));
+  EXPECT_EQ(f.radius, (std::vector<double>{5e-5, 2.5e-5}));
+  EXPECT_EQ(f.species, (std::vector<std::int32_t>{1, 0}));
+
+  put(dir_ / "units.csv", "radius[m],z[m],note,y[m],x[m],species[1]\n5e-5,3,a,2,1,fine\n5e-5,6,b,5,4,coarse\n");
+  const std::vector<std::string> names{"coarse", "fine"};
+  const auto u = read_particle_csv(dir_ / "units.csv", names);
+  ASSERT_EQ(u.size(), 2u);
+  EXPECT_EQ(u.x, (std::vector<double>{1, 4}));
+  EXPECT_EQ(u.y, (std::vector<double>{2, 5}));
+  EXPECT_EQ(u.z, (std::vector<double>{3, 6}));
+  EXPECT_EQ(u.species, (std::vector<std::int32_t>{1, 0}));
+  try {
+    put(dir_ / "sand.csv", "x,y,z,radius,species\n1,2,3,4,sand\n");
+    read_particle_csv(dir_ / "sand.csv", names);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sand.csv:2: species = \"sand\" is not an integer or a species name: "
+                                         "expected an integer in [0, 2147483647] or one of \"coarse\", \"fine\""),
+              std::string::npos)
+        << e.what();
+  }
+}
 
 TEST_F(IoTest, ReadParticleCsvReportsEveryBadRowAndMissingFile) {
   put(dir_ / "two.csv", "x,y,z,radius\n1,2,3,-1\n1,2,3,4\nq,2,3,4\n");
@@ -204,7 +243,7 @@ TEST_F(IoTest, ParseParticleCsvCountsRowsAndListsWhatReadThrows) {
   EXPECT_EQ(good.rows, 2u);
   EXPECT_EQ(good.particles.radius, (std::vector<double>{4, 5}));
 
-  for (const char* text : {"x,y,radius,z\n1,2,3,4\n\n5,6,7,8\n", "x,y,z,radius\n1,2,3,-1\n1,2,3,4\n"}) {
+  for (const char* text : {"x,y,r,z\n1,2,3,4\n\n5,6,7,8\n", "x,y,z,radius\n1,2,3,-1\n1,2,3,4\n"}) {
     put(dir_ / "bad.csv", text);
     const auto parsed = parse_particle_csv(dir_ / "bad.csv");
     EXPECT_EQ(parsed.rows, 2u) << text;

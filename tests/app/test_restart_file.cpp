@@ -1,0 +1,87 @@
+// A run starts from another run's particles_final.csv ([insertion] mode = "file"): the header is read by name, the
+// positions and radii carry over bit for bit (17 significant digits), and the second run finishes.
+#include <gtest/gtest.h>
+
+#include "read_file.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "scenario/insertion.hpp"
+#include "scenario/loader.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+int run_sedem(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(SEDEM_BINARY) + " " + args + " > '" + log.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// The rows of a CSV file as numbers (header dropped).
+std::vector<std::vector<double>> rows_of(const std::string& text) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) row.push_back(std::stod(f));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(RestartFile, ParticlesFinalOfOneRunStartsAnother) {
+  const fs::path dir = fs::temp_directory_path() / ("sedem_restart_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string common = R"([domain]
+width = 5e-4
+height = 1e-3
+[material]
+youngs_modulus = 1e6
+[[species]]
+name = "glass"
+radius = 5e-5
+)";
+  std::ofstream(dir / "first.toml") << "[run]\nduration = 0.01\nseed = 3\n" << common << "count = 30\n";
+  ASSERT_EQ(run_sedem("run " + (dir / "first.toml").string() + " --output " + (dir / "a").string() + " --quiet",
+                      dir / "a.log"),
+            0)
+      << sedem::test::read(dir / "a.log");
+  const std::string final_csv = sedem::test::read(dir / "a" / "particles_final.csv");
+  ASSERT_EQ(final_csv.substr(0, final_csv.find('\n')), "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure");
+
+  std::ofstream(dir / "second.toml") << "[run]\nduration = 0.005\n" << common
+                                     << "[insertion]\nmode = \"file\"\nfile = \"a/particles_final.csv\"\n";
+  const sedem::Scenario s = sedem::load_scenario((dir / "second.toml").string()).scenario;
+  const sedem::Particles p = sedem::build_particles(s);
+  const auto rows = rows_of(final_csv);
+  ASSERT_EQ(p.size(), rows.size());
+  ASSERT_EQ(p.size(), 30u);
+  for (std::size_t i = 0; i < p.size(); ++i) {  // columns id, species, radius, x, y, z, ...
+    EXPECT_EQ(p.species[i], static_cast<std::int32_t>(rows[i][1]));
+    EXPECT_EQ(p.radius[i], rows[i][2]);
+    EXPECT_EQ(p.x[i], rows[i][3]);
+    EXPECT_EQ(p.y[i], rows[i][4]);
+    EXPECT_EQ(p.z[i], rows[i][5]);
+  }
+  ASSERT_EQ(run_sedem("run " + (dir / "second.toml").string() + " --output " + (dir / "b").string() + " --quiet",
+                      dir / "b.log"),
+            0)
+      << sedem::test::read(dir / "b.log");
+  EXPECT_EQ(rows_of(sedem::test::read(dir / "b" / "particles_final.csv")).size(), 30u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
