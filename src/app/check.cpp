@@ -155,10 +155,29 @@ void print_groups(const std::vector<physics::GroupEntry>& groups, const std::vec
   }
 }
 
+namespace {
+
+// The realised size distribution of each polydisperse species beside its target (size_distribution.csv of a run).
+void print_size_distribution(const Scenario& s, const Particles& p) {
+  for (std::size_t k = 0; k < s.species.size(); ++k) {
+    const SizeDistribution& d = s.species[k].distribution;
+    if (d.kind == "mono") continue;
+    fmt::print("  species {} size distribution ({}, basis {}): diameter [m], count, number and volume fractions "
+               "realised (target)\n",
+               k, d.kind, basis_of(d));
+    for (const SizeBin& b : size_bins(s, k, p))
+      fmt::print("    {:>10.4g} {:>10.4g} {:>9} {:>8.4f} ({:.4f}) {:>8.4f} ({:.4f})\n", 2 * b.lo, 2 * b.hi, b.count,
+                 b.number, b.target_number, b.volume, b.target_volume);
+  }
+}
+
+}  // namespace
+
 void print_check(const Scenario& s) {
   // Place the particles exactly as `run` would, so that check and run agree on validity (a random placement that
   // cannot fit fails here too).
-  const Particles p = build_particles(s);
+  std::string dense_report;
+  const Particles p = build_particles(s, &dense_report);
   tracked_slots(s, p);
   report_sanity(s, p, stderr);
   build_system(s, Particles(p));  // as `run` builds it (the engine refuses e.g. a piston without resistance)
@@ -167,6 +186,8 @@ void print_check(const Scenario& s) {
   for (std::size_t k = 0; k < s.species.size(); ++k)
     fmt::print("  species {} '{}': N = {} ({}), volume fraction {:.4g}\n", k, s.species[k].name, e.count[k],
                s.species[k].distribution.kind, e.volume[k] / (s.width * s.width * s.height));
+  if (s.insertion_mode == "random" || s.insertion_mode == "dense") print_size_distribution(s, p);
+  if (!dense_report.empty()) fmt::print("  {}\n", dense_report);
   if (s.insertion_mode != "random") fmt::print("  {} insertion: N = {}\n", s.insertion_mode, e.total);
   const Material& m = *e.m;
   fmt::print("  N = {} particles, domain concentration C = {:.5g}, C used in mu(C) = {:.5g}, mu/mu0 = {:.6g}\n",

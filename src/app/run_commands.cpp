@@ -67,9 +67,13 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   const bool root = is_root();                 // in a distributed run only rank 0 touches the output directory
   if (root) check_output(dir, options.force);  // refused early, before the particles are placed
   if (options.threads > 0) parallel::set_threads(options.threads);
-  Particles initial = build_particles(scenario);               // may throw InputError: nothing written or removed yet
+  std::string dense_report;
+  Particles initial = build_particles(scenario, &dense_report);  // may throw InputError: nothing written or removed yet
   tracked_slots(scenario, initial);                            // likewise
   report_sanity(scenario, initial, root ? stderr : nullptr);   // likewise (impossible input); warnings once
+  if (root && !dense_report.empty() && !options.quiet) fmt::print(stderr, "sedem: {}\n", dense_report);
+  const bool drawn = scenario.insertion_mode == "random" || scenario.insertion_mode == "dense";
+  const std::string sizes = drawn ? size_distribution_csv(scenario, initial) : std::string();
   System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   const DirLock lock(dir);                                      // held to the end; a second writer gets exit 2
@@ -78,6 +82,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   fs::create_directories(dir / "snapshots", ec);
   if (ec) throw RuntimeError(fmt::format("cannot create output directory {}: {}", dir.string(), ec.message()));
   write_resolved_scenario(scenario, dir);  // also proves it is writable
+  if (drawn) io::write_file_atomic(dir / "size_distribution.csv", sizes);
   return run_system(scenario, dir, options, std::move(system), nullptr);
 }
 

@@ -1,4 +1,5 @@
-// Initial placement: random sequential insertion with rejection on a hash grid, the S1 column, CSV files.
+// Initial placement: random sequential insertion with rejection on a hash grid, the S1 column, CSV files, and the
+// dense packing (scenario/dense_packing.*).
 #include "scenario/insertion.hpp"
 
 #include <algorithm>
@@ -15,14 +16,13 @@
 #include "core/random.hpp"
 #include "core/units.hpp"
 #include "io/csv.hpp"
+#include "scenario/dense_packing.hpp"
+#include "scenario/size_distribution.hpp"
 
 namespace sedem {
 namespace {
 
-constexpr std::int64_t max_rejections = 10000000;  // lognormal draws in a row outside the truncation
 constexpr std::size_t max_reported = 20;            // problems of an insertion file listed in one error
-
-double sphere_volume(double r) { return (4.0 / 3.0) * units::pi * r * r * r; }
 
 struct Placed {
   double x, y, z, r;
@@ -154,6 +154,38 @@ Particles random_placement(const Scenario& s) {
 void overlapping_rows(const std::vector<Placed>& placed, const std::vector<std::size_t>& line, const Scenario& s,
                       std::vector<std::string>& errors);
 
+// The radii of every species, larger first (stable: equal radii keep species order), drawn as random_placement does.
+Particles dense_placement(const Scenario& s, std::string* report) {
+  Rng rng(s.seed);
+  std::vector<std::pair<double, std::int32_t>> items;
+  for (std::size_t k = 0; k < s.species.size(); ++k)
+    for (double r : species_radii(s, k, rng)) items.emplace_back(r, static_cast<std::int32_t>(k));
+  std::stable_sort(items.begin(), items.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<double> radii;
+  std::vector<std::int32_t> species;
+  for (const auto& [r, k] : items) radii.push_back(r), species.push_back(k);
+  const DenseBox box{.width = s.width,
+                     .height = s.height,
+                     .periodic = s.lateral == "periodic",
+                     .gap = s.gap,
+                     .max_sweeps = s.max_sweeps};
+  const DensePacking packed = dense_packing(radii, box, rng);
+  if (!packed.converged)
+    throw InputError(fmt::format(
+        "{}: [insertion] mode = \"dense\": the relaxation left an overlap of {:.3g} of a radius after {} sweeps "
+        "(max_sweeps) at C = {:.4g}; expected a packing without overlap: lower the volume fraction, or raise "
+        "[insertion] max_sweeps",
+        location(s, "insertion.mode"), packed.max_overlap, packed.sweeps, packed.concentration));
+  if (report)
+    *report = fmt::format("dense insertion: {} particles, C = {:.4g} of W^2 L0 in {} sweeps (seed {}); largest "
+                          "overlap {:.3g} r, smallest surface gap {:.3g} m",
+                          radii.size(), packed.concentration, packed.sweeps, s.seed, std::max(0.0, packed.max_overlap),
+                          packed.min_gap);
+  std::vector<Placed> placed(radii.size());
+  for (std::size_t i = 0; i < radii.size(); ++i) placed[i] = {packed.x[i], packed.y[i], packed.z[i], radii[i]};
+  return from_list(placed, species);
+}
+
 Particles column_placement(const Scenario& s) {
   const double r = s.species.front().distribution.radius;
   std::vector<Placed> placed;
@@ -163,7 +195,9 @@ Particles column_placement(const Scenario& s) {
 }
 
 Particles file_placement(const Scenario& s) {
-  const auto rows = io::read_particle_csv(s.insertion_file);
+  std::vector<std::string> names;
+  for (const Species& sp : s.species) names.push_back(sp.name);
+  const auto rows = io::read_particle_csv(s.insertion_file, names);
   const std::size_t n = rows.x.size();
   const auto nspecies = static_cast<std::int64_t>(std::max<std::size_t>(1, s.species.size()));
   std::vector<Placed> placed(n);
@@ -274,52 +308,11 @@ void overlapping_rows(const std::vector<Placed>& placed, const std::vector<std::
 
 }  // namespace
 
-std::vector<double> species_radii(const Scenario& s, std::size_t k, Rng& rng) {
-  const Species& sp = s.species[k];
-  const SizeDistribution& d = sp.distribution;
-  const double box_volume = s.width * s.width * s.height;
-  const double target_volume = sp.volume_fraction * box_volume;
-  std::vector<double> radii;
-  if (d.kind == "mono") {
-    const auto n = sp.count > 0 ? sp.count : std::llround(target_volume / sphere_volume(d.radius));
-    radii.assign(static_cast<std::size_t>(n), d.radius);
-  } else if (d.kind == "discrete") {
-    // Fractions are volume fractions of the species; with a count, numbers follow f_k / V_k.
-    double number_weight = 0;
-    for (std::size_t m = 0; m < d.radii.size(); ++m) number_weight += d.fractions[m] / sphere_volume(d.radii[m]);
-    for (std::size_t m = 0; m < d.radii.size(); ++m) {
-      const double share = d.fractions[m] / sphere_volume(d.radii[m]);
-      const auto n = sp.count > 0 ? std::llround(static_cast<double>(sp.count) * share / number_weight)
-                                  : std::llround(d.fractions[m] * target_volume / sphere_volume(d.radii[m]));
-      radii.insert(radii.end(), static_cast<std::size_t>(n), d.radii[m]);
-    }
-  } else {  // lognormal, truncated to [min_factor, max_factor] x median by rejection
-    double volume = 0;
-    std::int64_t rejected = 0;  // in a row; the loader keeps the accepted share >= 1e-3, so this is a guard
-    while (sp.count > 0 ? static_cast<std::int64_t>(radii.size()) < sp.count : volume < target_volume) {
-      const double r = d.median * std::exp(d.sigma_ln * rng.normal());
-      if (r < d.min_factor * d.median || r > d.max_factor * d.median) {
-        if (++rejected > max_rejections)
-          throw InputError(fmt::format("{}: [species.{}.distribution]: {} lognormal draws in a row fell outside the "
-                                       "truncation [min_factor, max_factor]; expected a truncation that keeps draws "
-                                       "(widen it or lower sigma_ln)",
-                                       location(s, fmt::format("species.{}.distribution", k)), k, max_rejections));
-        continue;
-      }
-      rejected = 0;
-      // Stop at the radius that brings the volume closest to the target.
-      if (sp.count == 0 && volume + sphere_volume(r) - target_volume > target_volume - volume) break;
-      radii.push_back(r);
-      volume += sphere_volume(r);
-    }
-  }
-  return radii;
-}
-
-Particles build_particles(const Scenario& s) {
-  Particles p = s.insertion_mode == "column" ? column_placement(s)
-                : s.insertion_mode == "file" ? file_placement(s)
-                                             : random_placement(s);
+Particles build_particles(const Scenario& s, std::string* report) {
+  Particles p = s.insertion_mode == "column"  ? column_placement(s)
+                : s.insertion_mode == "file"  ? file_placement(s)
+                : s.insertion_mode == "dense" ? dense_placement(s, report)
+                                              : random_placement(s);
   std::vector<std::string> errors;  // tracked ids are 0..N-1 here: N is known only now (lognormal sizes, files)
   for (std::size_t k = 0; k < s.track.size(); ++k)
     if (s.track[k] >= static_cast<std::int64_t>(p.size()) && errors.size() < max_reported)

@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "physics/dlvo.hpp"
 #include "scenario/resolve.hpp"
 #include "scenario/sedem_schema.hpp"
+#include "scenario/size_distribution.hpp"
 
 namespace sedem {
 namespace {
@@ -51,7 +53,7 @@ void read_material(const toml::table& t, const std::string& label, Material& m, 
 
 void check_discrete(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
   const toml::node* at = t.get("fractions");
-  if (d.kind != "discrete" || !at || !t.contains("radii")) return;
+  if (d.kind != "discrete" || !at || !(t.contains("radii") || t.contains("diameters"))) return;
   const double sum = std::accumulate(d.fractions.begin(), d.fractions.end(), 0.0);
   if (d.radii.empty() || d.radii.size() != d.fractions.size())
     is.error(at, fmt::format("{} = {}: expected one fraction per radius ({} radii)", subject(label, "fractions"),
@@ -59,6 +61,67 @@ void check_discrete(const toml::table& t, const std::string& label, const SizeDi
   else if (std::abs(sum - 1) > fraction_tolerance)
     is.error(at, fmt::format("{} = {}: fractions sum to {}; expected a sum of 1 (within {})",
                              subject(label, "fractions"), show(*at), sum, fraction_tolerance));
+}
+
+// kind = "table": at least two sizes, strictly increasing, one cumulative value each, rising from 0 to 1.
+void check_table(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
+  const std::string_view size_key = t.contains("diameters") ? "diameters" : "radii";
+  const toml::node* sizes = t.get(size_key);
+  const toml::node* at = t.get("cumulative");
+  if (d.kind != "table" || !sizes || !at || !sizes->is_array() || !at->is_array()) return;
+  const auto element = [](const toml::node* n, std::size_t k) { return n->as_array()->get(k); };
+  if (d.radii.size() < 2)
+    return is.error(sizes, fmt::format("{} = {}: expected at least 2 sizes (the ends of the distribution)",
+                                       subject(label, size_key), show(*sizes)));
+  for (std::size_t k = 1; k < d.radii.size(); ++k)
+    if (!(d.radii[k] > d.radii[k - 1]))
+      return is.error(element(sizes, k),
+                      fmt::format("{}[{}] = {}: not above entry {} ({}); expected strictly increasing sizes (m)",
+                                  subject(label, size_key), k, show(*element(sizes, k)), k - 1,
+                                  show(*element(sizes, k - 1))));
+  if (d.cumulative.size() != d.radii.size())
+    return is.error(at, fmt::format("{} = {}: {} values; expected one cumulative value per size ({} {})",
+                                    subject(label, "cumulative"), show(*at), d.cumulative.size(), d.radii.size(),
+                                    size_key));
+  if (d.cumulative.front() != 0)
+    return is.error(element(at, 0), fmt::format("{}[0] = {}: expected 0 at the smallest size (the distribution "
+                                                "starts there)",
+                                                subject(label, "cumulative"), show(*element(at, 0))));
+  for (std::size_t k = 1; k < d.cumulative.size(); ++k)
+    if (d.cumulative[k] < d.cumulative[k - 1])
+      return is.error(element(at, k), fmt::format("{}[{}] = {}: below entry {} ({}); expected non-decreasing values "
+                                                  "(a cumulative distribution)",
+                                                  subject(label, "cumulative"), k, show(*element(at, k)), k - 1,
+                                                  show(*element(at, k - 1))));
+  if (std::abs(d.cumulative.back() - 1) > fraction_tolerance)
+    is.error(element(at, d.cumulative.size() - 1),
+             fmt::format("{}[{}] = {}: expected 1 (within {}) at the largest size (the distribution ends there)",
+                         subject(label, "cumulative"), d.cumulative.size() - 1,
+                         show(*element(at, d.cumulative.size() - 1)), fraction_tolerance));
+}
+
+// Each size is given as a radius or a diameter key, exactly one of them, when its kind needs it.
+void check_size_keys(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
+  struct Pair {
+    std::string_view radius, diameter;
+    bool needed;
+    std::string_view when;
+  };
+  const bool sized = d.kind == "discrete" || d.kind == "table";
+  const std::array<Pair, 3> pairs{{{"radius", "diameter", d.kind == "mono", "kind = \"mono\""},
+                                   {"radii", "diameters", sized, "kind = \"discrete\" or \"table\""},
+                                   {"median", "median_diameter", d.kind == "lognormal", "kind = \"lognormal\""}}};
+  for (const Pair& p : pairs) {
+    if (!p.needed) continue;
+    if (t.contains(p.radius) && t.contains(p.diameter)) {
+      contradiction(is, t, label, p.radius, p.diameter);
+    } else if (!t.contains(p.radius) && !t.contains(p.diameter)) {
+      const bool array = p.radius == "radii";
+      is.error(&t, fmt::format("{}: missing; required when {}: expected {} in (0, inf) (m), or {}",
+                               subject(label, p.radius), p.when, array ? "an array of floats, each" : "a float",
+                               p.diameter));
+    }
+  }
 }
 
 void read_species(const toml::node* n, Scenario& s, Issues& is) {
@@ -76,11 +139,17 @@ void read_species(const toml::node* n, Scenario& s, Issues& is) {
     sp.name = fmt::format("species{}", i);
     sp.material = s.material;
     read_table(t, label, sc.species, sp, is);
+    if (t.contains("radius") && t.contains("diameter")) contradiction(is, t, label, "radius", "diameter");
     if (const toml::node* d = t.get("distribution")) {
-      if (t.contains("radius")) contradiction(is, t, label, "radius", "distribution");
+      for (std::string_view key : {"radius", "diameter"})
+        if (t.contains(key)) contradiction(is, t, label, key, "distribution");
       if (const auto* dt = sub_table(*d, label, "distribution", is)) {
-        read_table(*dt, label + ".distribution", sc.distribution, sp.distribution, is);
-        check_discrete(*dt, label + ".distribution", sp.distribution, is);
+        const std::string sub = label + ".distribution";
+        read_table(*dt, sub, sc.distribution, sp.distribution, is);
+        check_size_keys(*dt, sub, sp.distribution, is);
+        check_discrete(*dt, sub, sp.distribution, is);
+        check_table(*dt, sub, sp.distribution, is);
+        if (sp.distribution.kind != "mono") sp.distribution.basis = basis_of(sp.distribution);  // resolved
       }
     }
     if (const toml::node* m = t.get("material"))

@@ -14,6 +14,7 @@
 #include "core/units.hpp"
 #include "io/csv.hpp"
 #include "scenario/sedem_schema.hpp"
+#include "scenario/size_distribution.hpp"
 
 namespace sedem::loader_detail {
 namespace {
@@ -23,61 +24,43 @@ namespace fs = std::filesystem;
 constexpr double max_particles = 1e8;       // per species on one machine (24 GiB at ~200 B/particle)
 constexpr double insertion_warning = 0.35;  // above this random sequential insertion may stall [1]
 constexpr double insertion_limit = 0.55;    // random sequential insertion cannot reach this [1]
+constexpr double dense_limit = 0.6;         // the dense insertion's relaxation stalls near jamming (0.64, walls lower) [1]
 constexpr double min_acceptance = 1e-3;     // lognormal: least share of draws inside the truncation [1]
 constexpr double absurd_piston = 1e3;       // a piston start above this times L0 is an error, above 10 L0 a warning
 
-// Smallest and largest radius a distribution can produce [m].
-std::pair<double, double> radius_bounds(const SizeDistribution& d) {
-  if (d.kind == "discrete" && !d.radii.empty()) {
-    const auto [lo, hi] = std::minmax_element(d.radii.begin(), d.radii.end());
-    return {*lo, *hi};
-  }
-  if (d.kind == "lognormal") return {d.min_factor * d.median, d.max_factor * d.median};
-  return {d.radius, d.radius};
-}
-
-// Mean particle volume [m^3]: discrete fractions are by volume, lognormal is number-weighted and truncated.
-double mean_volume(const SizeDistribution& d) {
-  const auto volume = [](double r) { return 4.0 / 3.0 * units::pi * r * r * r; };
-  if (d.kind == "discrete") {
-    double inverse = 0;  // sum f_k / V_k = particles per unit solids volume
-    for (std::size_t k = 0; k < std::min(d.radii.size(), d.fractions.size()); ++k)
-      inverse += d.fractions[k] / volume(d.radii[k]);
-    return inverse > 0 ? 1 / inverse : volume(radius_bounds(d).second);
-  }
-  if (d.kind != "lognormal" || d.sigma_ln == 0) return volume(d.kind == "lognormal" ? d.median : d.radius);
-  const int steps = 400;  // midpoint rule in ln r
-  const double a = std::log(d.min_factor), b = std::log(d.max_factor), h = (b - a) / steps;
-  double weight = 0, moment = 0;
-  for (int k = 0; k < steps; ++k) {
-    const double x = a + (k + 0.5) * h, w = std::exp(-0.5 * x * x / (d.sigma_ln * d.sigma_ln));
-    weight += w;
-    moment += w * volume(d.median * std::exp(x));
-  }
-  return weight > 0 ? moment / weight : volume(d.median);  // a very narrow distribution underflows: it is mono
-}
-
-// The standard normal distribution function.
-double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
-
-// A truncation that keeps almost no draw of the lognormal would make the rejection sampling run for ever.
-void check_lognormal(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
-  if (d.kind != "lognormal" || d.sigma_ln == 0) return;
-  const double kept = normal_cdf(std::log(d.max_factor) / d.sigma_ln) - normal_cdf(std::log(d.min_factor) / d.sigma_ln);
+// A truncation that keeps almost no draw (or a rejection envelope that accepts almost none) would make the sampling
+// run for ever.
+void check_acceptance(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
+  if (d.kind != "lognormal" && d.kind != "rosin-rammler") return;
+  if (d.kind == "lognormal" && d.sigma_ln == 0) return;
+  const double kept = draw_acceptance(d);
   if (kept >= min_acceptance) return;
   const toml::node* at = t.get("distribution");
-  is.error(at, fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] keeps only "
-                           "{:.3g} of the lognormal draws with sigma_ln = {:g}; expected a truncation keeping at "
-                           "least {:g} (widen it or lower sigma_ln)",
-                           label, d.min_factor, d.max_factor, kept, d.sigma_ln, min_acceptance));
+  if (d.kind == "lognormal")
+    is.error(at, fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] keeps only "
+                             "{:.3g} of the lognormal draws with sigma_ln = {:g}; expected a truncation keeping at "
+                             "least {:g} (widen it or lower sigma_ln)",
+                             label, d.min_factor, d.max_factor, kept, d.sigma_ln, min_acceptance));
+  else
+    is.error(at, fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] with n = {:g} "
+                             "by volume accepts only {:.3g} of the draws; expected a truncation accepting at least "
+                             "{:g} (narrow it)",
+                             label, d.min_factor, d.max_factor, d.n, kept, min_acceptance));
+}
+
+// The key a species' size was given by: "distribution", "radius" or "diameter" (empty when none).
+std::string_view size_key_of(const toml::table& t) {
+  for (std::string_view key : {"distribution", "radius", "diameter"})
+    if (t.contains(key)) return key;
+  return {};
 }
 
 // File insertion: rows whose radius lies outside what their [[species]] entry's size (when given) can produce.
 void check_file_radii(const io::ParticleCsv& rows, const Scenario& s, const toml::array* list, Issues& is) {
   for (std::size_t k = 0; k < s.species.size() && list; ++k) {
     const toml::table& t = *list->get(k)->as_table();
-    const std::string_view key = t.contains("distribution") ? "distribution" : "radius";
-    if (!t.contains(key)) continue;
+    const std::string_view key = size_key_of(t);
+    if (key.empty()) continue;
     const auto [lo, hi] = radius_bounds(s.species[k].distribution);
     std::size_t outside = 0, first = 0;
     double first_r = 0;
@@ -176,7 +159,8 @@ void check_output_intervals(const toml::table& root, const Scenario& s, Issues& 
 
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
 void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
-  const bool random = s.insertion_mode == "random", column = s.insertion_mode == "column";
+  const bool dense = s.insertion_mode == "dense", column = s.insertion_mode == "column";
+  const bool random = s.insertion_mode == "random" || dense;  // sizes drawn, positions found by the program
   const toml::array* list = root.at_path("species").as_array();
   const toml::node* mode_at = root.at_path("insertion.mode").node();
   std::vector<double> radii;  // radii that will be inserted, bounds only
@@ -197,7 +181,9 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       s.insertion_file = p.string();
       // The rows that parse give the radii; malformed rows are reported (with their line numbers) when the
       // particles are built, so here only an empty file is an error.
-      csv = io::parse_particle_csv(p);
+      std::vector<std::string> names;
+      for (const Species& sp : s.species) names.push_back(sp.name);
+      csv = io::parse_particle_csv(p, names);
       radii = csv.particles.radius;
       if (csv.rows == 0)
         is.error(at, fmt::format("[insertion] file = {}: no particle rows x,y,z,radius[,species]", show(*at)));
@@ -213,9 +199,9 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
     const toml::table& t = *list->get(i)->as_table();
     const Species& sp = s.species[i];
     const std::string label = fmt::format("species.{}", i);
-    const std::string_view size_key = t.contains("distribution") ? "distribution" : "radius";
-    if (!t.contains(size_key)) {
-      is.error(&t, fmt::format("[{}] radius: missing; give radius or distribution (m)", label));
+    const std::string_view size_key = size_key_of(t);
+    if (size_key.empty()) {
+      is.error(&t, fmt::format("[{}] radius: missing; give radius, diameter or distribution (m)", label));
       continue;
     }
     const double d_max = 2 * radius_bounds(sp.distribution).second;
@@ -229,7 +215,7 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(t.get(size_key), fmt::format("{} = {}: particle diameter {:g} m does not fit in the suspension; "
                                             "expected a diameter below [domain] height = {:g} m",
                                             subject(label, size_key), show(*t.get(size_key)), d_max, s.height));
-    check_lognormal(t, label, sp.distribution, is);
+    check_acceptance(t, label, sp.distribution, is);
     if (column && sp.distribution.kind != "mono")
       is.error(t.get(size_key), fmt::format("[{}.distribution] kind = \"{}\": [insertion] mode = \"column\" needs a "
                                             "mono species 0; expected \"mono\"",
@@ -239,7 +225,7 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
       is.error(&t, fmt::format("[{}] volume_fraction: missing; give volume_fraction or count", label));
       continue;
     }
-    const double box = s.width * s.width * s.height, mean = mean_volume(sp.distribution);
+    const double box = s.width * s.width * s.height, mean = mean_particle_volume(sp.distribution);
     total += sp.count > 0 ? sp.count * mean / box : sp.volume_fraction;
     total_at = t.get(sp.count > 0 ? "count" : "volume_fraction");
     const double expected = sp.count > 0 ? static_cast<double>(sp.count) : sp.volume_fraction * box / mean;
@@ -252,12 +238,17 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
     is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box cannot fit; "
                                    "expected a sum below {} (random close packing)",
                                    total, packing_limit));
-  else if (total >= insertion_limit)
+  else if (dense && total >= dense_limit)
+    is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box is beyond "
+                                   "[insertion] mode = \"dense\", whose relaxation stalls near jamming (0.64 for one "
+                                   "size, less beside walls); expected a sum below {}, or a packing from mode = \"file\"",
+                                   total, dense_limit));
+  else if (!dense && total >= insertion_limit)
     is.error(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} of the box is beyond "
                                    "random sequential insertion, which jams before {} (near 0.38 for one size); "
-                                   "expected a sum below {}, or a denser packing from [insertion] mode = \"file\"",
-                                   total, insertion_limit, insertion_limit));
-  else if (total > insertion_warning)
+                                   "expected a sum below {}, or [insertion] mode = \"dense\" (up to {}) or \"file\"",
+                                   total, insertion_limit, insertion_limit, dense_limit));
+  else if (!dense && total > insertion_warning)
     is.warn(total_at, fmt::format("[species] volume_fraction: total solids fraction {:.3g} > {}; random insertion "
                                   "may fail to place every particle",
                                   total, insertion_warning));

@@ -23,16 +23,20 @@ struct Material {
   std::optional<DlvoParams> dlvo;   // if set, adhesion was computed from it
 };
 
-// Size distribution of one species.
+// Size distribution of one species. Radii throughout; the diameter keys of the input are halved when read.
 struct SizeDistribution {
-  std::string kind = "mono";      // "mono" | "discrete" | "lognormal"
+  std::string kind = "mono";      // "mono" | "discrete" | "lognormal" | "table" | "rosin-rammler"
+  std::string basis;              // "volume" | "number"; empty = the kind's default (lognormal number, else volume)
   double radius = 5e-5;           // mono [m]
-  std::vector<double> radii;      // discrete [m]
-  std::vector<double> fractions;  // discrete: volume fractions of the species' volume (sum 1)
-  double median = 5e-5;           // lognormal median radius [m]
+  std::vector<double> radii;      // discrete: the radii; table: the radii of the cumulative [m]
+  std::vector<double> fractions;  // discrete: fraction of each radius by basis (sum 1)
+  std::vector<double> cumulative; // table: cumulative fraction by basis (Q3 or Q0) below each radius, 0 ... 1
+  double median = 5e-5;           // lognormal median radius by basis [m]
   double sigma_ln = 0.3;          // lognormal sigma of ln r [1]
-  double min_factor = 0.5;        // lognormal truncation, lower bound / median [1]
-  double max_factor = 2.0;        // lognormal truncation, upper bound / median [1]
+  double d63 = 1e-4;              // rosin-rammler: diameter d63.2 with Q(d63) = 1 - 1/e [m]
+  double n = 2;                   // rosin-rammler: uniformity exponent, Q(d) = 1 - exp(-(d/d63)^n) [1]
+  double min_factor = 0.5;        // lognormal, rosin-rammler: truncation, lower bound / (median or d63) [1]
+  double max_factor = 2.0;        // lognormal, rosin-rammler: truncation, upper bound / (median or d63) [1]
 };
 
 struct Species {
@@ -78,11 +82,12 @@ struct Scenario {
   std::vector<Species> species;
 
   // [insertion]
-  std::string insertion_mode = "random";  // "random" | "file" | "column"
+  std::string insertion_mode = "random";  // "random" | "file" | "column" | "dense"
   std::string insertion_file;             // CSV x,y,z,radius[,species]
   double gap = -1;                        // random: g_min [m]; column: g0 [m]; resolved (> 0) after load
   std::int64_t column_count = 10;         // column: number of particles
   std::int64_t max_attempts = 100000000;  // random: total rejection attempts
+  std::int64_t max_sweeps = 100000;       // dense: relaxation sweeps before giving up
 
   // [contact]
   std::string hertz = "standard";         // | "paper" (k_H x sqrt 2)

@@ -34,21 +34,43 @@ Field<Scenario> concentration_field() {
           .reset = [](Scenario& s) { s.fixed_concentration.reset(); }};
 }
 
-// [[species]] radius: shorthand for distribution = { kind = "mono", radius = ... }.
-Field<Species> radius_shorthand() {
-  Field<SizeDistribution> f = field("radius", &SizeDistribution::radius, "m", positive, "");
-  return {.key = "radius",
+// A diameter key beside a radius key: the value (or each value) is halved into the radius member; input only (the
+// resolved scenario writes the radius key).
+template <class T, class M>
+Field<T> diameter_field(std::string_view key, M T::*member, std::string_view meaning) {
+  Field<T> f = field(key, member, "m", positive, meaning);
+  f.read = [member](const toml::node& n, T& t, const Complain& c) {
+    M value{};
+    read_value(n, value, positive, "m", c);
+    if constexpr (is_vector<M>::value) {
+      for (double& v : value) v *= 0.5;
+    } else {
+      value *= 0.5;
+    }
+    t.*member = value;
+  };
+  f.write = {};
+  return f;
+}
+
+// [[species]] radius or diameter: shorthand for distribution = { kind = "mono", radius = ... }.
+Field<Species> size_shorthand(std::string_view key) {
+  const bool is_radius = key == "radius";
+  Field<SizeDistribution> f = is_radius ? field("radius", &SizeDistribution::radius, "m", positive, "")
+                                        : diameter_field("diameter", &SizeDistribution::radius, "");
+  return {.key = key,
           .type = "float",
           .unit = "m",
           .range = positive.text(),
-          .meaning = "particle radius; shorthand for distribution = { kind = \"mono\", radius = ... }",
+          .meaning = is_radius ? "particle radius; shorthand for distribution = { kind = \"mono\", radius = ... }"
+                               : "particle diameter; shorthand for distribution = { kind = \"mono\", diameter = ... }",
           .read =
               [read = f.read](const toml::node& n, Species& sp, const Complain& c) {
                 sp.distribution.kind = "mono";
                 read(n, sp.distribution, c);
               },
           .reset = [](Species& sp) { sp.distribution = {}; },
-          .default_text = "none (give radius or distribution)"};
+          .default_text = is_radius ? "none (give radius, diameter or distribution)" : "none"};
 }
 
 // [[species]] name: written into CSV headers and file names, so restricted to [A-Za-z0-9_.-]+.
@@ -101,14 +123,22 @@ Schema make_schema() {
       {"material", {}},
       {"species", {}},
       {"insertion",
-       {{choice("mode", &S::insertion_mode, {"random", "file", "column"}, "initial positions (PHYSICS §8, §11)"),
-         field("file", &S::insertion_file, "CSV x,y,z,radius[,species], relative to the scenario file")
+       {{choice("mode", &S::insertion_mode, {"random", "file", "column", "dense"},
+                "initial positions (PHYSICS §8, §11); \"dense\": random positions, radii grown with an overlap "
+                "relaxation to no overlap (C up to 0.6)"),
+         field("file", &S::insertion_file,
+               "CSV with columns x, y, z, radius and optionally species, found by header name (a run's "
+               "particles_final.csv works), relative to the scenario file")
              .when([](const S& s) { return s.insertion_mode == "file"; }, "mode = \"file\"", true)
              .default_note("none"),
-         field("gap", &S::gap, "m", positive, "random: minimum surface gap g_min; column: gap g0")
-             .default_note("auto: 1e-3 r_min (random, file), 1e-3 m (column)"),
+         field("gap", &S::gap, "m", positive,
+               "random: minimum surface gap g_min; column: gap g0; dense: the gap the relaxation aims at (it keeps at "
+               "least half of it)")
+             .default_note("auto: 1e-3 r_min (random, file, dense), 1e-3 m (column)"),
          field("count", &S::column_count, "1", in(1, 1e6, "[]"), "column: number of particles"),
-         field("max_attempts", &S::max_attempts, "1", in(1, inf, "[)"), "random: total rejection attempts")}}},
+         field("max_attempts", &S::max_attempts, "1", in(1, inf, "[)"), "random: total rejection attempts"),
+         field("max_sweeps", &S::max_sweeps, "1", in(1, 1e9), "dense: relaxation sweeps before giving up")
+             .when([](const S& s) { return s.insertion_mode == "dense"; }, "mode = \"dense\"")}}},
       {"contact",
        {{choice("hertz", &S::hertz, {"standard", "paper"}, "Hertz stiffness; \"paper\" is sqrt(2) stiffer (E1)"),
          field("switch_band", &S::switch_band, "1", non_negative, "loading/unloading dead band v_h/v_t; 0 = literal"),
@@ -216,7 +246,8 @@ Schema make_schema() {
   }};
   sc.species = {
       {name_field(),
-       radius_shorthand(),
+       size_shorthand("radius"),
+       size_shorthand("diameter"),
        field("volume_fraction", &Species::volume_fraction, "1", in(0, packing_limit, "()"),
              "solids fraction of the box W^2 L0; excludes count")
            .written_if([](const Species& sp) { return sp.count == 0 && sp.volume_fraction > 0; })
@@ -226,21 +257,50 @@ Schema make_schema() {
            .default_note("none (random: give it or volume_fraction)")},
       {{"distribution", "inline table: size distribution (keys below); excludes radius"},
        {"material", "inline table: any [material] key, overriding the global material for this species"}}};
+  const auto sized = [](const D& d) { return d.kind == "discrete" || d.kind == "table"; };
+  const auto truncated = [](const D& d) { return d.kind == "lognormal" || d.kind == "rosin-rammler"; };
+  const std::string_view sized_text = "kind = \"discrete\" or \"table\"";
+  const std::string_view truncated_text = "kind = \"lognormal\" or \"rosin-rammler\"";
   sc.distribution = {{
-      choice("kind", &D::kind, {"mono", "discrete", "lognormal"}, "size distribution"),
-      field("radius", &D::radius, "m", positive, "radius of every particle")
-          .when(kind_is("mono"), "kind = \"mono\"", true),
-      field("radii", &D::radii, "m", positive, "the radii").when(kind_is("discrete"), "kind = \"discrete\"", true),
-      field("fractions", &D::fractions, "1", in(0, 1), "volume fraction of each radius, summing to 1")
+      choice("kind", &D::kind, {"mono", "discrete", "lognormal", "table", "rosin-rammler"}, "size distribution"),
+      choice("basis", &D::basis, {"volume", "number"},
+             "what fractions, cumulative and median count: particle volume (Q3, mass) or number (Q0)")
+          .when([](const D& d) { return d.kind != "mono"; }, "kind is not \"mono\"")
+          .default_note("auto: \"number\" for lognormal, \"volume\" otherwise"),
+      field("radius", &D::radius, "m", positive, "radius of every particle; excludes diameter")
+          .when(kind_is("mono"), "kind = \"mono\""),
+      diameter_field("diameter", &D::radius, "diameter of every particle; excludes radius")
+          .when(kind_is("mono"), "kind = \"mono\"")
+          .default_note("none"),
+      field("radii", &D::radii, "m", positive, "the radii (discrete), the radii of the cumulative (table), increasing; "
+            "excludes diameters")
+          .when(sized, sized_text),
+      diameter_field("diameters", &D::radii, "the diameters (discrete), the diameters of the cumulative (table), "
+                     "increasing; excludes radii")
+          .when(sized, sized_text)
+          .default_note("none"),
+      field("fractions", &D::fractions, "1", in(0, 1), "share of each radius by basis, summing to 1")
           .when(kind_is("discrete"), "kind = \"discrete\"", true),
-      field("median", &D::median, "m", positive, "median radius")
-          .when(kind_is("lognormal"), "kind = \"lognormal\"", true),
-      field("sigma_ln", &D::sigma_ln, "1", in(0, max_sigma_ln), "standard deviation of ln r")
+      field("cumulative", &D::cumulative, "1", in(0, 1),
+            "share by basis (Q3 or Q0) below each of the radii or diameters: 0 at the first, non-decreasing, 1 at the "
+            "last; linear in the size between them")
+          .when(kind_is("table"), "kind = \"table\"", true),
+      field("median", &D::median, "m", positive, "median radius by basis; excludes median_diameter")
           .when(kind_is("lognormal"), "kind = \"lognormal\""),
-      field("min_factor", &D::min_factor, "1", in(0, 1, "(]"), "lower truncation / median")
+      diameter_field("median_diameter", &D::median, "median diameter by basis; excludes median")
+          .when(kind_is("lognormal"), "kind = \"lognormal\"")
+          .default_note("none"),
+      field("sigma_ln", &D::sigma_ln, "1", in(0, max_sigma_ln), "standard deviation of ln r (by number or by volume: "
+            "the same sigma_ln)")
           .when(kind_is("lognormal"), "kind = \"lognormal\""),
-      field("max_factor", &D::max_factor, "1", in(1, inf, "[)"), "upper truncation / median")
-          .when(kind_is("lognormal"), "kind = \"lognormal\""),
+      field("d63", &D::d63, "m", positive, "RRSB diameter d63.2: Q(d) = 1 - exp(-(d/d63)^n)")
+          .when(kind_is("rosin-rammler"), "kind = \"rosin-rammler\"", true),
+      field("n", &D::n, "1", in(0.1, 20), "RRSB uniformity exponent n")
+          .when(kind_is("rosin-rammler"), "kind = \"rosin-rammler\""),
+      field("min_factor", &D::min_factor, "1", in(0, 1, "(]"), "lower truncation / median (lognormal) or / d63")
+          .when(truncated, truncated_text),
+      field("max_factor", &D::max_factor, "1", in(1, inf, "[)"), "upper truncation / median (lognormal) or / d63")
+          .when(truncated, truncated_text),
   }};
   return sc;
 }

@@ -7,7 +7,8 @@
 #   tests/regression/compare_outputs.sh /tmp/old/build/sedem build/sedem [--quick] [--threads N]
 #
 # Every output file of each run is compared with cmp, except those that hold wall times or the output path
-# (summary.json, checkpoint.h5, scenario.resolved.toml) and the lock file (sedem.lock). Exits 0 when all are identical, 1 on the first difference.
+# (summary.json, checkpoint.h5, scenario.resolved.toml) and the lock file (sedem.lock); size_distribution.csv is
+# compared when both binaries wrote it (binaries before issue 17 do not). Exits 0 when all are identical, 1 on the first difference.
 # --quick shortens every case to a few seconds of wall time (for iterating); without it the cases run as the
 # architecture issue states them (about 10 minutes on 2 cores for both binaries).
 set -euo pipefail
@@ -53,6 +54,9 @@ for entry in "${cases[@]}"; do
     # The scenario's relative paths (insertion files) resolve against its own folder, so run from the root.
     (cd "$root" && "$bin" run "$file" "${set_args[@]}" --output "$work/$which/$name" --threads "$threads" --quiet) \
       >"$work/$which-$name.log" 2>&1 || { echo "compare_outputs: $name failed with $bin:"; tail -5 "$work/$which-$name.log"; exit 1; }
+  done
+  for which in old new; do
+    [ -f "$work/old/$name/size_distribution.csv" ] || rm -f "$work/$which/$name/size_distribution.csv"
   done
   files=$(cd "$work/old/$name" && find . -type f ! -name summary.json ! -name checkpoint.h5 \
             ! -name scenario.resolved.toml ! -name sedem.lock ! -path './figures/*' | sort)

@@ -111,6 +111,10 @@ void expect_same(const Scenario& a, const Scenario& b) {
     EXPECT_EQ(x.distribution.sigma_ln, y.distribution.sigma_ln);
     EXPECT_EQ(x.distribution.min_factor, y.distribution.min_factor);
     EXPECT_EQ(x.distribution.max_factor, y.distribution.max_factor);
+    EXPECT_EQ(x.distribution.basis, y.distribution.basis);
+    EXPECT_EQ(x.distribution.cumulative, y.distribution.cumulative);
+    EXPECT_EQ(x.distribution.d63, y.distribution.d63);
+    EXPECT_EQ(x.distribution.n, y.distribution.n);
     EXPECT_EQ(x.volume_fraction, y.volume_fraction);
     EXPECT_EQ(x.count, y.count);
     expect_same(x.material, y.material);
@@ -120,6 +124,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.gap, b.gap);
   EXPECT_EQ(a.column_count, b.column_count);
   EXPECT_EQ(a.max_attempts, b.max_attempts);
+  EXPECT_EQ(a.max_sweeps, b.max_sweeps);
   EXPECT_EQ(a.hertz, b.hertz);
   EXPECT_EQ(a.switch_band, b.switch_band);
   EXPECT_EQ(a.tangential_damping, b.tangential_damping);
@@ -305,6 +310,39 @@ TEST(Loader, ResolvedTomlRoundTripsEveryField) {
     EXPECT_TRUE(again.warnings.empty());
     EXPECT_EQ(to_resolved_toml(again.scenario), resolved);
   }
+}
+
+// The size-distribution keys (issue 17): diameters are written back as radii, the basis resolved.
+TEST(Loader, ResolvedTomlRoundTripsTheSizeDistributions) {
+  const char* text = R"([insertion]
+mode = "dense"
+max_sweeps = 5000
+[[species]]
+distribution = { kind = "table", basis = "number", diameters = [1e-5, 2e-5, 4e-5], cumulative = [0, 0.4, 1] }
+volume_fraction = 0.1
+[[species]]
+distribution = { kind = "rosin-rammler", d63 = 4e-5, n = 3.5, min_factor = 0.2, max_factor = 3 }
+volume_fraction = 0.1
+[[species]]
+distribution = { kind = "lognormal", basis = "volume", median_diameter = 6e-5, sigma_ln = 0.2 }
+count = 100
+[[species]]
+diameter = 8e-5
+count = 10
+)";
+  const Scenario first = load(text).scenario;
+  EXPECT_EQ(first.species[0].distribution.radii, (std::vector<double>{5e-6, 1e-5, 2e-5}));
+  EXPECT_EQ(first.species[1].distribution.basis, "volume");
+  EXPECT_EQ(first.species[2].distribution.median, 3e-5);
+  EXPECT_EQ(first.species[3].distribution.radius, 4e-5);
+  const std::string resolved = to_resolved_toml(first);
+  EXPECT_NE(resolved.find("radii = [5e-6, 1e-5, 2e-5]"), std::string::npos) << resolved;
+  EXPECT_EQ(resolved.find("diameter"), std::string::npos) << resolved;
+  const LoadResult again = load(resolved);
+  SCOPED_TRACE(resolved);
+  expect_same(first, again.scenario);
+  EXPECT_TRUE(again.warnings.empty());
+  EXPECT_EQ(to_resolved_toml(again.scenario), resolved);
 }
 
 // Found by the fuzzer: control characters, DEL included, must be escaped so the resolved file loads back.
@@ -670,7 +708,7 @@ TEST(Loader, MissingKeysAndConditionalRequirements) {
       {"[[species]]\ncount = 1\ndistribution = { kind = \"lognormal\" }\n",
        "demo.toml:3:16: [species.0.distribution] median: missing; required when kind = \"lognormal\""},
       {"[[species]]\nvolume_fraction = 0.1\n",
-       "demo.toml:1:1: [species.0] radius: missing; give radius or distribution (m)"},
+       "demo.toml:1:1: [species.0] radius: missing; give radius, diameter or distribution (m)"},
       {"[[species]]\nradius = 5e-5\n",
        "demo.toml:1:1: [species.0] volume_fraction: missing; give volume_fraction or count"},
       {"[run]\nduration = 1\n", "demo.toml: [insertion] mode = \"random\": needs at least one [[species]] entry"},
