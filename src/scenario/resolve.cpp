@@ -26,6 +26,7 @@ constexpr double insertion_warning = 0.35;  // above this random sequential inse
 constexpr double insertion_limit = 0.55;    // random sequential insertion cannot reach this [1]
 constexpr double dense_limit = 0.6;         // the dense insertion's relaxation stalls near jamming (0.64, walls lower) [1]
 constexpr double min_acceptance = 1e-3;     // lognormal: least share of draws inside the truncation [1]
+constexpr double rosin_rammler_warning = 0.95;  // a truncation keeping less of the distribution is warned [1]
 constexpr double absurd_piston = 1e3;       // a piston start above this times L0 is an error, above 10 L0 a warning
 
 // A truncation that keeps almost no draw (or a rejection envelope that accepts almost none) would make the sampling
@@ -33,6 +34,16 @@ constexpr double absurd_piston = 1e3;       // a piston start above this times L
 void check_acceptance(const toml::table& t, const std::string& label, const SizeDistribution& d, Issues& is) {
   if (d.kind != "lognormal" && d.kind != "rosin-rammler") return;
   if (d.kind == "lognormal" && d.sigma_ln == 0) return;
+  if (d.kind == "rosin-rammler") {  // the truncation cuts the distribution's tails: say how much when it is a lot
+    const auto q = [&d](double x) { return -std::expm1(-std::pow(x, d.n)); };
+    const double share = q(d.max_factor) - q(d.min_factor);
+    if (share < rosin_rammler_warning)
+      is.warn(t.get("distribution"),
+              fmt::format("[{}.distribution]: the truncation [min_factor, max_factor] = [{:g}, {:g}] x d63 keeps {:.3g} "
+                          "of the rosin-rammler distribution (by {}) with n = {:g}, renormalised; widen it to keep the "
+                          "tails",
+                          label, d.min_factor, d.max_factor, share, basis_of(d), d.n));
+  }
   const double kept = draw_acceptance(d);
   if (kept >= min_acceptance) return;
   const toml::node* at = t.get("distribution");

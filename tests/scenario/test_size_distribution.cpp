@@ -160,6 +160,20 @@ TEST(SizeDistribution, RosinRammlerReproducesItsD63) {
     }
 }
 
+TEST(SizeDistribution, RosinRammlerTruncationCuttingTheTailsIsWarned) {
+  const auto warnings = [](const std::string& distribution) {
+    return load_scenario_string("[[species]]\ndistribution = " + distribution + "\ncount = 10\n", "rr.toml").warnings;
+  };
+  // The default truncation [0.5, 2] d63 with n = 2 keeps Q(2) - Q(0.5) = exp(-0.25) - exp(-4) = 0.76.
+  const auto cut = warnings("{ kind = \"rosin-rammler\", d63 = 4e-5, n = 2 }");
+  ASSERT_EQ(cut.size(), 1u);
+  EXPECT_NE(cut[0].find("rr.toml:2:16: [species.0.distribution]: the truncation [min_factor, max_factor] = [0.5, 2] x "
+                        "d63 keeps 0.76 of the rosin-rammler distribution (by volume)"),
+            std::string::npos)
+      << cut[0];
+  EXPECT_TRUE(warnings("{ kind = \"rosin-rammler\", d63 = 4e-5, n = 2, min_factor = 0.1, max_factor = 2.5 }").empty());
+}
+
 TEST(SizeDistribution, DefaultsKeepTheStreamOfTheCodeBefore) {
   // The lognormal without basis is the number lognormal, drawn exactly as before the key existed.
   const Scenario s = load("{ kind = \"lognormal\", median = 3e-5, sigma_ln = 0.3 }", 5000, 11);
