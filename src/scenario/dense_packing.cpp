@@ -1,4 +1,5 @@
-// Dense packing by radius growth and overlap relaxation on a cell list rebuilt every sweep (serial, deterministic).
+// Dense packing by radius growth and overlap relaxation on a cell list rebuilt every sweep (the thread team's loops,
+// deterministic for any thread count).
 #include "scenario/dense_packing.hpp"
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 
 #include "core/random.hpp"
 #include "core/units.hpp"
+#include "parallel/for_each.hpp"
 
 namespace sedem {
 namespace {
@@ -108,40 +110,45 @@ DensePacking dense_packing(const std::vector<double>& radii, const DenseBox& box
   std::vector<double> dx(n), dy(n), dz(n);
   for (out.sweeps = 1; out.sweeps <= box.max_sweeps; ++out.sweeps) {
     const Cells cells(box, 2 * scale * a_max, out.x, out.y, out.z);
-    double worst = 0;  // largest overlap / the smaller scaled contact radius
-    double worst_final = 0;  // largest overlap at the full contact radii [m]
-    for (std::size_t i = 0; i < n; ++i) {
-      double sx = 0, sy = 0, sz = 0;
-      cells.around(out.x[i], out.y[i], out.z[i], [&](std::size_t j) {
-        if (j == i) return;
-        const double ex = wrap_delta(out.x[i] - out.x[j], box.width, box.periodic);
-        const double ey = wrap_delta(out.y[i] - out.y[j], box.width, box.periodic);
-        const double ez = out.z[i] - out.z[j], reach = scale * (a[i] + a[j]);
-        const double d2 = ex * ex + ey * ey + ez * ez;
-        if (d2 >= reach * reach) return;
-        const double d = std::sqrt(d2), overlap = reach - d;
-        worst = std::max(worst, overlap / (scale * std::min(a[i], a[j])));
-        worst_final = std::max(worst_final, overlap);
-        if (d > 0) {
-          const double push = push_fraction * overlap / d;
-          sx += push * ex, sy += push * ey, sz += push * ez;
-        } else {  // coincident centres: apart along z by the lower index
-          sz += (i < j ? -push_fraction : push_fraction) * overlap;
-        }
-      });
-      dx[i] = sx, dy[i] = sy, dz[i] = sz;
-      const double r = scale * a[i];  // a wall closer than the contact radius (clamped below)
-      double wall = std::max(r - out.z[i], out.z[i] + r - box.height);
-      if (!box.periodic)
-        for (const double c : {out.x[i], out.y[i]}) wall = std::max({wall, r - c, c + r - box.width});
-      worst_final = std::max(worst_final, wall);
-    }
+    // Each particle's displacement from the positions of the sweep's start, on the thread team: every i writes only
+    // its own entries and the reductions are maxima, so the result does not depend on the thread count.
+    const auto maxima = parallel::max_reduce_range<2>(n, {0.0, 0.0}, [&](std::size_t begin, std::size_t end,
+                                                                        std::array<double, 2>& acc) {
+      for (std::size_t i = begin; i < end; ++i) {
+        double sx = 0, sy = 0, sz = 0;
+        cells.around(out.x[i], out.y[i], out.z[i], [&](std::size_t j) {
+          if (j == i) return;
+          const double ex = wrap_delta(out.x[i] - out.x[j], box.width, box.periodic);
+          const double ey = wrap_delta(out.y[i] - out.y[j], box.width, box.periodic);
+          const double ez = out.z[i] - out.z[j], reach = scale * (a[i] + a[j]);
+          const double d2 = ex * ex + ey * ey + ez * ez;
+          if (d2 >= reach * reach) return;
+          const double d = std::sqrt(d2), overlap = reach - d;
+          acc[0] = std::max(acc[0], overlap / (scale * std::min(a[i], a[j])));
+          acc[1] = std::max(acc[1], overlap);
+          if (d > 0) {
+            const double push = push_fraction * overlap / d;
+            sx += push * ex, sy += push * ey, sz += push * ez;
+          } else {  // coincident centres: apart along z by the lower index
+            sz += (i < j ? -push_fraction : push_fraction) * overlap;
+          }
+        });
+        dx[i] = sx, dy[i] = sy, dz[i] = sz;
+        const double r = scale * a[i];  // a wall closer than the contact radius (clamped below)
+        double wall = std::max(r - out.z[i], out.z[i] + r - box.height);
+        if (!box.periodic)
+          for (const double c : {out.x[i], out.y[i]}) wall = std::max({wall, r - c, c + r - box.width});
+        acc[1] = std::max(acc[1], wall);
+      }
+    });
+    const double worst = maxima[0];        // largest overlap / the smaller scaled contact radius
+    const double worst_final = maxima[1];  // largest overlap at the full contact radii, walls included [m]
     const bool at_full_size = scale == 1.0;
     if (at_full_size && worst_final <= 0.5 * box.gap) {
       out.converged = true;
       break;
     }
-    for (std::size_t i = 0; i < n; ++i) {
+    parallel::for_each(n, [&](std::size_t i) {
       const double r = scale * a[i];
       out.x[i] += dx[i], out.y[i] += dy[i], out.z[i] += dz[i];
       if (box.periodic) {
@@ -152,7 +159,7 @@ DensePacking dense_packing(const std::vector<double>& radii, const DenseBox& box
         out.y[i] = std::clamp(out.y[i], r, box.width - r);
       }
       out.z[i] = std::clamp(out.z[i], r, box.height - r);
-    }
+    });
     if (!at_full_size && worst < grow_below) scale = std::min(1.0, scale * (1 + growth));
   }
   if (!out.converged) out.sweeps = box.max_sweeps;

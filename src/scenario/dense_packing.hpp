@@ -29,7 +29,8 @@ struct DensePacking {
 // uniforms per particle), every radius scaled by s0 = (0.2 / C)^(1/3) (at most 1), then each sweep moves every
 // particle by 0.9 of each of its overlaps at once (an over-relaxed Jacobi step: the result does not depend on the
 // visiting order), clamps it inside the walls, and raises s by 0.2 % while the largest overlap is below 5 % of a
-// radius, until s = 1 and no pair is closer than gap / 2. Serial and deterministic for a seed.
+// radius, until s = 1 and no pair is closer than gap / 2. The sweeps run on the thread team (parallel/for_each.hpp):
+// the same particles for a seed on any thread count.
 DensePacking dense_packing(const std::vector<double>& radii, const DenseBox& box, Rng& rng);
 
 }  // namespace sedem

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "parallel/for_each.hpp"
 #include "parallel/team.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
@@ -71,7 +72,10 @@ TEST(DensePacking, SameSeedSameParticlesOnAnyThreadCount) {
   parallel::set_threads(1);
   const Particles a = build_particles(s);
   parallel::set_threads(2);
+  const std::size_t serial_below = parallel::serial_below();
+  parallel::set_serial_below(1);  // the ~1000 particles run on both threads too
   const Particles b = build_particles(s);
+  parallel::set_serial_below(serial_below);
   EXPECT_EQ(a.x, b.x);
   EXPECT_EQ(a.y, b.y);
   EXPECT_EQ(a.z, b.z);
