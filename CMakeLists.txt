@@ -70,11 +70,13 @@ list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 if(NOT SEDEM_MPI)
   list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/mpi/.*")
 endif()
+# The version, commit and compiler only in the files that print them, so that a new commit recompiles three files
+# rather than the whole library.
+set_source_files_properties(src/app/main.cpp src/app/outputs.cpp src/app/sweep.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SEDEM_VERSION=\"${PROJECT_VERSION}\";SEDEM_COMMIT=\"${SEDEM_COMMIT}\";SEDEM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\"")
 # The library's settings, shared by sedem_lib and its position-independent twin of the Python module.
 function(sedem_configure_library target)
   target_include_directories(${target} PUBLIC src)
-  target_compile_definitions(${target} PUBLIC SEDEM_VERSION="${PROJECT_VERSION}" SEDEM_COMMIT="${SEDEM_COMMIT}"
-                                              SEDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
   target_link_libraries(${target} PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
                                          nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy Boost::headers)
   if(SEDEM_MPI)
