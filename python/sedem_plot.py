@@ -26,7 +26,8 @@ Each figure is drawn only when its inputs exist: an absent file or column (a run
 the figure, or a part of it, with a note on stderr. Columns are selected by header name; values may be nan. A
 malformed input (a value that is not a number, a ragged row, a broken .vtp) is an error naming the file: the other
 figures are still drawn, and the exit status is 2, as it is when nothing at all could be drawn. The written files are
-printed on stdout, one a line.
+printed on stdout, one a line. Header cells carry their unit as name[unit] (time[s], z[m], contacts[1]); columns are
+selected by the name without it, so files written before units (bare names) read the same.
 """
 import argparse
 import base64
@@ -87,6 +88,14 @@ class Unavailable(Exception):
 # ---------------------------------------------------------------------------------------------------------------
 # Readers
 
+UNIT_SUFFIX = re.compile(r"^(.*)\[([^\[\]]*)\]$")
+
+
+def split_unit(cell):
+    """A header cell "name[unit]" as (name, unit); a bare name as (name, None)."""
+    m = UNIT_SUFFIX.match(cell.strip())
+    return (m.group(1), m.group(2)) if m else (cell.strip(), None)
+
 
 def read_csv(path, wanted=None, required=(), growing=False):
     """Reads a CSV with a header line into {column name: float array}: the columns in wanted (all if None) that the
@@ -115,7 +124,7 @@ def _read_csv(path, wanted, required, growing):
                 break
         else:
             raise Unavailable(f"{path}: empty file")
-        header = [name.strip() for name in line.strip().split(",")]
+        header = [split_unit(name)[0] for name in line.strip().split(",")]
         missing = [name for name in required if name not in header]
         if missing:
             raise InputProblem(f"{path}:{line_number}: missing column(s) {', '.join(missing)}: header is "
@@ -148,7 +157,7 @@ def read_text_csv(path):
         raise InputProblem(f"{path}: cannot read it: {e.strerror or e}") from None
     if not lines:
         raise InputProblem(f"{path}: empty file")
-    header = [name.strip() for name in lines[0][1]]
+    header = [split_unit(name)[0] for name in lines[0][1]]
     rows = []
     for line_number, row in lines[1:]:
         if len(row) != len(header):

@@ -11,6 +11,7 @@ Usage: interface_figure.py SWEEP_DIR OUT.png
 import csv
 import glob
 import os
+import re
 import sys
 
 import matplotlib
@@ -27,7 +28,7 @@ for point in sorted(glob.glob(os.path.join(sweep, "material.adhesion=*")), key=l
         continue
     curves = []
     for member in sorted(glob.glob(os.path.join(point, "seed_*", "timeseries.csv"))):
-        rows = list(csv.DictReader(open(member)))
+        rows = [{re.sub(r"\[[^\[\]]*\]$", "", k): v for k, v in r.items()} for r in csv.DictReader(open(member))]
         t = np.array([float(r["time_over_t0"]) for r in rows])
         height = float(open(os.path.join(os.path.dirname(member), "scenario.resolved.toml")).read()
                        .split("[domain]")[1].split("height = ")[1].split()[0])

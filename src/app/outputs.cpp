@@ -137,7 +137,7 @@ TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0
 
 std::string TimeSeriesColumns::header() const {
   std::vector<std::string> names;
-  for (const SeriesColumn* column : columns_) names.emplace_back(column->name);
+  for (const SeriesColumn* column : columns_) names.push_back(io::csv_column(column->name, column->unit));
   return io::csv_header(names);
 }
 
@@ -167,10 +167,11 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
   }
   const std::vector<double> sigma =
       analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
-  std::vector<std::string> header = {"z", "concentration"};
+  std::vector<std::string> header = {io::csv_column("z", "m"), io::csv_column("concentration", "1")};
   for (int k = 0; k < ns; ++k)
-    header.push_back("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name));
-  header.insert(header.end(), {"pressure", "sigma_zz"});
+    header.push_back(
+        io::csv_column("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name), "1"));
+  header.insert(header.end(), {io::csv_column("pressure", "Pa"), io::csv_column("sigma_zz", "Pa")});
   std::string text = io::csv_header(header);
   for (std::size_t k = 0; k < bins; ++k) {
     std::vector<double> row = {profile.z[k], profile.concentration[k]};
@@ -184,7 +185,7 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
   io::write_file_atomic(dir / "profiles" / fmt::format("profile_{:.6f}.csv", sys.time()), text);
 }
 
-std::string tracks_header() { return "time,id,x,y,z,vx,vy,vz\n"; }
+std::string tracks_header() { return "time[s],id[1],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s]\n"; }
 
 std::string track_row(double t, const Particles& p, std::size_t i) {
   return io::csv_row(
@@ -194,7 +195,7 @@ std::string track_row(double t, const Particles& p, std::size_t i) {
 void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
   const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
-  std::string text = "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure\n";
+  std::string text = "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]\n";
   for (std::size_t i = 0; i < p.size(); ++i)
     text +=
         fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i], p.species[i],
@@ -202,12 +203,23 @@ void write_particles_csv(const fs::path& path, const System& sys, const ContactS
   io::write_file_atomic(path, text);
 }
 
-void write_snapshot(const fs::path& path, const System& sys, const ContactSummary& c) {
+void write_snapshot(const fs::path& path, const Scenario& s, const System& sys, const ContactSummary& c,
+                    std::vector<double> stress) {
   const Particles& p = sys.particles();
   io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, analysis::particle_pressure(p, c.elastic_sum)};
+  io::PointArray force{"force", 3, {}};  // the total force of the last step [N]
   contacts.values.reserve(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) contacts.values.push_back(c.contacts[i]);
-  io::write_vtp(path, p, {contacts, pressure});
+  force.values.reserve(3 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    contacts.values.push_back(c.contacts[i]);
+    force.values.insert(force.values.end(), {p.fx[i], p.fy[i], p.fz[i]});
+  }
+  std::vector<io::PointArray> arrays{std::move(contacts), std::move(pressure), std::move(force)};
+  if (!stress.empty()) arrays.push_back({"stress", 9, std::move(stress)});
+  io::FieldData field{sys.time(), {{"species_names", {}}}};
+  for (const Species& sp : s.species) field.strings[0].second.push_back(sp.name);
+  if (s.species.empty()) field.strings[0].second.emplace_back("species0");
+  io::write_vtp(path, p, arrays, field);
 }
 
 double write_summary(const fs::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
@@ -237,11 +249,35 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
                         {"forces", phases.forces},
                         {"integration", phases.integration},
                         {"output", times.output_seconds}};
-  nlohmann::ordered_json fin;
-  for (std::size_t k = 0; k < series.columns().size(); ++k) fin[series.columns()[k]->name] = final_values[k];
+  nlohmann::ordered_json fin, fin_units;
+  for (std::size_t k = 0; k < series.columns().size(); ++k) {
+    fin[series.columns()[k]->name] = final_values[k];
+    fin_units[series.columns()[k]->name] = series.columns()[k]->unit;
+  }
   j["final"] = fin;
   j["concentration"] = sys.concentration();
   j["viscosity"] = sys.viscosity();
+  // The unit of every numeric entry ("1": dimensionless); an object's units as one string when they share it.
+  nlohmann::ordered_json units = {{"particles", "1"},
+                                  {"threads", "1"},
+                                  {"steps", "1"},
+                                  {"simulated_time", "s"},
+                                  {"mean_dt", "s"},
+                                  {"wall_seconds", "s"},
+                                  {"session_steps", "1"},
+                                  {"session_wall_seconds", "s"},
+                                  {"particle_steps_per_second", "1/s"},
+                                  {"neighbor_builds", "1"},
+                                  {"phase_seconds", "s"},
+                                  {"final", fin_units},
+                                  {"concentration", "1"},
+                                  {"viscosity", "Pa s"}};
+  if (!mpi.is_null()) {
+    nlohmann::ordered_json mpi_units;
+    for (const auto& [key, value] : mpi.items()) mpi_units[key] = key.ends_with("seconds_max") ? "s" : "1";
+    units["mpi"] = mpi_units;
+  }
+  j["units"] = units;
   io::write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
   return rate;
 }

@@ -67,8 +67,10 @@ std::string track_row(double t, const Particles& p, std::size_t slot);
 // particles_final.csv: id, species, radius, position, velocity, contacts and the paper's pressure p_i.
 void write_particles_csv(const std::filesystem::path& path, const System& sys, const ContactSummary& c);
 
-// A VTP snapshot of the particles with their contacts and pressure p_i.
-void write_snapshot(const std::filesystem::path& path, const System& sys, const ContactSummary& c);
+// A VTP snapshot of the particles with their contacts, pressure p_i and force, the time and the species names as
+// field data, and, when `stress` is not empty, the Love-Weber stress tensor of each particle (9 per particle, Pa).
+void write_snapshot(const std::filesystem::path& path, const Scenario& s, const System& sys, const ContactSummary& c,
+                    std::vector<double> stress);
 
 // What summary.json reports of the run besides the system's state.
 struct RunTimes {

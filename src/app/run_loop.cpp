@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -15,6 +16,7 @@
 
 #include "app/check.hpp"
 #include "app/checkpointing.hpp"
+#include "app/contact_network.hpp"
 #include "app/fault_monitor.hpp"
 #include "app/outputs.hpp"
 #include "core/error.hpp"
@@ -100,6 +102,7 @@ class RunLoop {
         tracks_(resume_from ? io::AtomicStream(dir_ / "tracks.csv", resume_from->tracks_bytes, sums_.second)
                             : io::AtomicStream(dir_ / "tracks.csv")),
         pvd_(dir_ / "snapshots.pvd"),
+        contacts_pvd_(dir_ / "contacts.pvd"),
         faults_(scenario, sys_),
         series_(scenario, sys_.particles()),
         engine_(engine),
@@ -112,6 +115,7 @@ class RunLoop {
       for (std::size_t k = 0; k < progress_.pvd_times.size(); ++k)
         pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
       pvd_.write();
+      resume_contacts_pvd();
     } else {
       timeseries_.write(series_.header());
       tracks_.write(tracks_header());
@@ -203,19 +207,58 @@ class RunLoop {
 
  private:
   void snapshot(const ContactSummary& c) {
-    const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", progress_.snapshot_index++);
-    write_snapshot(dir_ / name, sys_, c);
+    const std::int64_t index = progress_.snapshot_index++;
+    const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", index);
+    if (s_.contact_network) {
+      ContactNetwork net = contact_network(sys_, s_.height);
+      write_snapshot(dir_ / name, s_, sys_, c, std::move(net.stress));
+      const io::FieldData field{sys_.time(), {{"wall_names", wall_names()}}};
+      io::write_vtp(dir_ / contacts_file(index), net.contacts, field);
+      io::write_vtp(dir_ / walls_file(index), net.walls, field);
+      contacts_pvd_.add(sys_.time(), contacts_file(index), 0);
+      contacts_pvd_.add(sys_.time(), walls_file(index), 1);
+      contacts_pvd_.write();
+    } else {
+      write_snapshot(dir_ / name, s_, sys_, c, {});
+    }
     pvd_.add(sys_.time(), name);
     progress_.pvd_times.push_back(sys_.time());
     progress_.pvd_files.push_back(name);
     pvd_.write();
   }
 
+  static std::string contacts_file(std::int64_t index) { return fmt::format("snapshots/contacts_{:06d}.vtp", index); }
+  static std::string walls_file(std::int64_t index) { return fmt::format("snapshots/walls_{:06d}.vtp", index); }
+  static std::vector<std::string> wall_names() {
+    std::vector<std::string> names;
+    for (int w = 0; w < kWallCount; ++w) names.emplace_back(wall_name(w));
+    return names;
+  }
+
+  // contacts.pvd of a resumed run: the contact files of the snapshots so far (by their number), those that exist
+  // (a run resumed from an older sedem, or with the option off until then, has none for its earlier snapshots).
+  void resume_contacts_pvd() {
+    for (std::size_t k = 0; k < progress_.pvd_files.size(); ++k) {
+      const std::string& file = progress_.pvd_files[k];
+      const auto digits = file.find_last_of('_');
+      if (digits == std::string::npos) continue;
+      const std::int64_t index = std::strtoll(file.c_str() + digits + 1, nullptr, 10);
+      if (!fs::exists(dir_ / contacts_file(index)) || !fs::exists(dir_ / walls_file(index))) continue;
+      contacts_pvd_.add(progress_.pvd_times[k], contacts_file(index), 0);
+      contacts_pvd_.add(progress_.pvd_times[k], walls_file(index), 1);
+    }
+    if (s_.contact_network) contacts_pvd_.write();
+  }
+
   void emit(bool final) {
     const auto t0 = std::chrono::steady_clock::now();
     const double t = sys_.time();
     const bool series_due = (final && t > progress_.last_series_time) || t >= progress_.next_series;
-    const bool snapshot_due = final || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
+    // At the end, a snapshot unless the last one is already of this time (a scheduled snapshot at the final step, or
+    // a resumed finished checkpoint, would otherwise be listed twice in snapshots.pvd at one time).
+    const bool has_snapshot_now = !progress_.pvd_times.empty() && progress_.pvd_times.back() == t;
+    const bool snapshot_due =
+        (final && !has_snapshot_now) || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
     const bool profile_now = final || profile_due();
     if (series_due || snapshot_due || profile_now) {
       const ContactSummary c = sys_.contact_summary();
@@ -291,7 +334,7 @@ class RunLoop {
   CheckpointRecord& record_;
   std::pair<std::uint64_t, std::uint64_t> sums_;  // of the streamed files' resumed bytes
   io::AtomicStream timeseries_, tracks_;
-  io::PvdSeries pvd_;
+  io::PvdSeries pvd_, contacts_pvd_;  // the particles; the contact network and the planes (parts 0 and 1)
   FaultMonitor faults_;
   io::RunProgress progress_;
   std::vector<std::size_t> tracked_;

@@ -12,6 +12,7 @@
 #include "app/sweep_internal.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
+#include "scenario/sedem_schema.hpp"
 
 namespace sedem::app {
 namespace {
@@ -43,14 +44,23 @@ std::string mixed_row(const std::vector<std::string>& cells, const std::vector<d
 }  // namespace
 
 // The numbers that sweep.csv takes from a member's summary.json: every numeric entry of "final" in its order, then
-// wall_seconds and mean_dt of the top level.
+// wall_seconds and mean_dt of the top level, each named "key[unit]" from the summary's "units" (bare when a
+// summary written before units has none).
 std::vector<std::pair<std::string, double>> summary_numbers(const Json& summary) {
+  const Json no_units = Json::object();
+  const Json& units = summary.contains("units") && summary["units"].is_object() ? summary["units"] : no_units;
+  auto named = [](const std::string& key, const Json& table) {
+    if (table.is_object() && table.contains(key) && table[key].is_string())
+      return io::csv_column(key, table[key].get<std::string>());
+    return key;
+  };
   std::vector<std::pair<std::string, double>> out;
   if (summary.contains("final") && summary["final"].is_object())
     for (const auto& [key, value] : summary["final"].items())
-      if (value.is_number()) out.emplace_back(key, value.get<double>());
+      if (value.is_number()) out.emplace_back(named(key, units.value("final", no_units)), value.get<double>());
   for (const char* key : {"wall_seconds", "mean_dt"})
-    if (summary.contains(key) && summary[key].is_number()) out.emplace_back(key, summary[key].get<double>());
+    if (summary.contains(key) && summary[key].is_number())
+      out.emplace_back(named(key, units), summary[key].get<double>());
   return out;
 }
 
@@ -69,8 +79,8 @@ void write_aggregates(const fs::path& dir, const std::vector<Parameter>& params,
   };
 
   std::vector<std::string> header;
-  for (const auto& p : params) header.push_back(p.key);
-  header.insert(header.end(), {"seed", "member"});
+  for (const auto& p : params) header.push_back(io::csv_column(p.key, loader_detail::key_unit(p.key)));
+  header.insert(header.end(), {io::csv_column("seed", "1"), io::csv_column("member", "text")});
   header.insert(header.end(), columns.begin(), columns.end());
   std::string sweep_csv = io::csv_header(header);
   for (const auto& [index, numbers] : finished) {
@@ -86,10 +96,13 @@ void write_aggregates(const fs::path& dir, const std::vector<Parameter>& params,
   io::write_file_atomic(dir / "sweep.csv", sweep_csv);
 
   header.assign({});
-  for (const auto& p : params) header.push_back(p.key);
-  header.push_back("n");
-  for (const auto& c : columns)
-    for (const char* suffix : {"_mean", "_std", "_ci95"}) header.push_back(c + suffix);
+  for (const auto& p : params) header.push_back(io::csv_column(p.key, loader_detail::key_unit(p.key)));
+  header.push_back(io::csv_column("n", "1"));
+  for (const auto& c : columns) {
+    const std::string bare(io::csv_bare_name(c)), unit(io::csv_unit(c));
+    for (const char* suffix : {"_mean", "_std", "_ci95"})
+      header.push_back(unit.empty() ? bare + suffix : io::csv_column(bare + suffix, unit));
+  }
   std::string ensemble_csv = io::csv_header(header);
   for (std::size_t point = 0; point < point_count; ++point) {
     const Member* first = nullptr;

@@ -20,4 +20,10 @@ inline double wrap_delta(double d, const Box& box) {
 // is the plane z = z_p(t) with normal -z, present only with a piston.
 enum Wall : int { kBottom = 0, kXLow, kXHigh, kYLow, kYHigh, kPiston, kWallCount };
 
+// The name of each plane in output files (checkpoint groups, wall geometry, contact records).
+inline const char* wall_name(int w) {
+  constexpr const char* names[kWallCount] = {"bottom", "x_low", "x_high", "y_low", "y_high", "piston"};
+  return w >= 0 && w < kWallCount ? names[w] : "none";
+}
+
 }  // namespace sedem

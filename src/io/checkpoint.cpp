@@ -1,143 +1,36 @@
-// HDF5 checkpoint writer and reader. Layout: /format_version, /scenario (resolved TOML as bytes),
-// /progress/*, /system/* (particle arrays, scalars), /system/pairs/*, /system/walls/<k>/*. Every dataset is
-// chunked with the Fletcher-32 filter, so HDF5 itself verifies each one on read.
+// HDF5 checkpoint writer and reader of format 4. Layout (`h5dump checkpoint.h5` prints it; every dataset has a
+// `unit` and a `description` attribute, "1" when dimensionless, "text" for strings): /format_version, /scenario
+// (the resolved TOML, one string), /progress/<name>, /system/<particle field>, /system/controller/<name>,
+// /system/counters/<name>, /system/pairs/*, /system/walls/<wall name>/*, /system/piston/<name>. Every dataset is
+// chunked with the Fletcher-32 filter, so HDF5 itself verifies each one on read. Formats 2 and 3 are read by
+// checkpoint_legacy.cpp.
 #include "io/checkpoint.hpp"
 
-#include <hdf5.h>
-
-#include <algorithm>
 #include <type_traits>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint_fields.hpp"
+#include "io/checkpoint_legacy.hpp"
+#include "io/hdf5_file.hpp"
 
 namespace sedem::io {
 namespace {
 
-template <class T>
-hid_t h5_type() {
-  if constexpr (std::is_same_v<T, double>)
-    return H5T_NATIVE_DOUBLE;
-  else if constexpr (std::is_same_v<T, std::int64_t>)
-    return H5T_NATIVE_INT64;
-  else if constexpr (std::is_same_v<T, std::uint64_t>)
-    return H5T_NATIVE_UINT64;
-  else if constexpr (std::is_same_v<T, std::int32_t>)
-    return H5T_NATIVE_INT32;
-  else if constexpr (std::is_same_v<T, std::uint32_t>)
-    return H5T_NATIVE_UINT32;
-  else
-    return H5T_NATIVE_UINT8;
+using hdf5::Meta;
+
+void write_history(hdf5::Writer& w, const std::string& group, const physics::ContactHistory& h) {
+  physics::ContactHistory::for_each_field(
+      [&](const char* name, auto field, auto) { w.vector(group + "/" + name, h.*field, history_field_meta(name)); });
 }
 
-// An HDF5 handle closed by the given function when it goes out of scope.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  operator hid_t() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-  hid_t release() {  // the caller closes it (and checks the result)
-    const hid_t id = id_;
-    id_ = -1;
-    return id;
-  }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-class Writer {
- public:
-  explicit Writer(hid_t file) : file_(file) {}
-
-  void group(const std::string& name) {
-    Handle g(H5Gcreate2(file_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    check(g.ok(), name);
-  }
-
-  template <class T>
-  void vector(const std::string& name, const std::vector<T>& v) {
-    const hsize_t n = v.size();
-    Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-    Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    if (n > 0) {
-      const hsize_t chunk = std::min<hsize_t>(n, 1 << 16);
-      check(H5Pset_chunk(props, 1, &chunk) >= 0 && H5Pset_fletcher32(props) >= 0, name);
-    }
-    Handle set(H5Dcreate2(file_, name.c_str(), h5_type<T>(), space, H5P_DEFAULT, props, H5P_DEFAULT), H5Dclose);
-    check(set.ok(), name);
-    if (n > 0) check(H5Dwrite(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0, name);
-  }
-  template <class T>
-  void scalar(const std::string& name, T value) {
-    vector(name, std::vector<T>{value});
-  }
-  void text(const std::string& name, const std::string& s) {
-    vector(name, std::vector<std::uint8_t>(s.begin(), s.end()));
-  }
-
- private:
-  static void check(bool ok, const std::string& name) {
-    if (!ok) throw RuntimeError(fmt::format("checkpoint: cannot write dataset {}", name));
-  }
-  hid_t file_;
-};
-
-class Reader {
- public:
-  Reader(hid_t file, std::string path) : file_(file), path_(std::move(path)) {}
-
-  template <class T>
-  std::vector<T> vector(const std::string& name) const {
-    Handle set(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
-    if (!set.ok()) fail(name, "missing");
-    Handle space(H5Dget_space(set), H5Sclose);
-    const hssize_t n = H5Sget_simple_extent_npoints(space);
-    if (n < 0) fail(name, "unreadable");
-    std::vector<T> v(static_cast<std::size_t>(n));
-    if (n > 0 && H5Dread(set, h5_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-      fail(name, "checksum mismatch or unreadable data (the file is corrupted)");
-    return v;
-  }
-  template <class T>
-  T scalar(const std::string& name) const {
-    const auto v = vector<T>(name);
-    if (v.size() != 1) fail(name, "expected one value");
-    return v[0];
-  }
-  std::string text(const std::string& name) const {
-    const auto v = vector<std::uint8_t>(name);
-    return {v.begin(), v.end()};
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& name, const std::string& what) const {
-    throw RuntimeError(fmt::format("checkpoint {}: dataset {}: {}", path_, name, what));
-  }
-  hid_t file_;
-  std::string path_;
-};
-
-std::string join(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += n + "\n";
-  return s;
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (std::size_t end; (end = s.find('\n', start)) != std::string::npos; start = end + 1)
-    out.push_back(s.substr(start, end - start));
-  return out;
+void read_history(const hdf5::Reader& r, const std::string& group, physics::ContactHistory& h) {
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    using T = typename std::remove_reference_t<decltype(h.*field)>::value_type;
+    h.*field = r.vector<T>(group + "/" + name);
+  });
 }
 
 }  // namespace
@@ -147,43 +40,67 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // Written by HDF5 straight from the state's arrays into path.tmp (no copy of the state, no file image in memory).
   write_file_atomic_by(path, [&](const std::filesystem::path& tmp) {
-    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // The HDF5 1.10 file format: its object headers hold the many small named datasets and their attributes at a
+    // fraction of the cost of the 1.8 layout (readable by HDF5 >= 1.10, h5py, ParaView).
+    hdf5::Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!access.ok() || H5Pset_libver_bounds(access, H5F_LIBVER_V110, H5F_LIBVER_V110) < 0)
+      throw RuntimeError("checkpoint: cannot set the HDF5 file format");
+    hdf5::Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, access), H5Fclose);
     if (!file.ok()) throw RuntimeError(fmt::format("checkpoint: cannot create {}", tmp.string()));
-    Writer w(file);
-    w.scalar<std::int64_t>("format_version", kCheckpointFormat);
-    w.text("scenario", scenario_toml);
+    hdf5::Writer w(file);
+    w.scalar<std::int64_t>("format_version", kCheckpointFormat, {"1", "sedem checkpoint layout version"});
+    w.text("scenario", scenario_toml, {"text", "the resolved scenario (TOML) that this run follows"});
 
-    w.group("progress");
-    w.vector<double>("progress/times", {r.next_series, r.next_track, r.next_snapshot, r.last_series_time,
-                                        r.wall_seconds, r.output_seconds});
-    w.vector<std::uint64_t>("progress/counts",
-                            {static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
-    w.vector<std::uint64_t>("progress/checksums", {r.timeseries_checksum, r.tracks_checksum});
-    w.vector("progress/pvd_times", r.pvd_times);
-    w.text("progress/pvd_files", join(r.pvd_files));
+    w.group("progress", "where the run loop stands: output schedule, streamed files, snapshot series");
+    w.scalar("progress/next_series", r.next_series, {"s", "time of the next timeseries.csv row"});
+    w.scalar("progress/next_track", r.next_track, {"s", "time of the next tracks.csv rows"});
+    w.scalar("progress/next_snapshot", r.next_snapshot, {"s", "time of the next snapshot"});
+    w.scalar("progress/last_series_time", r.last_series_time, {"s", "time of the last timeseries.csv row (-1: none)"});
+    w.scalar("progress/wall_seconds", r.wall_seconds, {"s", "wall time of the run so far, all sessions"});
+    w.scalar("progress/output_seconds", r.output_seconds, {"s", "wall time spent writing outputs so far"});
+    w.scalar("progress/snapshot_index", r.snapshot_index, {"1", "number of the next snapshot file"});
+    w.scalar("progress/timeseries_bytes", r.timeseries_bytes, {"B", "length of timeseries.csv at this checkpoint"});
+    w.scalar("progress/tracks_bytes", r.tracks_bytes, {"B", "length of tracks.csv at this checkpoint"});
+    w.scalar("progress/timeseries_checksum", r.timeseries_checksum, {"1", "FNV-1a of those bytes of timeseries.csv"});
+    w.scalar("progress/tracks_checksum", r.tracks_checksum, {"1", "FNV-1a of those bytes of tracks.csv"});
+    w.vector("progress/pvd_times", r.pvd_times, {"s", "time of each snapshot written so far"});
+    w.texts("progress/pvd_files", r.pvd_files, {"text", "file of each snapshot, relative to the run directory"});
 
-    w.group("system");
+    w.group("system", "the engine's evolving state: particles (by slot), controller, pair list, contact history");
     Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-      if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field);
+      if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field, particle_field_meta(name));
     });
-    w.vector<double>("system/controller", {s.dt, s.time, s.step_vmax, s.step_amax, s.step_ratio_min});
-    w.vector<std::int64_t>("system/counters", {s.steps, s.neighbor_builds});
-    w.group("system/pairs");
-    w.vector("system/pairs/offsets", s.pairs.offsets);
-    w.vector("system/pairs/neighbors", s.pairs.neighbors);
-    physics::ContactHistory::for_each_field(
-        [&](const char* name, auto field, auto) { w.vector(std::string("system/pairs/") + name, s.history.*field); });
-    w.group("system/walls");
+    w.group("system/controller", "the time-step controller");
+    w.scalar("system/controller/dt", s.dt, {"s", "time step of the next step"});
+    w.scalar("system/controller/time", s.time, {"s", "simulated time"});
+    w.scalar("system/controller/step_vmax", s.step_vmax, {"m/s", "largest |v - v_l| of the last step"});
+    w.scalar("system/controller/step_amax", s.step_amax, {"m/s^2", "largest |a| of the last step"});
+    w.scalar("system/controller/step_ratio_min", s.step_ratio_min,
+             {"s^2", "smallest m / sum(k_n + k_t) of the last step (the stiffness criterion)"});
+    w.group("system/counters", "step counters");
+    w.scalar("system/counters/steps", s.steps, {"1", "steps taken"});
+    w.scalar("system/counters/neighbor_builds", s.neighbor_builds, {"1", "pair-list builds so far"});
+    w.group("system/pairs", "the Verlet list (CSR) and the history of each of its entries");
+    w.vector("system/pairs/offsets", s.pairs.offsets, {"1", "CSR row offsets, one per particle slot plus one"});
+    w.vector("system/pairs/neighbors", s.pairs.neighbors, {"1", "CSR neighbor slots"});
+    write_history(w, "system/pairs", s.history);
+    w.group("system/walls", "the history of each particle with each plane, one group per plane");
     for (int k = 0; k < kWallCount; ++k) {
-      const std::string g = fmt::format("system/walls/{}", k);
-      w.group(g);
-      physics::ContactHistory::for_each_field(
-          [&](const char* name, auto field, auto) { w.vector(g + "/" + name, s.walls[k].*field); });
+      const std::string g = std::string("system/walls/") + wall_name(k);
+      w.group(g, "contact history per particle slot with this plane");
+      write_history(w, g, s.walls[k]);
     }
     const walls::PistonState& ps = s.piston;
-    w.vector<double>("system/piston", {ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
-                                       ps.cake_porosity, ps.resistance});
-    w.vector<std::int64_t>("system/piston_counters", {ps.contacts, ps.cake_step});
+    w.group("system/piston", "the piston (PHYSICS §8)");
+    w.scalar("system/piston/position", ps.position, {"m", "piston height z_p"});
+    w.scalar("system/piston/velocity", ps.velocity, {"m/s", "piston velocity v_p"});
+    w.scalar("system/piston/particle_force", ps.particle_force, {"N", "force of the particles on the piston F_part"});
+    w.scalar("system/piston/stiffness", ps.stiffness, {"N/m", "contact stiffness of the piston k_p"});
+    w.scalar("system/piston/cake_height", ps.cake_height, {"m", "cake height h_L"});
+    w.scalar("system/piston/cake_porosity", ps.cake_porosity, {"1", "cake porosity phi_L"});
+    w.scalar("system/piston/resistance", ps.resistance, {"1/m", "total resistance R_tot"});
+    w.scalar("system/piston/contacts", ps.contacts, {"1", "particles touching the piston"});
+    w.scalar("system/piston/cake_step", ps.cake_step, {"1", "step of the last cake update"});
     if (H5Fclose(file.release()) < 0) throw RuntimeError(fmt::format("checkpoint: cannot write {}", tmp.string()));
   });
 }
@@ -191,79 +108,61 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
 Checkpoint read_checkpoint(const std::filesystem::path& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   if (!std::filesystem::exists(path)) throw RuntimeError(fmt::format("checkpoint {}: no such file", path.string()));
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  hdf5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok())
     throw RuntimeError(fmt::format("checkpoint {}: not a readable HDF5 file (corrupted or truncated)", path.string()));
-  Reader r(file, path.string());
+  const hdf5::Reader r(file, path.string());
   const auto version = r.scalar<std::int64_t>("format_version");
-  if (version != kCheckpointFormat && version != 2)
-    throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads versions 2 and {}",
-                                   path.string(), version, kCheckpointFormat));
+  if (version == 2 || version == 3) return read_legacy_checkpoint(r, version);
+  if (version != kCheckpointFormat)
+    throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads versions 2 to {}", path.string(),
+                                   version, kCheckpointFormat));
   Checkpoint c;
   c.scenario_toml = r.text("scenario");
-
-  const auto times = r.vector<double>("progress/times");
-  const auto counts = r.vector<std::uint64_t>("progress/counts");
-  if (times.size() != 6 || counts.size() != 3)
-    throw RuntimeError(fmt::format("checkpoint {}: progress datasets have the wrong size", path.string()));
   RunProgress& p = c.progress;
-  p.next_series = times[0];
-  p.next_track = times[1];
-  p.next_snapshot = times[2];
-  p.last_series_time = times[3];
-  p.wall_seconds = times[4];
-  p.output_seconds = times[5];
-  p.snapshot_index = static_cast<std::int64_t>(counts[0]);
-  p.timeseries_bytes = counts[1];
-  p.tracks_bytes = counts[2];
-  if (version >= 3) {
-    const auto checksums = r.vector<std::uint64_t>("progress/checksums");
-    if (checksums.size() != 2)
-      throw RuntimeError(fmt::format("checkpoint {}: progress/checksums has the wrong size", path.string()));
-    p.has_checksums = true;
-    p.timeseries_checksum = checksums[0];
-    p.tracks_checksum = checksums[1];
-  }
+  p.next_series = r.scalar<double>("progress/next_series");
+  p.next_track = r.scalar<double>("progress/next_track");
+  p.next_snapshot = r.scalar<double>("progress/next_snapshot");
+  p.last_series_time = r.scalar<double>("progress/last_series_time");
+  p.wall_seconds = r.scalar<double>("progress/wall_seconds");
+  p.output_seconds = r.scalar<double>("progress/output_seconds");
+  p.snapshot_index = r.scalar<std::int64_t>("progress/snapshot_index");
+  p.timeseries_bytes = r.scalar<std::uint64_t>("progress/timeseries_bytes");
+  p.tracks_bytes = r.scalar<std::uint64_t>("progress/tracks_bytes");
+  p.has_checksums = true;
+  p.timeseries_checksum = r.scalar<std::uint64_t>("progress/timeseries_checksum");
+  p.tracks_checksum = r.scalar<std::uint64_t>("progress/tracks_checksum");
   p.pvd_times = r.vector<double>("progress/pvd_times");
-  p.pvd_files = split(r.text("progress/pvd_files"));
+  p.pvd_files = r.texts("progress/pvd_files");
+  if (p.pvd_files.size() != p.pvd_times.size()) r.fail("progress/pvd_files", "not one file per progress/pvd_times");
 
   SystemState& s = c.system;
   Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
     using T = typename std::remove_reference_t<decltype(s.particles.*field)>::value_type;
     if (roles & Particles::kSaved) s.particles.*field = r.vector<T>(std::string("system/") + name);
   });
-  const std::size_t n = s.particles.x.size();
-  s.particles.mass.assign(n, 0.0);  // derived fields follow from the scenario
-  s.particles.inv_mass.assign(n, 0.0);
-  const auto controller = r.vector<double>("system/controller");
-  const auto counters = r.vector<std::int64_t>("system/counters");
-  if (controller.size() != 5 || counters.size() != 2)
-    throw RuntimeError(fmt::format("checkpoint {}: system datasets have the wrong size", path.string()));
-  s.dt = controller[0];
-  s.time = controller[1];
-  s.step_vmax = controller[2];
-  s.step_amax = controller[3];
-  s.step_ratio_min = controller[4];
-  s.steps = counters[0];
-  s.neighbor_builds = counters[1];
+  s.dt = r.scalar<double>("system/controller/dt");
+  s.time = r.scalar<double>("system/controller/time");
+  s.step_vmax = r.scalar<double>("system/controller/step_vmax");
+  s.step_amax = r.scalar<double>("system/controller/step_amax");
+  s.step_ratio_min = r.scalar<double>("system/controller/step_ratio_min");
+  s.steps = r.scalar<std::int64_t>("system/counters/steps");
+  s.neighbor_builds = r.scalar<std::int64_t>("system/counters/neighbor_builds");
   s.pairs.offsets = r.vector<std::uint32_t>("system/pairs/offsets");
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
-  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
-    using T = typename std::remove_reference_t<decltype(s.history.*field)>::value_type;
-    s.history.*field = r.vector<T>(std::string("system/pairs/") + name);
-    for (int k = 0; k < kWallCount; ++k) s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
-  });
-  const auto piston = r.vector<double>("system/piston");
-  const auto piston_counters = r.vector<std::int64_t>("system/piston_counters");
-  if (piston.size() != 7 || piston_counters.size() != 2)
-    throw RuntimeError(fmt::format("checkpoint {}: system/piston datasets have the wrong size", path.string()));
-  s.piston = {piston[0], piston[1], piston[2], piston[3],         piston_counters[0],
-              piston[4], piston[5], piston[6], piston_counters[1]};
-  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-    if ((roles & Particles::kSaved) && (s.particles.*field).size() != n)
-      throw RuntimeError(fmt::format("checkpoint {}: system/{} has {} values for {} particles", path.string(), name,
-                                     (s.particles.*field).size(), n));
-  });
+  read_history(r, "system/pairs", s.history);
+  for (int k = 0; k < kWallCount; ++k) read_history(r, std::string("system/walls/") + wall_name(k), s.walls[k]);
+  walls::PistonState& ps = s.piston;
+  ps.position = r.scalar<double>("system/piston/position");
+  ps.velocity = r.scalar<double>("system/piston/velocity");
+  ps.particle_force = r.scalar<double>("system/piston/particle_force");
+  ps.stiffness = r.scalar<double>("system/piston/stiffness");
+  ps.cake_height = r.scalar<double>("system/piston/cake_height");
+  ps.cake_porosity = r.scalar<double>("system/piston/cake_porosity");
+  ps.resistance = r.scalar<double>("system/piston/resistance");
+  ps.contacts = r.scalar<std::int64_t>("system/piston/contacts");
+  ps.cake_step = r.scalar<std::int64_t>("system/piston/cake_step");
+  finish_particles(c, path.string());
   return c;
 }
 

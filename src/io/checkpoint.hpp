@@ -1,4 +1,5 @@
-// Checkpoints in HDF5 (self-describing; `h5dump checkpoint.h5` shows them): the engine's whole evolving state,
+// Checkpoints in HDF5 (self-describing: named datasets with unit and description attributes; `h5dump
+// checkpoint.h5` shows them): the engine's whole evolving state,
 // the run loop's progress and the resolved scenario, enough to continue a run bit for bit.
 #pragma once
 #include <cstdint>
@@ -10,8 +11,9 @@
 
 namespace sedem::io {
 
-// 2: piston plane (walls/5) and /system/piston; 3: /progress/checksums. Format 2 is still read (without checksums).
-inline constexpr std::int64_t kCheckpointFormat = 3;
+// 2: piston plane (walls/5) and /system/piston; 3: /progress/checksums; 4: named datasets with unit and description
+// attributes, the scenario as a string, walls by name. Formats 2 (without checksums) and 3 are still read.
+inline constexpr std::int64_t kCheckpointFormat = 4;
 
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {
@@ -40,7 +42,7 @@ inline void write_checkpoint(const std::filesystem::path& path, const Checkpoint
   write_checkpoint(path, c.scenario_toml, c.progress, c.system);
 }
 
-// Reads a checkpoint (format 2 or 3); throws RuntimeError naming the file and the dataset when it is missing, of
+// Reads a checkpoint (format 2, 3 or 4); throws RuntimeError naming the file and the dataset when it is missing, of
 // another format version, or fails its checksum.
 Checkpoint read_checkpoint(const std::filesystem::path& path);
 

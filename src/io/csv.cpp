@@ -26,6 +26,22 @@ std::string csv_header(std::span<const std::string> names) {
   return fmt::format("{}\n", fmt::join(names, ","));
 }
 
+std::string csv_column(std::string_view name, std::string_view unit) {
+  assert(!unit.empty() && unit.find_first_of(",\"[]\r\n") == std::string_view::npos);
+  return fmt::format("{}[{}]", name, unit);
+}
+
+std::string_view csv_bare_name(std::string_view cell) {
+  if (!cell.ends_with(']')) return cell;
+  const auto open = cell.rfind('[');
+  return open == std::string_view::npos ? cell : cell.substr(0, open);
+}
+
+std::string_view csv_unit(std::string_view cell) {
+  const std::string_view bare = csv_bare_name(cell);
+  return bare.size() == cell.size() ? std::string_view{} : cell.substr(bare.size() + 1, cell.size() - bare.size() - 2);
+}
+
 namespace {
 
 constexpr std::array<std::string_view, 5> column_names{"x", "y", "z", "radius", "species"};
@@ -171,13 +187,15 @@ ParticleCsvParse parse_particle_csv(const std::filesystem::path& path) {
   };
 
   ParticleCsv& out = result.particles;
-  const auto header = split_fields(next_line());
+  auto header = split_fields(next_line());
+  const auto shown_header = fmt::format("{}", fmt::join(header, ","));
+  for (auto& name : header) name = trim(csv_bare_name(name));
   const bool is_header_4 = header.size() == 4 && std::equal(header.begin(), header.end(), column_names.begin());
   const bool is_header_5 = header.size() == 5 && std::equal(header.begin(), header.end(), column_names.begin());
   const bool is_header_ok = is_header_4 || is_header_5;
   if (!is_header_ok)
-    result.problems.push_back(fmt::format("{}:1: header {} is not recognised: expected {}", file,
-                                          as_shown(fmt::format("{}", fmt::join(header, ","))), expected_header));
+    result.problems.push_back(
+        fmt::format("{}:1: header {} is not recognised: expected {}", file, as_shown(shown_header), expected_header));
   out.has_species = is_header_5;
 
   RowParser parser(file, out);

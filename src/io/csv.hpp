@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sedem::io {
@@ -14,6 +15,14 @@ namespace sedem::io {
 std::string csv_row(std::span<const double> values);
 // Names joined by ',', ending in '\n'. Names must not contain ',', '"' or line breaks.
 std::string csv_header(std::span<const std::string> names);
+
+// A header cell of an output file: "name[unit]", with unit "1" for a dimensionless column and "text" for a text
+// column (README, Outputs). pandas and numpy read such headers with no arguments.
+std::string csv_column(std::string_view name, std::string_view unit);
+// The name of a header cell without a trailing "[...]" ("z[m]" -> "z", "z" -> "z").
+std::string_view csv_bare_name(std::string_view cell);
+// The unit of a header cell ("z[m]" -> "m"), empty when it has none.
+std::string_view csv_unit(std::string_view cell);
 
 // Particles read from an insertion file, in file order. species is all zeros when the column is absent.
 struct ParticleCsv {
@@ -24,7 +33,8 @@ struct ParticleCsv {
   std::size_t size() const { return x.size(); }
 };
 
-// Reads a file whose first line is the header "x,y,z,radius" or "x,y,z,radius,species" (blank lines are skipped,
+// Reads a file whose first line is the header "x,y,z,radius" or "x,y,z,radius,species", each name bare or with a
+// unit in brackets as sedem writes them ("x[m]", "species[1]"; the unit is not checked) (blank lines are skipped,
 // CRLF and a UTF-8 BOM are accepted). Throws InputError listing every bad row as
 // "file:LINE: <what is wrong>: expected ..." (column count, non-number, non-finite, radius <= 0, species not an
 // integer >= 0), or when the file cannot be read, has a wrong header or no rows.

@@ -105,9 +105,67 @@ void check_extra(const std::filesystem::path& path, std::size_t n, const std::ve
   }
 }
 
+// <FieldData> inline in ascii: TIME at full precision, each string array as VTK writes them (the character codes of
+// each string, each string ended by 0).
+std::string field_data_xml(const FieldData& field) {
+  std::string out = fmt::format(
+      "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TIME\" NumberOfTuples=\"1\" format=\"ascii\">{:.17g}"
+      "</DataArray>\n",
+      field.time);
+  for (const auto& [name, values] : field.strings) {
+    std::vector<std::string> codes;
+    for (const auto& v : values) {
+      for (const unsigned char c : v) codes.push_back(std::to_string(static_cast<int>(c)));
+      codes.emplace_back("0");
+    }
+    out += fmt::format(
+        "      <DataArray type=\"String\" Name=\"{}\" NumberOfTuples=\"{}\" format=\"ascii\">{}</DataArray>\n",
+        xml_escaped(name), values.size(), fmt::join(codes, " "));
+  }
+  return out + "    </FieldData>\n";
+}
+
+// The XML tag of each block, and their appended bytes after the head.
+struct Layout {
+  std::vector<std::string> tags;
+  std::uint64_t appended_bytes = 0;
+};
+Layout layout(const std::vector<Block>& blocks) {
+  Layout l;
+  for (const auto& b : blocks) {
+    l.tags.push_back(
+        fmt::format(R"(        <DataArray type="{}" Name="{}" NumberOfComponents="{}" format="appended" offset="{}"/>)",
+                    b.type, xml_escaped(b.name), b.components, l.appended_bytes));
+    l.appended_bytes += sizeof(std::uint64_t) + b.bytes;
+  }
+  return l;
+}
+
+// The head (everything up to the '_' of the appended data), then each block's byte count and bytes, then the tail.
+void write_appended(const std::filesystem::path& path, const std::string& head, const std::vector<Block>& blocks,
+                    std::uint64_t appended_bytes) {
+  constexpr std::string_view tail = "\n  </AppendedData>\n</VTKFile>\n";
+  const std::size_t size = head.size() + appended_bytes + tail.size();
+  const auto buffer = std::make_unique_for_overwrite<char[]>(size);
+  char* dst = std::copy(head.begin(), head.end(), buffer.get());
+  for (const auto& b : blocks) {
+    std::memcpy(dst, &b.bytes, sizeof b.bytes);
+    b.fill(dst + sizeof b.bytes);
+    dst += sizeof b.bytes + b.bytes;
+  }
+  std::copy(tail.begin(), tail.end(), dst);
+  write_file_atomic(path, std::string_view(buffer.get(), size));
+}
+
+constexpr std::string_view kFileHead =
+    "<?xml version=\"1.0\"?>\n"
+    "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+    "  <PolyData>\n";
+
 }  // namespace
 
-void write_vtp(const std::filesystem::path& path, const Particles& p, const std::vector<PointArray>& extra) {
+void write_vtp(const std::filesystem::path& path, const Particles& p, const std::vector<PointArray>& extra,
+               const FieldData& field) {
   const std::size_t n = p.size();
   assert(p.y.size() == n && p.z.size() == n && p.vx.size() == n && p.vy.size() == n && p.vz.size() == n &&
          p.radius.size() == n && p.id.size() == n && p.species.size() == n);
@@ -124,19 +182,10 @@ void write_vtp(const std::filesystem::path& path, const Particles& p, const std:
   blocks.push_back(counting("connectivity", n, 0));
   blocks.push_back(counting("offsets", n, 1));
 
-  std::vector<std::string> lines;
-  std::uint64_t appended_bytes = 0;
-  for (const auto& b : blocks) {
-    lines.push_back(
-        fmt::format(R"(        <DataArray type="{}" Name="{}" NumberOfComponents="{}" format="appended" offset="{}"/>)",
-                    b.type, xml_escaped(b.name), b.components, appended_bytes));
-    appended_bytes += sizeof(std::uint64_t) + b.bytes;
-  }
-  const auto point_data = std::span(lines).first(point_data_count);
+  const Layout l = layout(blocks);
+  const auto point_data = std::span(l.tags).first(point_data_count);
   const std::string head = fmt::format(
-      "<?xml version=\"1.0\"?>\n"
-      "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-      "  <PolyData>\n"
+      "{5}{6}"
       "    <Piece NumberOfPoints=\"{0}\" NumberOfVerts=\"{0}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
       "NumberOfPolys=\"0\">\n"
       "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n{1}\n"
@@ -146,20 +195,60 @@ void write_vtp(const std::filesystem::path& path, const Particles& p, const std:
       "    </Piece>\n"
       "  </PolyData>\n"
       "  <AppendedData encoding=\"raw\">\n   _",
-      n, fmt::join(point_data, "\n"), lines[point_data_count], lines[point_data_count + 1],
-      lines[point_data_count + 2]);
-  constexpr std::string_view tail = "\n  </AppendedData>\n</VTKFile>\n";
+      n, fmt::join(point_data, "\n"), l.tags[point_data_count], l.tags[point_data_count + 1],
+      l.tags[point_data_count + 2], kFileHead, field_data_xml(field));
+  write_appended(path, head, blocks, l.appended_bytes);
+}
 
-  const std::size_t size = head.size() + appended_bytes + tail.size();
-  const auto buffer = std::make_unique_for_overwrite<char[]>(size);
-  char* dst = std::copy(head.begin(), head.end(), buffer.get());
-  for (const auto& b : blocks) {
-    std::memcpy(dst, &b.bytes, sizeof b.bytes);
-    b.fill(dst + sizeof b.bytes);
-    dst += sizeof b.bytes + b.bytes;
-  }
-  std::copy(tail.begin(), tail.end(), dst);
-  write_file_atomic(path, std::string_view(buffer.get(), size));
+void write_vtp(const std::filesystem::path& path, const PolyData& d, const FieldData& field) {
+  const std::size_t points = d.points.size() / 3, cells = d.offsets.size();
+  auto fail = [&](const std::string& why) {
+    throw RuntimeError(fmt::format("cannot write {}: {}", path.string(), why));
+  };
+  if (d.points.size() != 3 * points) fail("the point coordinates are not triples");
+  if (!d.offsets.empty() && static_cast<std::size_t>(d.offsets.back()) != d.connectivity.size())
+    fail("the last cell offset is not the end of the connectivity");
+  for (const std::int64_t k : d.connectivity)
+    if (k < 0 || static_cast<std::size_t>(k) >= points) fail(fmt::format("a cell names point {} of {}", k, points));
+  std::set<std::string> names;
+  auto check = [&](const DataArray& a, std::size_t count, const char* what) {
+    const std::size_t size = a.values.empty() ? a.integers.size() : a.values.size();
+    if (a.name.empty() || !names.insert(std::string(what) + a.name).second)
+      fail(fmt::format("{} array \"{}\" has no name or one already used", what, a.name));
+    if (a.components < 1 || size != count * static_cast<std::size_t>(a.components))
+      fail(
+          fmt::format("{} array \"{}\" has {} values for {} x {} components", what, a.name, size, count, a.components));
+  };
+  auto block = [](const DataArray& a) {
+    return a.values.empty() && !a.integers.empty() ? contiguous<std::int64_t>(a.name, a.components, a.integers)
+                                                   : contiguous<double>(a.name, a.components, a.values);
+  };
+  std::vector<Block> blocks;
+  for (const auto& a : d.point_data) check(a, points, "point"), blocks.push_back(block(a));
+  for (const auto& a : d.cell_data) check(a, cells, "cell"), blocks.push_back(block(a));
+  blocks.push_back(contiguous<double>("Points", 3, d.points));
+  blocks.push_back(contiguous<std::int64_t>("connectivity", 1, d.connectivity));
+  blocks.push_back(contiguous<std::int64_t>("offsets", 1, d.offsets));
+
+  const Layout l = layout(blocks);
+  const std::size_t np = d.point_data.size(), nc = d.cell_data.size();
+  const auto point_data = std::span(l.tags).first(np), cell_data = std::span(l.tags).subspan(np, nc);
+  const char* cell_kind = d.polygons ? "Polys" : "Lines";
+  const std::string head = fmt::format(
+      "{0}{1}"
+      "    <Piece NumberOfPoints=\"{2}\" NumberOfVerts=\"0\" NumberOfLines=\"{3}\" NumberOfStrips=\"0\" "
+      "NumberOfPolys=\"{4}\">\n"
+      "      <PointData>\n{5}\n      </PointData>\n"
+      "      <CellData>\n{6}\n      </CellData>\n"
+      "      <Points>\n{7}\n      </Points>\n"
+      "      <{8}>\n{9}\n{10}\n      </{8}>\n"
+      "    </Piece>\n"
+      "  </PolyData>\n"
+      "  <AppendedData encoding=\"raw\">\n   _",
+      kFileHead, field_data_xml(field), points, d.polygons ? 0 : cells, d.polygons ? cells : 0,
+      fmt::join(point_data, "\n"), fmt::join(cell_data, "\n"), l.tags[np + nc], cell_kind, l.tags[np + nc + 1],
+      l.tags[np + nc + 2]);
+  write_appended(path, head, blocks, l.appended_bytes);
 }
 
 void PvdSeries::write() const {
@@ -167,8 +256,9 @@ void PvdSeries::write() const {
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
-  for (const auto& [time, file] : entries_)
-    out += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", time, xml_escaped(file));
+  for (const auto& [time, file, part] : entries_)
+    out += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"{}\" file=\"{}\"/>\n", time, part,
+                       xml_escaped(file));
   out += "  </Collection>\n</VTKFile>\n";
   write_file_atomic(pvd_path_, out);
 }

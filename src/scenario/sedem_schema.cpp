@@ -165,7 +165,11 @@ Schema make_schema() {
                "fault: stop when an overlap exceeds this fraction of the smaller radius"),
          field("profile_times", &S::profile_times, "s", non_negative,
                "times of the profiles (profiles/profile_<t>.csv); one is also written at the end"),
-         field("profile_bins", &S::profile_bins, "1", in(1, 1e5), "slabs of a profile over the packing height")}}},
+         field("profile_bins", &S::profile_bins, "1", in(1, 1e5), "slabs of a profile over the packing height"),
+         field("contact_network", &S::contact_network,
+               "at each snapshot also the contact network (snapshots/contacts_<k>.vtp: a line per contact with i, j, "
+               "forces, overlap, state), the planes and the piston (snapshots/walls_<k>.vtp), both listed in "
+               "contacts.pvd, and the Love-Weber stress of each particle in the snapshot")}}},
       {"piston",
        {{choice("mode", &S::piston_mode, {"none", "darcy", "massive"},
                 "piston at constant pressure (PHYSICS §8): none, massless Darcy law, or with mass"),
@@ -250,6 +254,31 @@ Schema make_schema() {
 const Schema& schema() {
   static const Schema sc = make_schema();
   return sc;
+}
+
+std::string key_unit(std::string_view dotted_key) {
+  std::vector<std::string_view> path;  // the key's parts without array indices (species.0.radius -> species, radius)
+  for (std::size_t start = 0; start <= dotted_key.size();) {
+    const auto dot = std::min(dotted_key.find('.', start), dotted_key.size());
+    const auto part = dotted_key.substr(start, dot - start);
+    if (part.empty() || part.find_first_not_of("0123456789") != std::string_view::npos) path.push_back(part);
+    start = dot + 1;
+  }
+  auto in = [&](const auto& table, std::string_view key) -> std::string {
+    for (const auto& f : table.fields)
+      if (f.key == key) return f.unit.empty() ? "text" : std::string(f.unit);
+    return "text";
+  };
+  const Schema& sc = schema();
+  if (path.size() == 2 && path[0] == "material") return in(sc.material, path[1]);
+  if (path.size() == 3 && path[0] == "material" && path[1] == "dlvo") return in(sc.dlvo, path[2]);
+  if (path.size() == 2 && path[0] == "species") return in(sc.species, path[1]);
+  if (path.size() == 3 && path[0] == "species" && path[1] == "distribution") return in(sc.distribution, path[2]);
+  if (path.size() == 3 && path[0] == "species" && path[1] == "material") return in(sc.material, path[2]);
+  if (path.size() == 2)
+    for (const auto& [name, table] : sc.tables)
+      if (name == path[0]) return in(table, path[1]);
+  return "text";
 }
 
 }  // namespace sedem::loader_detail

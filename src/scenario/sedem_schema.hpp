@@ -2,6 +2,7 @@
 // [[species]] and its distribution), built once; read by the loader, the resolve rules and the writers.
 #pragma once
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,5 +24,9 @@ struct Schema {
 
 // The schema, built on first use.
 const Schema& schema();
+
+// The unit of a dotted key as --set names it ("material.adhesion" -> "N/m", "species.0.radius" -> "m"; "1" when
+// dimensionless), "text" for a string, boolean or unknown key.
+std::string key_unit(std::string_view dotted_key);
 
 }  // namespace sedem::loader_detail

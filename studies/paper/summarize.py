@@ -14,7 +14,15 @@ import glob
 import json
 import math
 import os
+import re
 import sys
+
+
+def bare_rows(reader):
+    """The rows of a csv.DictReader keyed by column name without its unit (time[s] -> time; bare names unchanged)."""
+    names = [re.sub(r"\[[^\[\]]*\]$", "", n.strip()) for n in reader.fieldnames or []]
+    for row in reader:
+        yield dict(zip(names, row.values()))
 
 
 def percentile(values, q):
@@ -47,7 +55,7 @@ def snapshot_heights(member, t):
 def column_at(path, name, t):
     """Value of timeseries column `name` at the last row with time <= t, and at the last row."""
     with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.DictReader(row for row in f if not row.startswith("#")))
+        rows = list(bare_rows(csv.DictReader(row for row in f if not row.startswith("#"))))
     at = [r for r in rows if float(r["time"]) <= t]
     return (float(at[-1][name]) if at else float("nan")), float(rows[-1][name]), float(rows[-1]["time"])
 
@@ -77,7 +85,7 @@ def main():
         with open(os.path.join(member, "scenario.resolved.toml"), encoding="utf-8") as f:
             width = next(float(line.split("=")[1].split("#")[0]) for line in f if line.strip().startswith("width"))
         with open(os.path.join(member, "particles_final.csv"), newline="", encoding="utf-8") as f:
-            parts = [(float(r["z"]), float(r["radius"])) for r in csv.DictReader(f)]
+            parts = [(float(r["z"]), float(r["radius"])) for r in bare_rows(csv.DictReader(f))]
         top = percentile([z + r for z, r in parts], 0.99)
         solid = sum(4.0 / 3.0 * math.pi * r ** 3 for _, r in parts)
         c = solid / (width * width * top)

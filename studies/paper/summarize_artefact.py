@@ -11,13 +11,21 @@ lateral displacements are unwrapped by the minimum image of each sampling step.
 import csv
 import json
 import os
+import re
 import sys
+
+
+def bare_rows(reader):
+    """The rows of a csv.DictReader keyed by column name without its unit (time[s] -> time; bare names unchanged)."""
+    names = [re.sub(r"\[[^\[\]]*\]$", "", n.strip()) for n in reader.fieldnames or []]
+    for row in reader:
+        yield dict(zip(names, row.values()))
 
 
 def read_tracks(path):
     rows = {}
     with open(path, newline="", encoding="utf-8") as f:
-        for r in csv.DictReader(row for row in f if not row.startswith("#")):
+        for r in bare_rows(csv.DictReader(row for row in f if not row.startswith("#"))):
             rows.setdefault(float(r["time"]), {})[int(r["id"])] = (float(r["x"]), float(r["y"]), float(r["z"]))
     return rows
 

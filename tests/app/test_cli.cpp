@@ -81,16 +81,18 @@ TEST_F(Cli, RunWritesEveryOutput) {
   }
   const std::string ts = read(out / "timeseries.csv");
   EXPECT_EQ(ts.substr(0, ts.find('\n')),
-            "time,dt,steps,kinetic_energy,max_speed,contacts,wall_contacts,mean_coordination,floor_force,"
-            "max_overlap_ratio,neighbor_builds,sediment_height,paper_layer_height,suspension_interface,porosity_bulk,"
-            "porosity_full,clusters,mean_cluster_size,largest_cluster,segregation_index,time_over_t0,height_over_L0");
+            "time[s],dt[s],steps[1],kinetic_energy[J],max_speed[m/s],contacts[1],wall_contacts[1],"
+            "mean_coordination[1],floor_force[N],max_overlap_ratio[1],neighbor_builds[1],sediment_height[m],"
+            "paper_layer_height[m],suspension_interface[m],porosity_bulk[1],porosity_full[1],clusters[1],"
+            "mean_cluster_size[1],largest_cluster[1],segregation_index[1],time_over_t0[1],height_over_L0[1]");
   EXPECT_TRUE(fs::exists(out / "profiles")) << "a profile is written at the end";
   EXPECT_GE(std::count(ts.begin(), ts.end(), '\n'), 11);  // header + t = 0, 1 ms, ..., 10 ms
   const std::string pf = read(out / "particles_final.csv");
-  EXPECT_EQ(pf.substr(0, pf.find('\n')), "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure");
+  EXPECT_EQ(pf.substr(0, pf.find('\n')),
+            "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]");
   EXPECT_EQ(std::count(pf.begin(), pf.end(), '\n'), 41);
   const std::string tr = read(out / "tracks.csv");
-  EXPECT_EQ(tr.substr(0, tr.find('\n')), "time,id,x,y,z,vx,vy,vz");
+  EXPECT_EQ(tr.substr(0, tr.find('\n')), "time[s],id[1],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s]");
   EXPECT_GE(std::count(tr.begin(), tr.end(), '\n'), 1 + 2 * 10);
   const auto summary = nlohmann::json::parse(read(out / "summary.json"));
   EXPECT_EQ(summary["particles"].get<int>(), 40);

@@ -1,24 +1,26 @@
 // The end of a run and what a checkpoint promises: a finished checkpoint whose final outputs were lost is completed
 // by resume; a NaN state is caught at its step and never checkpointed; resume verifies the streamed files' checksums,
-// refuses symbolic links, restores the resolved scenario, reads format-2 checkpoints, renames nothing when refused.
+// refuses symbolic links, restores the resolved scenario, reads format-2 and format-3 checkpoints, renames nothing
+// when refused.
 #include <gtest/gtest.h>
 
 #include "demo_fixture.hpp"
 #include "read_file.hpp"
 #include "spawn.hpp"
 
-#include <hdf5.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "io/checkpoint.hpp"
+#include "legacy_checkpoint.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -162,24 +164,59 @@ TEST_F(EndOfRun, RefusedExtensionRenamesNothing) {
   EXPECT_FALSE(fs::exists(out / "tracks.csv.part"));
 }
 
-// A checkpoint of format 2 (no checksums) still resumes.
-TEST_F(EndOfRun, FormatTwoCheckpointStillResumes) {
+// The times listed in a .pvd, in file order.
+std::vector<std::string> pvd_times(const fs::path& pvd) {
+  const std::string text = read(pvd);
+  std::vector<std::string> times;
+  for (std::size_t at = 0; (at = text.find("timestep=\"", at)) != std::string::npos;) {
+    at += 10;
+    times.push_back(text.substr(at, text.find('"', at) - at));
+  }
+  return times;
+}
+
+// snapshots.pvd listed the last snapshot twice at one time when the final step was also a scheduled snapshot (the
+// end wrote one more), also after a resume of the finished run. Each time is now listed once, with one file each.
+TEST_F(EndOfRun, PvdListsEachSnapshotOnce) {
+  const fs::path out = dir_ / "run";
+  auto expect_distinct = [&](std::size_t expected) {
+    const auto times = pvd_times(out / "snapshots.pvd");
+    EXPECT_EQ(times.size(), expected) << read(out / "snapshots.pvd");
+    EXPECT_EQ(std::set<std::string>(times.begin(), times.end()).size(), times.size()) << read(out / "snapshots.pvd");
+    std::size_t files = 0;
+    for (const auto& e : fs::directory_iterator(out / "snapshots"))
+      files += e.path().filename().string().starts_with("snapshot_");
+    EXPECT_EQ(files, times.size()) << "one file per entry";
+    // contacts.pvd: a contact network and a walls file (parts 0 and 1) at each of those times.
+    const auto contact_times = pvd_times(out / "contacts.pvd");
+    EXPECT_EQ(contact_times.size(), 2 * times.size());
+  };
+  ASSERT_EQ(sedem(run_args(out, 0.03, {"output.snapshot_interval=0.01"})), 0) << read(log_);
+  expect_distinct(4);  // t = 0, 0.01, 0.02 and the end, which is also the one at 0.03
+  ASSERT_EQ(sedem({"resume", out.string(), "--until", "0.05", "--quiet", "--threads", "1"}), 0) << read(log_);
+  expect_distinct(6);
+}
+
+// Checkpoints of formats 2 (no checksums) and 3, as sedem wrote them before format 4, still resume bit for bit:
+// the format-4 checkpoint of a terminated run is rewritten in the old layout, then resumed.
+class LegacyCheckpoint : public EndOfRun, public ::testing::WithParamInterface<int> {};
+
+TEST_P(LegacyCheckpoint, StillResumesBitwise) {
+  const int version = GetParam();
   const fs::path reference = dir_ / "reference", out = dir_ / "run";
   ASSERT_EQ(sedem(run_args(reference, 0.06)), 0) << read(log_);
   terminated_run(out, 0.06);
-  {
-    const hid_t f = H5Fopen((out / "checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
-    ASSERT_GE(H5Ldelete(f, "progress/checksums", H5P_DEFAULT), 0);
-    const hid_t d = H5Dopen2(f, "format_version", H5P_DEFAULT);
-    const std::int64_t two = 2;
-    ASSERT_GE(H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &two), 0);
-    H5Dclose(d);
-    H5Fclose(f);
-  }
-  ASSERT_FALSE(sedem::io::read_checkpoint(out / "checkpoint.h5").progress.has_checksums);
+  const sedem::io::Checkpoint current = sedem::io::read_checkpoint(out / "checkpoint.h5");
+  sedem::test::write_legacy_checkpoint(out / "checkpoint.h5", current, version);
+  const sedem::io::Checkpoint old = sedem::io::read_checkpoint(out / "checkpoint.h5");
+  EXPECT_EQ(old.progress.has_checksums, version >= 3);
+  EXPECT_EQ(old.scenario_toml, current.scenario_toml);
+  EXPECT_EQ(old.system.steps, current.system.steps);
+  EXPECT_EQ(old.progress.pvd_files, current.progress.pvd_files);
   ASSERT_EQ(sedem({"resume", out.string(), "--quiet", "--threads", "1"}), 0) << read(log_);
   expect_same_results(reference, out);
 }
+
+INSTANTIATE_TEST_SUITE_P(Formats, LegacyCheckpoint, ::testing::Values(2, 3));
 
 }  // namespace

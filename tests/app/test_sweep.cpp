@@ -118,26 +118,28 @@ TEST_F(Sweep, GridOfTwoValuesAndTwoSeedsAggregatesAndResumes) {
 
   const auto members = read_csv(out / "sweep.csv");
   ASSERT_EQ(members.size(), 4u);
-  EXPECT_EQ(members[0].at("material.youngs_modulus"), "1e6");
-  EXPECT_EQ(members[0].at("seed"), "1");
-  EXPECT_EQ(members[0].at("member"), "material.youngs_modulus=1e6/seed_1");
-  for (const char* column : {"time", "kinetic_energy", "max_overlap_ratio", "wall_seconds", "mean_dt"})
+  // Every header cell names its unit: the swept key's from the schema, the summary's from its "units".
+  EXPECT_EQ(members[0].at("material.youngs_modulus[Pa]"), "1e6");
+  EXPECT_EQ(members[0].at("seed[1]"), "1");
+  EXPECT_EQ(members[0].at("member[text]"), "material.youngs_modulus=1e6/seed_1");
+  for (const char* column : {"time[s]", "kinetic_energy[J]", "max_overlap_ratio[1]", "wall_seconds[s]", "mean_dt[s]"})
     EXPECT_TRUE(members[0].count(column)) << column;
 
   const auto points = read_csv(out / "ensemble.csv");
   ASSERT_EQ(points.size(), 2u);
   for (const auto& point : points) {
-    const std::string value = point.at("material.youngs_modulus");
-    EXPECT_EQ(point.at("n"), "2");
-    for (const char* key : {"kinetic_energy", "max_speed", "steps"}) {
+    const std::string value = point.at("material.youngs_modulus[Pa]");
+    EXPECT_EQ(point.at("n[1]"), "2");
+    for (const auto& [key, unit] :
+         {std::pair<std::string, std::string>{"kinetic_energy", "[J]"}, {"max_speed", "[m/s]"}, {"steps", "[1]"}}) {
       double sum = 0;
       for (const char* seed : {"seed_1", "seed_2"})
         sum += nlohmann::json::parse(
                    read(out / ("material.youngs_modulus=" + value) / seed / "summary.json"))["final"][key]
                    .get<double>();
-      const double mean = std::stod(point.at(std::string(key) + "_mean"));
+      const double mean = std::stod(point.at(key + "_mean" + unit));
       EXPECT_NEAR(mean, sum / 2, 1e-9 * std::abs(sum)) << key << " at E = " << value;
-      EXPECT_TRUE(point.count(std::string(key) + "_std") && point.count(std::string(key) + "_ci95")) << key;
+      EXPECT_TRUE(point.count(key + "_std" + unit) && point.count(key + "_ci95" + unit)) << key;
     }
   }
 
@@ -193,11 +195,11 @@ TEST_F(Sweep, FailedMemberIsReportedAndTheOthersAggregated) {
   EXPECT_NE(log.find("exists and is not a directory"), std::string::npos) << "the member's own message" << log;
   const auto members = read_csv(out / "sweep.csv");
   ASSERT_EQ(members.size(), 1u);
-  EXPECT_EQ(members[0].at("member"), "seed_1");
+  EXPECT_EQ(members[0].at("member[text]"), "seed_1");
   const auto points = read_csv(out / "ensemble.csv");
   ASSERT_EQ(points.size(), 1u);
-  EXPECT_EQ(points[0].at("n"), "1");
-  EXPECT_EQ(points[0].at("kinetic_energy_std"), "nan") << "one seed has no spread";
+  EXPECT_EQ(points[0].at("n[1]"), "1");
+  EXPECT_EQ(points[0].at("kinetic_energy_std[J]"), "nan") << "one seed has no spread";
 }
 
 TEST_F(Sweep, SigtermStopsTheMembersAndTheSameCommandContinuesThem) {

@@ -15,6 +15,7 @@
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/vtk.hpp"
+#include "vtp_reader.hpp"
 
 namespace sedem::io {
 namespace {
@@ -138,6 +139,30 @@ TEST_F(IoTest, ReadParticleCsvAcceptsGoodFiles) {
   EXPECT_EQ(b.species, std::vector<std::int32_t>{0});
 }
 
+TEST(Csv, ColumnNamesCarryTheirUnit) {
+  EXPECT_EQ(csv_column("time", "s"), "time[s]");
+  EXPECT_EQ(csv_column("filtrate_volume", "m^3/m^2"), "filtrate_volume[m^3/m^2]");
+  EXPECT_EQ(csv_bare_name("z[m]"), "z");
+  EXPECT_EQ(csv_bare_name("z"), "z");
+  EXPECT_EQ(csv_bare_name("kinetic_energy_mean[J]"), "kinetic_energy_mean");
+  EXPECT_EQ(csv_unit("pressure[Pa]"), "Pa");
+  EXPECT_EQ(csv_unit("pressure"), "");
+}
+
+// The particles_final.csv that sedem writes (names with units) is an insertion file, and so is the old bare form.
+TEST_F(IoTest, ReadParticleCsvAcceptsUnitsInTheHeader) {
+  put(dir_ / "u.csv", "x[m],y[m],z[m],radius[m],species[1]\n0.1,0.2,0.3,5e-5,1\n");
+  const auto u = read_particle_csv(dir_ / "u.csv");
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_TRUE(u.has_species);
+  EXPECT_EQ(u.radius, std::vector<double>{5e-5});
+  EXPECT_EQ(u.species, std::vector<std::int32_t>{1});
+  put(dir_ / "v.csv", "x[m], y ,z[m],radius\n0.1,0.2,0.3,5e-5\n");
+  EXPECT_EQ(read_particle_csv(dir_ / "v.csv").size(), 1u);
+  put(dir_ / "w.csv", "x[m],y[m],z[m],r[m]\n0.1,0.2,0.3,5e-5\n");
+  EXPECT_THROW(read_particle_csv(dir_ / "w.csv"), InputError);
+}
+
 struct BadCsvCase {
   const char* label;
   const char* text;
@@ -223,47 +248,6 @@ TEST_F(IoTest, ParseParticleCsvCountsRowsAndListsWhatReadThrows) {
   EXPECT_EQ(parse_particle_csv(dir_ / "absent.csv").problems.size(), 1u);
 }
 
-// A minimal reader of what write_vtp produces: finds a DataArray by name and decodes its appended block.
-class VtpReader {
- public:
-  explicit VtpReader(std::string text) : text_(std::move(text)) {
-    const std::string marker = "<AppendedData encoding=\"raw\">";
-    const auto at = text_.find(marker);
-    if (at == std::string::npos) throw std::runtime_error("no raw AppendedData");
-    data_start_ = text_.find('_', at + marker.size());
-    if (data_start_ == std::string::npos) throw std::runtime_error("no '_' opening the appended data");
-    ++data_start_;
-  }
-  const std::string& xml_head() const { return text_; }
-  std::string attribute(const std::string& array, const std::string& key) const {
-    const auto tag = text_.find("Name=\"" + array + "\"");
-    if (tag == std::string::npos || tag > data_start_) throw std::runtime_error("no array " + array);
-    const auto begin = text_.rfind('<', tag);
-    const auto end = text_.find("/>", tag);
-    const auto tag_text = text_.substr(begin, end - begin);
-    const auto k = tag_text.find(" " + key + "=\"");
-    if (k == std::string::npos) throw std::runtime_error("no " + key + " on " + array);
-    const auto v = k + key.size() + 3;
-    return tag_text.substr(v, tag_text.find('"', v) - v);
-  }
-  template <class T>
-  std::vector<T> decode(const std::string& array) const {
-    const auto at = data_start_ + std::stoull(attribute(array, "offset"));
-    std::uint64_t bytes = 0;
-    if (at + sizeof bytes > text_.size()) throw std::runtime_error("offset past end");
-    std::memcpy(&bytes, text_.data() + at, sizeof bytes);
-    if (bytes % sizeof(T) != 0 || at + sizeof bytes + bytes > text_.size()) throw std::runtime_error("bad size");
-    std::vector<T> out(bytes / sizeof(T));
-    std::memcpy(out.data(), text_.data() + at + sizeof bytes, bytes);
-    return out;
-  }
-  std::size_t data_start() const { return data_start_; }
-
- private:
-  std::string text_;
-  std::size_t data_start_ = 0;
-};
-
 Particles three_particles() {
   Particles p;
   p.resize(3);
@@ -283,7 +267,7 @@ TEST_F(IoTest, VtpParsesBack) {
   const auto p = three_particles();
   const std::vector<PointArray> extra{{"pressure", 1, {1.5, 2.5, 3.5}}, {"force", 3, {1, 2, 3, 4, 5, 6, 7, 8, 9}}};
   const auto path = dir_ / "frame_000001.vtp";
-  write_vtp(path, p, extra);
+  write_vtp(path, p, extra, {0.25, {{"species_names", {"fine", "coarse & big"}}}});
   EXPECT_EQ(listing(), std::vector<std::string>{"frame_000001.vtp"});
 
   const VtpReader r(read(path));
@@ -313,6 +297,16 @@ TEST_F(IoTest, VtpParsesBack) {
   EXPECT_EQ(r.decode<double>("force"), extra[1].values);
   EXPECT_EQ(r.decode<std::int64_t>("connectivity"), (std::vector<std::int64_t>{0, 1, 2}));
   EXPECT_EQ(r.decode<std::int64_t>("offsets"), (std::vector<std::int64_t>{1, 2, 3}));
+  // Field data: the frame's time at full precision, the species names as VTK's 0-terminated character codes.
+  EXPECT_NE(head.find("<FieldData>\n      <DataArray type=\"Float64\" Name=\"TIME\" NumberOfTuples=\"1\" "
+                      "format=\"ascii\">0.25</DataArray>"),
+            std::string::npos)
+      << head;
+  EXPECT_NE(head.find("<DataArray type=\"String\" Name=\"species_names\" NumberOfTuples=\"2\" format=\"ascii\">"
+                      "102 105 110 101 0 99 111 97 114 115 101 32 38 32 98 105 103 0</DataArray>"),
+            std::string::npos)
+      << head;
+  EXPECT_LT(head.find("</FieldData>"), head.find("<Piece"));
 
   // The last block (offsets) ends exactly where the closing tags begin.
   const auto end_of_offsets = r.data_start() + std::stoull(r.attribute("offsets", "offset")) + 8 + 3 * 8;
@@ -321,10 +315,47 @@ TEST_F(IoTest, VtpParsesBack) {
 
 TEST_F(IoTest, VtpRejectsMismatchedExtraArrays) {
   const auto p = three_particles();
-  EXPECT_THROW(write_vtp(dir_ / "a.vtp", p, {{"pressure", 1, {1.0, 2.0}}}), RuntimeError);
-  EXPECT_THROW(write_vtp(dir_ / "b.vtp", p, {{"radius", 1, {1.0, 2.0, 3.0}}}), RuntimeError);
-  EXPECT_THROW(write_vtp(dir_ / "c.vtp", p, {{"", 1, {1.0, 2.0, 3.0}}}), RuntimeError);
+  EXPECT_THROW(write_vtp(dir_ / "a.vtp", p, {{"pressure", 1, {1.0, 2.0}}}, {}), RuntimeError);
+  EXPECT_THROW(write_vtp(dir_ / "b.vtp", p, {{"radius", 1, {1.0, 2.0, 3.0}}}, {}), RuntimeError);
+  EXPECT_THROW(write_vtp(dir_ / "c.vtp", p, {{"", 1, {1.0, 2.0, 3.0}}}, {}), RuntimeError);
   EXPECT_TRUE(listing().empty());
+}
+
+// Lines with cell data (the contact network) and polygons (the planes) parse back; bad cells are refused.
+TEST_F(IoTest, PolyDataLinesAndPolygonsParseBack) {
+  PolyData lines;
+  lines.points = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 1};
+  lines.connectivity = {0, 1, 2, 3};
+  lines.offsets = {2, 4};
+  lines.cell_data = {{"i", 1, {}, {7, 8}}, {"force", 3, {1, 2, 3, -1, -2, -3}, {}}};
+  write_vtp(dir_ / "lines.vtp", lines, {1.5, {}});
+  const VtpReader r(read(dir_ / "lines.vtp"));
+  const auto head = r.xml_head().substr(0, r.data_start());
+  EXPECT_NE(head.find("NumberOfPoints=\"4\" NumberOfVerts=\"0\" NumberOfLines=\"2\""), std::string::npos) << head;
+  EXPECT_NE(head.find("<Lines>"), std::string::npos);
+  EXPECT_EQ(r.decode<double>("Points"), lines.points);
+  EXPECT_EQ(r.attribute("i", "type"), "Int64");
+  EXPECT_EQ(r.decode<std::int64_t>("i"), (std::vector<std::int64_t>{7, 8}));
+  EXPECT_EQ(r.decode<double>("force"), lines.cell_data[1].values);
+  EXPECT_EQ(r.decode<std::int64_t>("offsets"), lines.offsets);
+
+  PolyData square;
+  square.polygons = true;
+  square.points = lines.points;
+  square.connectivity = {0, 1, 2, 3};
+  square.offsets = {4};
+  write_vtp(dir_ / "square.vtp", square, {0, {{"wall", {"bottom"}}}});
+  const VtpReader q(read(dir_ / "square.vtp"));
+  EXPECT_NE(q.xml_head().find("NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"1\""), std::string::npos);
+  EXPECT_NE(q.xml_head().find("<Polys>"), std::string::npos);
+
+  PolyData bad = lines;
+  bad.connectivity = {0, 1, 2, 9};
+  EXPECT_THROW(write_vtp(dir_ / "bad.vtp", bad, {}), RuntimeError);
+  bad = lines;
+  bad.cell_data[0].integers = {1};
+  EXPECT_THROW(write_vtp(dir_ / "bad.vtp", bad, {}), RuntimeError);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.vtp"));
 }
 
 TEST_F(IoTest, PvdListsEntriesInOrderAndIsRewritten) {

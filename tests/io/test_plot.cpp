@@ -124,7 +124,7 @@ void write_fake_run(const fs::path& dir, const FakeRun& o) {
         pressure.values.push_back(100.0 * s * (i % 5));
       }
       const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", s);
-      write_vtp(dir / name, p, {contacts, pressure});
+      write_vtp(dir / name, p, {contacts, pressure}, {});
       pvd.add(duration * s / 3, name);
     }
     pvd.write();
@@ -245,6 +245,22 @@ TEST_F(PlotTest, WritesBothFiguresFromAFakeRun) {
   EXPECT_NE(err().find("height_over_L0"), std::string::npos) << err();
   EXPECT_NE(err().find("snapshots.pvd: file not found"), std::string::npos) << err();
   expect_no_tmp(run_dir / "figures");
+}
+
+// The header cells as sedem writes them, name[unit]: columns are selected by the name without the unit.
+TEST_F(PlotTest, ReadsColumnsWithUnitsInTheHeader) {
+  const auto run_dir = dir_ / "run";
+  fs::create_directories(run_dir);
+  std::ofstream(run_dir / "particles_final.csv")
+      << "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]\n"
+         "0,0,5e-05,5e-04,5e-04,5e-05,0,0,0,1,10\n"
+         "1,0,5e-05,6e-04,5e-04,1.5e-04,0,0,0,2,20\n";
+  std::ofstream(run_dir / "timeseries.csv") << "time[s],dt[s],steps[1],kinetic_energy[J],max_speed[m/s],"
+                                               "mean_coordination[1]\n"
+                                               "0,1e-6,0,1e-9,0.01,0\n"
+                                               "1e-4,1e-6,100,1e-10,0.005,1.5\n";
+  ASSERT_EQ(run(plot(run_dir.string() + " --formats png")), 0) << err();
+  for (const char* stem : {"packing_side", "energy_coordination"}) expect_png(run_dir / "figures", stem);
 }
 
 TEST_F(PlotTest, DrawsEveryFigureOfAFullRunInPngAndSvgByDefault) {

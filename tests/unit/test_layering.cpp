@@ -99,11 +99,12 @@ TEST(Layering, NoFriendAndTheMpiDomainSeesOnlyTheState) {
 
 TEST(Layering, CheckpointsAndMigrationIterateTheFieldLists) {
   // Rule 3: the history fields are named in physics/contact (the law, the history and its field list) and used by
-  // the force pass; the particle fields are listed once in core/particles.hpp. The checkpoint and the MPI domain
-  // name neither: they iterate for_each_field.
+  // the force pass; the particle fields are listed once in core/particles.hpp. The checkpoint (both readers) and the
+  // MPI domain name neither: they iterate for_each_field. io/checkpoint_fields.cpp gives each name its unit for the
+  // checkpoint's attributes (and throws on a name it lacks), so it is the one file that may name them.
   const std::regex history_field(R"(\b(xi_[xyz]|unloading)\b)"), particle_member(R"(&Particles::)");
   for (const Source& s : sources()) {
-    if (s.layer != "parallel/mpi" && s.path != "io/checkpoint.cpp") continue;
+    if (s.layer != "parallel/mpi" && s.path != "io/checkpoint.cpp" && s.path != "io/checkpoint_legacy.cpp") continue;
     EXPECT_FALSE(std::regex_search(s.text, history_field)) << "src/" << s.path << " names a history field";
     EXPECT_FALSE(std::regex_search(s.text, particle_member)) << "src/" << s.path << " names a particle field";
   }

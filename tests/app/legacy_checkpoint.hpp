@@ -1,0 +1,67 @@
+// Writes a checkpoint in the layout of formats 2 and 3 (what sedem wrote before format 4: the scenario as uint8
+// bytes, unnamed vectors, walls as groups 0-5, no attributes), so that the tests can resume such a file.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "io/checkpoint.hpp"
+#include "io/hdf5_file.hpp"
+
+namespace sedem::test {
+
+// The checkpoint `c` rewritten at `path` in format 3, or in format 2 (no /progress/checksums).
+inline void write_legacy_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c, int version) {
+  namespace h = io::hdf5;
+  std::filesystem::remove(path);
+  h::Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw std::runtime_error("cannot create " + path.string());
+  h::Writer w(file);
+  auto put = [&](const std::string& name, const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    w.bare(name, h::native_type<T>(), v.size(), v.data());
+  };
+  auto text = [&](const std::string& name, const std::string& s) {
+    put(name, std::vector<std::uint8_t>(s.begin(), s.end()));
+  };
+  const io::RunProgress& r = c.progress;
+  const SystemState& s = c.system;
+  put("format_version", std::vector<std::int64_t>{version});
+  text("scenario", c.scenario_toml);
+  w.group("progress", nullptr);
+  put("progress/times", std::vector<double>{r.next_series, r.next_track, r.next_snapshot, r.last_series_time,
+                                            r.wall_seconds, r.output_seconds});
+  put("progress/counts",
+      std::vector<std::uint64_t>{static_cast<std::uint64_t>(r.snapshot_index), r.timeseries_bytes, r.tracks_bytes});
+  if (version >= 3) put("progress/checksums", std::vector<std::uint64_t>{r.timeseries_checksum, r.tracks_checksum});
+  put("progress/pvd_times", r.pvd_times);
+  std::string files;
+  for (const auto& f : r.pvd_files) files += f + "\n";
+  text("progress/pvd_files", files);
+  w.group("system", nullptr);
+  Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
+    if (roles & Particles::kSaved) put(std::string("system/") + name, s.particles.*field);
+  });
+  put("system/controller", std::vector<double>{s.dt, s.time, s.step_vmax, s.step_amax, s.step_ratio_min});
+  put("system/counters", std::vector<std::int64_t>{s.steps, s.neighbor_builds});
+  w.group("system/pairs", nullptr);
+  put("system/pairs/offsets", s.pairs.offsets);
+  put("system/pairs/neighbors", s.pairs.neighbors);
+  physics::ContactHistory::for_each_field(
+      [&](const char* name, auto field, auto) { put(std::string("system/pairs/") + name, s.history.*field); });
+  w.group("system/walls", nullptr);
+  for (int k = 0; k < kWallCount; ++k) {
+    const std::string g = fmt::format("system/walls/{}", k);
+    w.group(g, nullptr);
+    physics::ContactHistory::for_each_field(
+        [&](const char* name, auto field, auto) { put(g + "/" + name, s.walls[k].*field); });
+  }
+  const walls::PistonState& ps = s.piston;
+  put("system/piston", std::vector<double>{ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,
+                                           ps.cake_porosity, ps.resistance});
+  put("system/piston_counters", std::vector<std::int64_t>{ps.contacts, ps.cake_step});
+}
+
+}  // namespace sedem::test
