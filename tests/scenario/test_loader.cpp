@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "physics/dlvo.hpp"
 #include "scenario/loader.hpp"
+#include "scenario/sedem_schema.hpp"
 
 namespace sedem {
 namespace {
@@ -157,6 +158,22 @@ struct TempDir {
     return (path / name).string();
   }
 };
+
+// The unit of a --set key, for the header cells of sweep.csv: from the schema, "text" for strings and unknown keys.
+TEST(Loader, KeyUnitComesFromTheSchema) {
+  using loader_detail::key_unit;
+  EXPECT_EQ(key_unit("material.adhesion"), "N/m");
+  EXPECT_EQ(key_unit("material.poisson_ratio"), "1");
+  EXPECT_EQ(key_unit("material.dlvo.hamaker"), "J");
+  EXPECT_EQ(key_unit("species.0.radius"), "m");
+  EXPECT_EQ(key_unit("species.1.distribution.median"), "m");
+  EXPECT_EQ(key_unit("species.0.material.youngs_modulus"), "Pa");
+  EXPECT_EQ(key_unit("piston.pressure"), "Pa");
+  EXPECT_EQ(key_unit("run.duration"), "s");
+  EXPECT_EQ(key_unit("piston.mode"), "text");
+  EXPECT_EQ(key_unit("species.0.name"), "text");
+  EXPECT_EQ(key_unit("no.such_key"), "text");
+}
 
 TEST(Loader, MinimalScenarioGetsDefaultsAndResolvedAutos) {
   const LoadResult r = load(minimal);
