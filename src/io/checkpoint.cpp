@@ -68,7 +68,8 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
 
     w.group("system", "the engine's evolving state: particles (by slot), controller, pair list, contact history");
     Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-      if (roles & Particles::kSaved) w.vector(std::string("system/") + name, s.particles.*field, particle_field_meta(name));
+      if (roles & Particles::kSaved)
+        w.vector(std::string("system/") + name, s.particles.*field, particle_field_meta(name));
     });
     w.group("system/controller", "the time-step controller");
     w.scalar("system/controller/dt", s.dt, {"s", "time step of the next step"});
