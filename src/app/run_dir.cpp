@@ -33,6 +33,7 @@ bool is_run_file(std::string name) {
                                                              "size_distribution.csv",
                                                              "summary.json",
                                                              "snapshots.pvd",
+                                                             "contacts.pvd",
                                                              "snapshots",
                                                              "profiles",
                                                              "figures",

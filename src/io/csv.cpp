@@ -27,6 +27,22 @@ std::string csv_header(std::span<const std::string> names) {
   return fmt::format("{}\n", fmt::join(names, ","));
 }
 
+std::string csv_column(std::string_view name, std::string_view unit) {
+  assert(!unit.empty() && unit.find_first_of(",\"[]\r\n") == std::string_view::npos);
+  return fmt::format("{}[{}]", name, unit);
+}
+
+std::string_view csv_bare_name(std::string_view cell) {
+  if (!cell.ends_with(']')) return cell;
+  const auto open = cell.rfind('[');
+  return open == std::string_view::npos ? cell : cell.substr(0, open);
+}
+
+std::string_view csv_unit(std::string_view cell) {
+  const std::string_view bare = csv_bare_name(cell);
+  return bare.size() == cell.size() ? std::string_view{} : cell.substr(bare.size() + 1, cell.size() - bare.size() - 2);
+}
+
 namespace {
 
 // The columns read, by header name: x, y, z, radius required, species optional; the others are ignored.

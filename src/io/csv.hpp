@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sedem::io {
@@ -14,6 +15,14 @@ namespace sedem::io {
 std::string csv_row(std::span<const double> values);
 // Names joined by ',', ending in '\n'. Names must not contain ',', '"' or line breaks.
 std::string csv_header(std::span<const std::string> names);
+
+// A header cell of an output file: "name[unit]", with unit "1" for a dimensionless column and "text" for a text
+// column (README, Outputs). pandas and numpy read such headers with no arguments.
+std::string csv_column(std::string_view name, std::string_view unit);
+// The name of a header cell without a trailing "[...]" ("z[m]" -> "z", "z" -> "z").
+std::string_view csv_bare_name(std::string_view cell);
+// The unit of a header cell ("z[m]" -> "m"), empty when it has none.
+std::string_view csv_unit(std::string_view cell);
 
 // Particles read from an insertion file, in file order. species is all zeros when the column is absent.
 struct ParticleCsv {
