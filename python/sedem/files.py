@@ -88,8 +88,8 @@ def read_vtp(path):
             if offset + size_type.itemsize + nbytes > len(appended):
                 raise ValueError(f"{path}: array {element.get('Name')}: runs past the end (truncated file?)")
             return np.frombuffer(appended, dtype, nbytes // dtype.itemsize, offset + size_type.itemsize).copy()
-        if encoding == "ascii":
-            return np.array((element.text or "").split(), dtype=dtype if dtype.kind != "u" else float)
+        if encoding == "ascii":  # numbers; a String array as its character codes, each string ending in 0
+            return np.array([float(v) for v in (element.text or "").split()]).astype(dtype)
         if encoding == "binary":
             raw = base64.b64decode("".join((element.text or "").split()))
             nbytes = int(np.frombuffer(raw, size_type, 1)[0])

@@ -343,7 +343,7 @@ std::vector<SizeBin> size_bins(const Scenario& s, std::size_t k, const Particles
 
 std::string size_distribution_csv(const Scenario& s, const Particles& p) {
   std::string text =
-      "species,kind,basis,d_lo[m],d_hi[m],count[1],number_fraction[1],volume_fraction[1],target_number_fraction[1],"
+      "species[text],kind[text],basis[text],d_lo[m],d_hi[m],count[1],number_fraction[1],volume_fraction[1],target_number_fraction[1],"
       "target_volume_fraction[1]\n";
   for (std::size_t k = 0; k < s.species.size(); ++k) {
     const SizeDistribution& d = s.species[k].distribution;

@@ -60,7 +60,8 @@ radius = 5e-5
             0)
       << sedem::test::read(dir / "a.log");
   const std::string final_csv = sedem::test::read(dir / "a" / "particles_final.csv");
-  ASSERT_EQ(final_csv.substr(0, final_csv.find('\n')), "id,species,radius,x,y,z,vx,vy,vz,contacts,pressure");
+  ASSERT_EQ(final_csv.substr(0, final_csv.find('\n')),
+            "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]");
 
   std::ofstream(dir / "second.toml") << "[run]\nduration = 0.005\n" << common
                                      << "[insertion]\nmode = \"file\"\nfile = \"a/particles_final.csv\"\n";

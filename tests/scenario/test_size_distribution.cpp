@@ -230,7 +230,7 @@ TEST(SizeDistribution, RealisedTableIsWrittenWithUnits) {
   for (std::size_t i = 0; i < radii.size(); ++i) p.radius[i] = radii[i], p.species[i] = 0;
   const std::string csv = size_distribution_csv(s, p);
   EXPECT_EQ(csv,
-            "species,kind,basis,d_lo[m],d_hi[m],count[1],number_fraction[1],volume_fraction[1],"
+            "species[text],kind[text],basis[text],d_lo[m],d_hi[m],count[1],number_fraction[1],volume_fraction[1],"
             "target_number_fraction[1],target_volume_fraction[1]\n"
             "species0,discrete,volume,2e-05,2e-05,800,0.8888888889,0.5,0.8888888889,0.5\n"
             "species0,discrete,volume,4e-05,4e-05,100,0.1111111111,0.5,0.1111111111,0.5\n");
