@@ -283,7 +283,11 @@ class RunLoop {
           progress_.next_snapshot = next_output_time(progress_.next_snapshot, t, s_.snapshot_interval);
       }
     }
-    if (!tracked_.empty() && t >= progress_.next_track) {
+    // At the end also when the track time, accumulated interval by interval, lands a rounding error after it (a
+    // duration on the interval): a row written at this time already would have moved next_track a whole interval on.
+    const bool track_due =
+        t >= progress_.next_track || (final && t >= progress_.next_track - 1e-9 * s_.track_interval);
+    if (!tracked_.empty() && track_due) {
       const Particles& p = sys_.particles();
       for (std::size_t i : tracked_) tracks_.write(track_row(t, p, i));
       progress_.next_track = next_output_time(progress_.next_track, t, s_.track_interval);

@@ -242,6 +242,14 @@ TEST_F(EndOfRun, RunEndsExactlyAtItsDuration) {
     const std::string series = read(out / "timeseries.csv");
     EXPECT_EQ(series.find("\n0.0123,"), series.rfind("\n0.0123,")) << series;
   }
+  // A duration on the track interval (1e-3 s in the demo) ends with the tracked particles' rows at that time.
+  {
+    const fs::path on = dir_ / "on_interval";
+    ASSERT_EQ(sedem(run_args(on, 0.012)), 0) << read(log_);
+    EXPECT_EQ(last_time(on / "tracks.csv"), 0.012);
+    const std::string tracks = read(on / "tracks.csv");
+    EXPECT_EQ(tracks.find("\n0.012,0,"), tracks.rfind("\n0.012,0,")) << "one row per tracked particle at the end";
+  }
   // Its final outputs lost, resume takes the same last step again.
   const fs::path out = dir_ / "run0", copy = dir_ / "copy";
   fs::copy(out, copy, fs::copy_options::recursive);
