@@ -24,14 +24,19 @@ struct PyScenario {
   std::vector<std::string> warnings;
 };
 
+// sedem's input errors as Python's ValueError, one message per line.
+[[noreturn]] void raise_value_error(const sedem::InputError& e) {
+  std::string what;
+  for (const auto& m : e.messages()) what += (what.empty() ? "" : "\n") + m;
+  throw py::value_error(what);
+}
+
 PyScenario load(const std::string& text, const std::string& source) {
   try {
     auto r = sedem::load_scenario_string(text, source);
     return {std::move(r.scenario), std::move(r.warnings)};
   } catch (const sedem::InputError& e) {
-    std::string what;
-    for (const auto& m : e.messages()) what += (what.empty() ? "" : "\n") + m;
-    throw py::value_error(what);
+    raise_value_error(e);
   }
 }
 
@@ -61,9 +66,7 @@ PYBIND11_MODULE(_core, m) {
              try {
                return sedem::build_system(s.scenario, sedem::build_particles(s.scenario));
              } catch (const sedem::InputError& e) {
-               std::string what;
-               for (const auto& msg : e.messages()) what += (what.empty() ? "" : "\n") + msg;
-               throw py::value_error(what);
+               raise_value_error(e);
              }
            }),
            py::arg("scenario"), "the particles placed and the engine built as `sedem run` does (same seed, same bits)")
