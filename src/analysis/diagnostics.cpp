@@ -350,4 +350,26 @@ std::vector<double> particle_pressure(const Particles& p, const std::vector<doub
   return pressure;
 }
 
+double floor_supported_fraction(const Particles& p, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) {
+  const std::size_t n = p.size();
+  if (n == 0) return 1;
+  // Union-find over the touching pairs, the floor as element n.
+  std::vector<std::size_t> parent(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) parent[i] = i;
+  const auto root = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const auto join = [&](std::size_t a, std::size_t b) {
+    a = root(a), b = root(b);
+    if (a != b) parent[a] = b;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    if (p.z[i] < p.radius[i]) join(i, n);
+  for (const auto& [i, j] : pairs) join(i, j);
+  std::size_t supported = 0;
+  for (std::size_t i = 0; i < n; ++i) supported += root(i) == root(n) ? 1 : 0;
+  return static_cast<double>(supported) / static_cast<double>(n);
+}
+
 }  // namespace sedem::analysis

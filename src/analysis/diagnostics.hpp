@@ -95,6 +95,10 @@ Diagnostics compute_diagnostics(const Particles& p, const std::vector<std::int32
                                 const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
                                 const DiagnosticSettings& settings);
 
+// The fraction of the particles that rest on the floor: touching it (z < r) or touching, through a chain of
+// touching pairs, one that does [1]; 1 for no particles. (The stage condition "landed".)
+double floor_supported_fraction(const Particles& p, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs);
+
 // The paper's layer pressure per particle, p_i = sum_j |f_el,ij| / (4 pi r_i^2) [Pa], from the summed elastic
 // force of each particle's contacts.
 std::vector<double> particle_pressure(const Particles& p, const std::vector<double>& elastic_sum);

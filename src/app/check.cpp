@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "app/outputs.hpp"
+#include "app/stages.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "physics/body/drag.hpp"
@@ -246,6 +247,7 @@ void print_check(const Scenario& s) {
       "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + {} (E* here {:.3g} Pa){}\n",
       e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights", e.e_eff,
       e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+  fmt::print("{}", stage_plan_text(s));
   fmt::print("dimensionless groups (PHYSICS §15; `sedem soften` shows how a softer E changes them):\n");
   print_groups(scenario_groups(s, p), nullptr);
 }

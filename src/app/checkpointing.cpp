@@ -3,6 +3,7 @@
 
 #include <utility>
 
+#include "app/stages.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/loader.hpp"
@@ -36,6 +37,7 @@ System restore_system(const Scenario& scenario, const io::Checkpoint& c) {
   p.id = c.system.particles.id;
   p.species = c.system.particles.species;
   System sys = build_system(scenario, std::move(p));
+  StagePlan(scenario, c.progress).resume_on(sys);  // the running stage's parameters, then its state
   sys.restore(c.system);
   return sys;
 }

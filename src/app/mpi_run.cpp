@@ -4,6 +4,7 @@
 
 #include "app/fault_monitor.hpp"
 #include "app/run_loop.hpp"
+#include "app/stages.hpp"
 #if SEDEM_HAVE_MPI
 #include <mpi.h>
 
@@ -30,16 +31,24 @@ std::pair<int, int> world() {
 
 #if SEDEM_HAVE_MPI
 // A rank other than 0 of a distributed run: the same steps and collectives as rank 0's RunLoop, without outputs.
-int follow(const Scenario& s, System& local, parallel::MpiDomain& domain) {
+int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const io::RunProgress* resume_from) {
   const StopSignals previous = catch_stop_signals();
+  StagePlan plan(s, resume_from ? *resume_from : io::RunProgress{});
   int status = 0;
   while (local.time() < s.duration) {
-    if (local.time() + local.dt() >= s.duration) break;  // the last step, after the loop
+    while (plan.next_time() <= local.time()) plan.begin_next(local, nullptr);
+    const double stage_at = plan.next_time();
+    const bool stage_step = local.time() + local.dt() >= stage_at && stage_at < s.duration;
+    if (!stage_step && local.time() + local.dt() >= s.duration) break;  // the last step, after the loop
     domain.set_control(stop_signal() != 0 ? kStopDue : 0);
-    local.step();
+    if (stage_step)
+      local.step_to(stage_at);
+    else
+      local.step();
     check_step(local);
     const int flags = domain.control();
     if (flags != 0) domain.gather(local.synced_state());
+    if (stage_step || (flags & kStageDue)) plan.begin_next(local, nullptr);
     if (flags & kStopDue) {
       status = kInterruptedStatus;
       break;
@@ -145,7 +154,7 @@ int run_system(const Scenario& scenario, const fs::path& dir, const RunOptions& 
       return run_loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain});
     }
     full.attach(domain);
-    return follow(scenario, full, domain);
+    return follow(scenario, full, domain, resume_from);
   }
 #endif
   return run_loop(scenario, dir, options, std::move(full), resume_from, Engine{});

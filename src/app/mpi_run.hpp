@@ -27,7 +27,9 @@ bool distributed();
 bool is_root();
 
 // Run-control decisions of a step, taken together by all ranks of a distributed run.
-enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4 };
+// kStageDue: the next stage's condition held at a row; it begins after this step (a stage at a time needs no flag:
+// every rank knows when it is due).
+enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4, kStageDue = 8 };
 
 // Where a run steps: its own System (serial), or this rank's share of it under an MPI decomposition. In the latter
 // case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output or a checkpoint is due.

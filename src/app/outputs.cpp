@@ -84,55 +84,62 @@ std::string format_duration(double seconds) {
 
 const std::vector<SeriesColumn>& series_table() {
   using X = const SeriesSample&;
+  constexpr auto kA = SeriesColumn::kAlways, kP = SeriesColumn::kPiston, kS = SeriesColumn::kStaged;
   static const std::vector<SeriesColumn> table = {
-      {"time", "s", false, [](X x) { return x.system.time(); }},
-      {"dt", "s", false, [](X x) { return x.system.dt(); }},
-      {"steps", "1", false, [](X x) { return static_cast<double>(x.system.steps()); }},
-      {"kinetic_energy", "J", false, [](X x) { return x.system.kinetic_energy(); }},
-      {"max_speed", "m/s", false, [](X x) { return x.system.max_speed(); }},
-      {"contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.pair_contacts); }},
-      {"wall_contacts", "1", false, [](X x) { return static_cast<double>(x.contacts.wall_contacts); }},
-      {"mean_coordination", "1", false,
+      {"time", "s", kA, [](X x) { return x.system.time(); }},
+      {"dt", "s", kA, [](X x) { return x.system.dt(); }},
+      {"steps", "1", kA, [](X x) { return static_cast<double>(x.system.steps()); }},
+      {"kinetic_energy", "J", kA, [](X x) { return x.system.kinetic_energy(); }},
+      {"max_speed", "m/s", kA, [](X x) { return x.system.max_speed(); }},
+      {"contacts", "1", kA, [](X x) { return static_cast<double>(x.contacts.pair_contacts); }},
+      {"wall_contacts", "1", kA, [](X x) { return static_cast<double>(x.contacts.wall_contacts); }},
+      {"mean_coordination", "1", kA,
        [](X x) {
          const double n = static_cast<double>(std::max<std::size_t>(1, x.system.particles().size()));
          return (2.0 * static_cast<double>(x.contacts.pair_contacts) + static_cast<double>(x.contacts.wall_contacts)) /
                 n;
        }},
-      {"floor_force", "N", false, [](X x) { return x.contacts.floor_force; }},
-      {"max_overlap_ratio", "1", false, [](X x) { return x.contacts.max_overlap_ratio; }},
-      {"neighbor_builds", "1", false, [](X x) { return static_cast<double>(x.system.neighbor_builds()); }},
+      {"floor_force", "N", kA, [](X x) { return x.contacts.floor_force; }},
+      {"max_overlap_ratio", "1", kA, [](X x) { return x.contacts.max_overlap_ratio; }},
+      {"neighbor_builds", "1", kA, [](X x) { return static_cast<double>(x.system.neighbor_builds()); }},
       // §10 diagnostics
-      {"sediment_height", "m", false, [](X x) { return x.diagnostics.sediment_height; }},
-      {"paper_layer_height", "m", false, [](X x) { return x.diagnostics.paper_layer_height; }},
-      {"suspension_interface", "m", false, [](X x) { return x.diagnostics.suspension_interface; }},
-      {"porosity_bulk", "1", false, [](X x) { return x.diagnostics.porosity_bulk; }},
-      {"porosity_full", "1", false, [](X x) { return x.diagnostics.porosity_full; }},
-      {"clusters", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.count); }},
-      {"mean_cluster_size", "1", false, [](X x) { return x.diagnostics.clusters.mean_size; }},
-      {"largest_cluster", "1", false, [](X x) { return static_cast<double>(x.diagnostics.clusters.largest); }},
-      {"segregation_index", "1", false, [](X x) { return x.diagnostics.segregation_index; }},
-      {"time_over_t0", "1", false, [](X x) { return x.system.time() / x.t0; }},
-      {"height_over_L0", "1", false, [](X x) { return x.diagnostics.sediment_height / x.scenario.height; }},
-      // the piston (§8)
-      {"piston_position", "m", true, [](X x) { return x.system.piston().position; }},
-      {"piston_velocity", "m/s", true, [](X x) { return x.system.piston().velocity; }},
-      {"piston_contacts", "1", true, [](X x) { return static_cast<double>(x.system.piston().contacts); }},
-      {"piston_particle_pressure", "Pa", true, [](X x) { return particle_pressure_on_piston(x.system); }},
-      {"pressure_drop", "Pa", true,
+      {"sediment_height", "m", kA, [](X x) { return x.diagnostics.sediment_height; }},
+      {"paper_layer_height", "m", kA, [](X x) { return x.diagnostics.paper_layer_height; }},
+      {"suspension_interface", "m", kA, [](X x) { return x.diagnostics.suspension_interface; }},
+      {"porosity_bulk", "1", kA, [](X x) { return x.diagnostics.porosity_bulk; }},
+      {"porosity_full", "1", kA, [](X x) { return x.diagnostics.porosity_full; }},
+      {"clusters", "1", kA, [](X x) { return static_cast<double>(x.diagnostics.clusters.count); }},
+      {"mean_cluster_size", "1", kA, [](X x) { return x.diagnostics.clusters.mean_size; }},
+      {"largest_cluster", "1", kA, [](X x) { return static_cast<double>(x.diagnostics.clusters.largest); }},
+      {"segregation_index", "1", kA, [](X x) { return x.diagnostics.segregation_index; }},
+      {"time_over_t0", "1", kA, [](X x) { return x.system.time() / x.t0; }},
+      {"height_over_L0", "1", kA, [](X x) { return x.diagnostics.sediment_height / x.scenario.height; }},
+      // the piston (§8); NaN in a stage without one
+      {"piston_position", "m", kP, [](X x) { return x.system.piston().position; }},
+      {"piston_velocity", "m/s", kP, [](X x) { return x.system.piston().velocity; }},
+      {"piston_contacts", "1", kP, [](X x) { return static_cast<double>(x.system.piston().contacts); }},
+      {"piston_particle_pressure", "Pa", kP, [](X x) { return particle_pressure_on_piston(x.system); }},
+      {"pressure_drop", "Pa", kP,
        [](X x) {
-         return x.scenario.piston_pressure - x.scenario.outlet_pressure - particle_pressure_on_piston(x.system);
+         return x.system.piston_pressure() - x.scenario.outlet_pressure - particle_pressure_on_piston(x.system);
        }},
-      {"cake_height", "m", true, [](X x) { return x.system.piston().cake_height; }},
-      {"cake_porosity", "1", true, [](X x) { return x.system.piston().cake_porosity; }},
-      {"filtrate_volume", "m^3/m^2", true, [](X x) { return x.scenario.piston_start - x.system.piston().position; }},
+      {"cake_height", "m", kP, [](X x) { return x.system.piston().cake_height; }},
+      {"cake_porosity", "1", kP, [](X x) { return x.system.piston().cake_porosity; }},
+      {"filtrate_volume", "m^3/m^2", kP, [](X x) { return x.system.piston_start() - x.system.piston().position; }},
+      // a staged protocol ([[stage]])
+      {"stage", "1", kS, [](X x) { return static_cast<double>(x.stage); }},
+      {"piston_pressure", "Pa", kS, [](X x) { return x.system.piston_pressure(); }},
   };
   return table;
 }
 
 TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0_(reference_time(s, p)) {
-  const bool piston = s.piston_mode != "none";
+  bool piston = s.piston_mode != "none";
+  for (const Stage& stage : s.stages) piston = piston || stage.scenario->piston_mode != "none";
   for (const SeriesColumn& column : series_table())
-    if (piston || !column.piston_only) columns_.push_back(&column);
+    if (column.when == SeriesColumn::kAlways || (column.when == SeriesColumn::kPiston && piston) ||
+        (column.when == SeriesColumn::kStaged && !s.stages.empty()))
+      columns_.push_back(&column);
 }
 
 std::string TimeSeriesColumns::header() const {
@@ -141,12 +148,15 @@ std::string TimeSeriesColumns::header() const {
   return io::csv_header(names);
 }
 
-std::vector<double> TimeSeriesColumns::values(const Scenario& s, const System& sys, const ContactSummary& c) const {
+std::vector<double> TimeSeriesColumns::values(const Scenario& s, const System& sys, const ContactSummary& c,
+                                              std::int64_t stage) const {
   const analysis::Diagnostics d = diagnostics(sys, c);
-  const SeriesSample sample{s, sys, c, d, t0_};
+  const SeriesSample sample{s, sys, c, d, t0_, stage};
   std::vector<double> row;
   row.reserve(columns_.size());
-  for (const SeriesColumn* column : columns_) row.push_back(column->value(sample));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const SeriesColumn* column : columns_)
+    row.push_back(column->when == SeriesColumn::kPiston && !sys.has_piston() ? nan : column->value(sample));
   return row;
 }
 

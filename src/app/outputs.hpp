@@ -29,13 +29,15 @@ struct SeriesSample {
   const ContactSummary& contacts;
   const analysis::Diagnostics& diagnostics;  // of system and contacts (§10)
   double t0;                                 // the reference time t0 [s]; NaN without settling
+  std::int64_t stage;                        // the [[stage]] running (0: the base scenario)
 };
 
 // One column of timeseries.csv: its name (the header), its unit, and its value at a sample.
 struct SeriesColumn {
   const char* name;
   const char* unit;
-  bool piston_only;  // only in runs with a piston
+  enum When { kAlways, kPiston, kStaged };
+  When when;  // in every run, in runs with a piston (in some stage), in staged runs
   double (*value)(const SeriesSample&);
 };
 
@@ -49,7 +51,9 @@ class TimeSeriesColumns {
   TimeSeriesColumns(const Scenario& s, const Particles& p);
   const std::vector<const SeriesColumn*>& columns() const { return columns_; }
   std::string header() const;
-  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c) const;
+  // s: the scenario of the running stage (the base scenario without stages).
+  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c,
+                             std::int64_t stage = 0) const;
 
  private:
   std::vector<const SeriesColumn*> columns_;

@@ -20,6 +20,7 @@
 #include "app/contact_network.hpp"
 #include "app/fault_monitor.hpp"
 #include "app/outputs.hpp"
+#include "app/stages.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
@@ -107,7 +108,8 @@ class RunLoop {
         faults_(scenario, sys_),
         series_(scenario, sys_.particles()),
         engine_(engine),
-        live_(engine.local ? engine.local : &sys_) {
+        live_(engine.local ? engine.local : &sys_),
+        plan_(s_, resume_from ? *resume_from : io::RunProgress{}) {
     tracked_ = tracked_slots(s_, sys_.particles());
     // Profiles at times already passed were written before the checkpoint.
     while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
@@ -141,27 +143,36 @@ class RunLoop {
     int status = 0;
     // A resumed run already has its checkpoint; a fresh one writes its first early.
     double checkpoint_every =
-        record_.exists ? s_.checkpoint_interval : std::min(kFirstCheckpointSeconds, s_.checkpoint_interval);
+        record_.exists ? running().checkpoint_interval : std::min(kFirstCheckpointSeconds, running().checkpoint_interval);
     while (live.time() < s_.duration) {
-      // Decided before the step, for the time it will reach (time + dt is exactly what step() adds), so that a
-      // distributed run agrees on them within the step's own reduction.
-      const double t = live.time() + live.dt();
+      while (plan_.next_time() <= live.time()) begin_stage(live);  // a stage at the start (or at a resumed time)
+      // Decided before the step, for the time it will reach (time + dt is exactly what step() adds; a stage's start
+      // time, when the step would pass it), so that a distributed run agrees on them within the step's own reduction.
+      const double stage_at = plan_.next_time();
+      const bool stage_step = live.time() + live.dt() >= stage_at && stage_at < s_.duration;
+      const double t = stage_step ? stage_at : live.time() + live.dt();
       if (t >= s_.duration) break;  // the last step, after the loop
       auto now = std::chrono::steady_clock::now();
-      int flags = 0;
+      int flags = stage_step ? kOutputDue : 0;  // the stage's first row
+      if (plan_.pending()) flags |= kStageDue;
       if (t >= progress_.next_series || (!tracked_.empty() && t >= progress_.next_track) ||
-          (s_.snapshot_interval > 0 && t >= progress_.next_snapshot) ||
+          (running().snapshot_interval > 0 && t >= progress_.next_snapshot) ||
           (next_profile_ < s_.profile_times.size() && t >= s_.profile_times[next_profile_]))
         flags |= kOutputDue;
       if (std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_every) flags |= kCheckpointDue;
       if (stop_signal() != 0) flags |= kStopDue;
       engine_.propose(flags);
-      live.step();
+      if (stage_step)
+        live.step_to(stage_at);
+      else
+        live.step();
       check_step(live);
       flags = engine_.agreed(flags);
       now = std::chrono::steady_clock::now();
       if (flags != 0) engine_.sync(sys_);
-      if (flags & kOutputDue) emit(false);
+      const bool stage_begins = stage_step || (flags & kStageDue);
+      if (stage_begins) begin_stage(live);
+      if (flags & kOutputDue || stage_begins) emit(false, stage_begins);
       if (flags & kStopDue) {
         checkpoint(wall_now());
         fmt::print(stderr, "sedem: {} at t = {:.6g} s (step {}): checkpoint written; continue with `sedem resume {}`\n",
@@ -172,10 +183,10 @@ class RunLoop {
       if (flags & kCheckpointDue) {
         checkpoint(wall_now());
         last_checkpoint = now;
-        checkpoint_every = s_.checkpoint_interval;
+        checkpoint_every = running().checkpoint_interval;
       }
       const double since = std::chrono::duration<double>(now - last_progress).count();
-      if (!options_.quiet && since >= s_.progress_interval) {
+      if (!options_.quiet && since >= running().progress_interval) {
         const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
         const double eta = eta_seconds(live.time(), s_.duration, wall_now());
         fmt::print(stderr,
@@ -255,15 +266,26 @@ class RunLoop {
     if (s_.contact_network) contacts_pvd_.write();
   }
 
-  void emit(bool final) {
+  // The stage scenario running (intervals, the outlet pressure): the base scenario without stages.
+  const Scenario& running() const { return plan_.current(); }
+
+  // The next stage, on the stepping System (and rank 0's copy in a distributed run); logged.
+  void begin_stage(System& live) {
+    const std::string line = plan_.begin_next(live, live_ == &sys_ ? nullptr : &sys_);
+    if (!options_.quiet) fmt::print(stderr, "sedem: {}\n", line);
+  }
+
+  // stage_row: a stage began at this time; its first row is written whatever the schedule.
+  void emit(bool final, bool stage_row = false) {
     const auto t0 = std::chrono::steady_clock::now();
     const double t = sys_.time();
-    const bool series_due = (final && t > progress_.last_series_time) || t >= progress_.next_series;
+    const bool series_due =
+        ((final || stage_row) && t > progress_.last_series_time) || t >= progress_.next_series;
     // At the end, a snapshot unless the last one is already of this time (a scheduled snapshot at the final step, or
     // a resumed finished checkpoint, would otherwise be listed twice in snapshots.pvd at one time).
     const bool has_snapshot_now = !progress_.pvd_times.empty() && progress_.pvd_times.back() == t;
     const bool snapshot_due =
-        (final && !has_snapshot_now) || (s_.snapshot_interval > 0 && t >= progress_.next_snapshot);
+        (final && !has_snapshot_now) || (running().snapshot_interval > 0 && t >= progress_.next_snapshot);
     const bool profile_now = final || profile_due();
     if (series_due || snapshot_due || profile_now) {
       const ContactSummary c = sys_.contact_summary();
@@ -273,24 +295,27 @@ class RunLoop {
         while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= t) ++next_profile_;
       }
       if (series_due) {
-        timeseries_.write(io::csv_row(series_.values(s_, sys_, c)));
+        timeseries_.write(io::csv_row(series_.values(running(), sys_, c, plan_.index())));
         progress_.last_series_time = t;
-        progress_.next_series = next_output_time(progress_.next_series, t, s_.timeseries_interval);
+        if (plan_.test_condition(sys_, c) && !options_.quiet)
+          fmt::print(stderr, "sedem: t = {:.6g} s: the condition of the next stage holds; it begins after the next "
+                             "step\n", t);
+        progress_.next_series = next_output_time(progress_.next_series, t, running().timeseries_interval);
       }
       if (snapshot_due) {
         snapshot(c);
-        if (s_.snapshot_interval > 0)
-          progress_.next_snapshot = next_output_time(progress_.next_snapshot, t, s_.snapshot_interval);
+        if (running().snapshot_interval > 0)
+          progress_.next_snapshot = next_output_time(progress_.next_snapshot, t, running().snapshot_interval);
       }
     }
     // At the end also when the track time, accumulated interval by interval, lands a rounding error after it (a
     // duration on the interval): a row written at this time already would have moved next_track a whole interval on.
     const bool track_due =
-        t >= progress_.next_track || (final && t >= progress_.next_track - 1e-9 * s_.track_interval);
+        t >= progress_.next_track || (final && t >= progress_.next_track - 1e-9 * running().track_interval);
     if (!tracked_.empty() && track_due) {
       const Particles& p = sys_.particles();
       for (std::size_t i : tracked_) tracks_.write(track_row(t, p, i));
-      progress_.next_track = next_output_time(progress_.next_track, t, s_.track_interval);
+      progress_.next_track = next_output_time(progress_.next_track, t, running().track_interval);
     }
     progress_.output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -306,6 +331,7 @@ class RunLoop {
     progress_.timeseries_checksum = timeseries_.checksum();
     progress_.tracks_checksum = tracks_.checksum();
     progress_.wall_seconds = wall_seconds;
+    plan_.save(progress_);
     write_checkpoint(dir_, s_, progress_, sys_);
     record_ = {true, sys_.time(), sys_.steps()};
   }
@@ -320,7 +346,7 @@ class RunLoop {
     const std::size_t n = sys_.particles().size();
     const double rate = write_summary(dir_, s_, sys_, live_->phase_times(),
                                       {wall, session_steps, session_wall, progress_.output_seconds}, series_,
-                                      series_.values(s_, sys_, final_contacts), rank_summary_);
+                                      series_.values(running(), sys_, final_contacts, plan_.index()), rank_summary_);
     const int ranks = engine_.ranks();
     if (!options_.quiet)
       fmt::print(stderr,
@@ -350,6 +376,7 @@ class RunLoop {
   TimeSeriesColumns series_;
   Engine engine_;
   System* live_;
+  StagePlan plan_;
   nlohmann::ordered_json rank_summary_;  // summary.json's block on the ranks of a distributed run
   std::size_t next_profile_ = 0;
 };

@@ -58,6 +58,21 @@ class System {
   const PhaseTimes& phase_times() const { return times_; }
   const Model& model() const { return model_; }
 
+  // A stage of a protocol: the parameters that may change during a run (the materials' friction and adhesion, the
+  // planes' friction, gravity, the fluid's velocity, the piston: its mode, pressure with a ramp from the current one,
+  // outlet pressure, filter, mass; its ramp as config.piston sets it) from `config`, whose box, species, law and time
+  // step are those of this System.
+  // The state continues: a piston that appears starts at rest at config.piston.start, one that stays keeps its
+  // position and speed, one that goes leaves the fluid's C to the domain again. A plane whose friction starts or ends
+  // gets a fresh history. Forces are those of the last evaluation until the next step. On every process of a
+  // distributed run at the same step.
+  void reconfigure(const SystemConfig& config);
+  // The highest particle top max(z + r) over all processes [m] (where a piston that a stage starts sits).
+  double packing_top() const;
+  // P_press now (its ramp included) [Pa]; 0 without a piston.
+  double piston_pressure() const { return has_piston() ? model_.piston.pressure(st_.time) : 0.0; }
+  double piston_start() const { return model_.piston.start(); }  // z_p where the piston started [m]
+
   // Model quantities: fixed at setup, except C and mu(C), which follow the piston.
   double concentration() const { return model_.fluid.concentration(); }  // C used in mu(C)
   double viscosity() const { return model_.fluid.viscosity(); }          // mu(C) [Pa s]

@@ -63,6 +63,14 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     w.scalar("progress/tracks_bytes", r.tracks_bytes, {"B", "length of tracks.csv at this checkpoint"});
     w.scalar("progress/timeseries_checksum", r.timeseries_checksum, {"1", "FNV-1a of those bytes of timeseries.csv"});
     w.scalar("progress/tracks_checksum", r.tracks_checksum, {"1", "FNV-1a of those bytes of tracks.csv"});
+    w.scalar("progress/stage", r.stage, {"1", "the [[stage]] running (0: the base scenario)"});
+    w.scalar("progress/stage_begun", r.stage_begun, {"s", "when the running stage began"});
+    w.scalar<std::int64_t>("progress/stage_pending", r.stage_pending ? 1 : 0,
+                           {"1", "1: the next stage's condition held at the last row (it begins after the next step)"});
+    w.scalar<std::int64_t>("progress/stage_armed", r.stage_armed ? 1 : 0,
+                           {"1", "1: the piston was faster than the next stage's piston_speed in this stage"});
+    w.scalar("progress/stage_piston_start", r.stage_piston_start, {"m", "where the running piston started"});
+    w.scalar("progress/stage_ramp_from", r.stage_ramp_from, {"Pa", "pressure the running stage's ramp starts from"});
     w.vector("progress/pvd_times", r.pvd_times, {"s", "time of each snapshot written so far"});
     w.texts("progress/pvd_files", r.pvd_files, {"text", "file of each snapshot, relative to the run directory"});
 
@@ -133,6 +141,14 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   p.has_checksums = true;
   p.timeseries_checksum = r.scalar<std::uint64_t>("progress/timeseries_checksum");
   p.tracks_checksum = r.scalar<std::uint64_t>("progress/tracks_checksum");
+  if (r.exists("progress/stage")) {  // written since staged protocols
+    p.stage = r.scalar<std::int64_t>("progress/stage");
+    p.stage_begun = r.scalar<double>("progress/stage_begun");
+    p.stage_pending = r.scalar<std::int64_t>("progress/stage_pending") != 0;
+    p.stage_armed = r.scalar<std::int64_t>("progress/stage_armed") != 0;
+    p.stage_piston_start = r.scalar<double>("progress/stage_piston_start");
+    p.stage_ramp_from = r.scalar<double>("progress/stage_ramp_from");
+  }
   p.pvd_times = r.vector<double>("progress/pvd_times");
   p.pvd_files = r.texts("progress/pvd_files");
   if (p.pvd_files.size() != p.pvd_times.size()) r.fail("progress/pvd_files", "not one file per progress/pvd_times");

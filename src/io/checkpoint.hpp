@@ -26,6 +26,16 @@ struct RunProgress {
   std::vector<double> pvd_times;                               // snapshots written so far [s]
   std::vector<std::string> pvd_files;
   double wall_seconds = 0, output_seconds = 0;  // spent so far [s]
+  // The staged protocol ([[stage]]): the stage running (0: the base scenario), when it began, whether the next one's
+  // condition was met at the last row (it begins after the next step) and whether a speed condition is armed (the
+  // speed was above its threshold once in this stage), where a piston this stage started was placed,
+  // and the pressure its ramp starts from. Absent in checkpoints from before stages: the base scenario.
+  std::int64_t stage = 0;
+  double stage_begun = 0;        // [s]
+  bool stage_pending = false;
+  bool stage_armed = false;       // "piston-slow": the piston was faster than the threshold in this stage
+  double stage_piston_start = 0;  // [m]
+  double stage_ramp_from = 0;     // [Pa]
 };
 
 struct Checkpoint {

@@ -42,6 +42,7 @@ SystemConfig system_config(const Scenario& s) {
   c.piston.start = s.piston_start;
   c.piston.cake_interval = s.cake_interval;
   c.piston.switch_band = s.switch_band > 0;
+  c.piston.ramp = s.piston_ramp;  // from 0 at t = 0 (a stage sets where its ramp starts)
 
   c.g = s.g;
   c.tilt = s.tilt;

@@ -20,6 +20,7 @@
 #include "scenario/resolve.hpp"
 #include "scenario/sedem_schema.hpp"
 #include "scenario/size_distribution.hpp"
+#include "scenario/stages.hpp"
 
 namespace sedem {
 namespace {
@@ -166,6 +167,7 @@ Scenario read_scenario(const toml::table& root, Issues& is) {
   s.source_file = is.source;
   std::vector<std::string_view> names;
   for (const auto& table : sc.tables) names.push_back(table.first);
+  names.push_back("stage");  // read by read_stages, after the base scenario
   for (auto&& [key, node] : root)
     if (std::find(names.begin(), names.end(), key.str()) == names.end())
       is.error(key.source(), fmt::format("[{}]: unknown table; {}", key.str(), suggest(key.str(), names)));
@@ -266,6 +268,14 @@ LoadResult load_scenario_string(std::string_view toml_text_in, const std::string
   for (const auto& o : overrides) apply_override(root, o, is);
   Scenario s = read_scenario(root, is);
   record_locations(root, "", source_name, s.where);
+  if (is.errors.empty()) {  // each stage is the base scenario with its changes: read only a valid base
+    const ReadScenario read = [&](const toml::table& r, Issues& stage_issues) {
+      Scenario staged = read_scenario(r, stage_issues);
+      record_locations(r, "", source_name, staged.where);
+      return staged;
+    };
+    read_stages(root.get("stage"), root, s, read, is);
+  }
   if (!is.errors.empty()) throw InputError(Issues::sorted(std::move(is.errors)));
   return {std::move(s), Issues::sorted(std::move(is.warnings))};
 }

@@ -9,6 +9,7 @@
 
 #include "scenario/loader.hpp"
 #include "scenario/sedem_schema.hpp"
+#include "scenario/stages.hpp"
 
 namespace sedem {
 namespace {
@@ -90,7 +91,7 @@ std::string to_resolved_toml(const Scenario& s) {
       out += write_block("[" + name + "]", table, s);
     }
   }
-  return out;
+  return out + stages_toml(s);
 }
 
 std::string scenario_reference_markdown() {

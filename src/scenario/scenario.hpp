@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,25 @@ struct Species {
   double volume_fraction = 0;  // of the box W^2 * L0; used when count == 0
   std::int64_t count = 0;      // number of particles; 0 = derive from volume_fraction
   Material material;           // resolved: global [material] with per-species overrides
+};
+
+struct Scenario;
+
+// One [[stage]] of a staged protocol: when it begins and the scenario it runs (the base scenario with the stages up
+// to this one applied, each key checked as in the base). Only the keys of kStageKeys may change (loader.cpp).
+struct Stage {
+  std::string name;
+  // What starts it: "time" (start [s]), "after" (the previous stage's hold is over), "settled" (kinetic energy per
+  // particle below settled_energy), "landed" (every particle rests on the floor through contacts) or "piston-slow"
+  // (|v_p|, once above it in this stage, below piston_speed). A condition is tested at each time-series row once the
+  // previous hold is over; "settled" also needs every particle on the floor.
+  std::string start_kind = "time";
+  double start = 0;            // "time": the start [s]
+  double hold = 0;             // the stage lasts at least this long before the next may begin [s]
+  double settled_energy = -1;  // "settled": threshold [J per particle]; < 0: 1/2 m_mean (0.01 v_t)^2
+  double piston_speed = 0;     // "piston-slow": threshold [m/s]
+  bool piston_start_given = false;  // piston.start_height given by the stage (else a piston it starts sits on the top)
+  std::shared_ptr<const Scenario> scenario;  // the scenario from this stage on
 };
 
 struct Scenario {
@@ -139,6 +159,10 @@ struct Scenario {
   double piston_friction = -1;        // [1]; resolved from material.friction if < 0
   double piston_mass = 0;             // M_p [kg] ("massive")
   std::int64_t cake_interval = 50;    // steps between updates of the cake height and porosity in R_tot
+  double piston_ramp = 0;             // [s]: P_press rises linearly over this time (from 0, or the last stage's)
+
+  // [[stage]]: the protocol after the base scenario (stage 0), in order.
+  std::vector<Stage> stages;
 };
 
 // Where the value of `key` was given ("file:line:column"), or the scenario file when it was not.

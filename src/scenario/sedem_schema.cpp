@@ -226,6 +226,10 @@ Schema make_schema() {
              .when([](const S& s) { return s.piston_mode == "massive"; }, "mode = \"massive\"", true)
              .default_note("none"),
          field("cake_interval", &S::cake_interval, "1", in(1, 1e9), "steps between updates of the cake in R_tot")
+             .when(piston_on, on_text),
+         field("ramp", &S::piston_ramp, "s", non_negative,
+               "P_press changes linearly over this time: from 0 at the start of the run, or in a [[stage]] from the "
+               "pressure at the stage's start (a stage's own: not carried to the next); 0 = at once")
              .when(piston_on, on_text)}}},
   };
   sc.material = {

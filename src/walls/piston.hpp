@@ -1,6 +1,7 @@
 // The piston (PHYSICS.md §8): a plane pressed down onto the suspension, massless under Darcy's law or massive, with
 // the cake it squeezes (height, porosity and the total resistance R_tot from Kozeny–Carman).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 
 #include "core/box.hpp"
@@ -20,6 +21,9 @@ struct PistonConfig {
   double start = 0;                 // z_p(0) [m]
   std::int64_t cake_interval = 50;  // steps between cake updates
   bool switch_band = true;          // false with the paper's literal L/U switch (no dead band)
+  double ramp = 0;                  // P_press moves linearly from ramp_from to pressure over this time [s]
+  double ramp_from = 0;             // the pressure at the ramp's start [Pa]
+  double ramp_start = 0;            // when the ramp starts [s]
 };
 
 // The piston and the cake it squeezes. Forces are those of the last force evaluation.
@@ -54,6 +58,14 @@ class Piston {
   bool present() const { return config_.mode != PistonMode::kNone; }
   PistonMode mode() const { return config_.mode; }
   double mass() const { return config_.mass; }
+  // P_press at `time` (the ramp's line while it lasts) [Pa].
+  double pressure(double time) const {
+    if (!(config_.ramp > 0) || time >= config_.ramp_start + config_.ramp) return config_.pressure;
+    const double f = std::max(0.0, time - config_.ramp_start) / config_.ramp;
+    return config_.ramp_from + f * (config_.pressure - config_.ramp_from);
+  }
+  double sauter_radius() const { return sauter_radius_; }
+  double start() const { return config_.start; }  // z_p(0) [m]
   double area() const { return area_; }  // S = W^2 [m^2]
   bool cake_due(const PistonState& ps, std::int64_t step) const { return step - ps.cake_step >= config_.cake_interval; }
   double band() const { return band_; }  // the piston contacts' L/U dead band [m/s], set by each move

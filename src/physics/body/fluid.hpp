@@ -29,6 +29,11 @@ class Fluid {
     update_tau();
   }
 
+  // The same solids under another configuration (a stage of a protocol), at concentration C.
+  Fluid with_config(const FluidConfig& config, double concentration) const {
+    return Fluid(config, concentration, solid_volume_, tau_factor_min_);
+  }
+  double solid_volume() const { return solid_volume_; }         // of every particle [m^3]
   double concentration() const { return concentration_; }      // C used in mu(C) [1]
   double viscosity() const { return viscosity_; }              // mu(C) [Pa s]
   double base_viscosity() const { return config_.viscosity; }  // mu0 [Pa s]

@@ -1,0 +1,67 @@
+// A stage of a protocol on a running System (System::reconfigure): the changeable parameters from a new
+// configuration, the state carried on; and the top of the packing, where a piston that a stage starts is placed.
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "integrate/system.hpp"
+
+namespace sedem {
+
+void System::reconfigure(const SystemConfig& c) {
+  sync_history();
+  const Particles& p = st_.particles;
+  const std::size_t n = p.size();
+  const double time = st_.time;
+  const bool had_piston = model_.planes.has(kPiston);
+  const bool piston = c.piston.mode != walls::PistonMode::kNone;
+
+  // Materials and planes. The tables' masses and stiffnesses do not change (density, E, nu and B are fixed).
+  model_.tables = physics::MaterialTables(c.material, p);
+  const walls::Planes before = model_.planes;
+  model_.planes = walls::Planes(c.box, piston, c.material.wall_friction);
+  for (int w = 0; w < kWallCount; ++w) {
+    const Wall wall = static_cast<Wall>(w);
+    const bool spring = model_.planes.friction[w] > 0;
+    if (!model_.planes.has(wall))
+      st_.walls[w] = physics::ContactHistory{};
+    else if (!before.has(wall) || (before.friction[w] > 0) != spring)
+      st_.walls[w].assign(n, spring);
+  }
+  forces_.forget_plane_contacts();
+
+  // The piston: its new law (its ramp as configured); the state kept while it stays.
+  model_.piston = walls::Piston(c.piston, c.box, model_.piston.sauter_radius(), model_.tables.min_restitution());
+  if (!piston || !had_piston) st_.piston = model_.piston.initial_state();
+
+  // The fluid: the same solids; C below the piston, or the domain's (or the fixed one) without it.
+  const double domain_concentration =
+      c.fixed_concentration ? *c.fixed_concentration
+                            : model_.fluid.solid_volume() / (c.box.width * c.box.width * c.height);
+  model_.fluid = model_.fluid.with_config(c.fluid, domain_concentration);
+  if (piston) {
+    if (!had_piston) {
+      update_cake();
+      if (!(st_.piston.resistance > 0))
+        throw RuntimeError(fmt::format("stage at t = {:g} s: a piston with R_m = {:g} and no cake has no resistance "
+                                       "(its speed is unbounded); expected [piston] filter_resistance > 0 (1/m)",
+                                       time, c.piston.filter_resistance));
+    }
+    model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
+  }
+  model_.gx = c.g * std::sin(c.tilt);
+  model_.gz = -c.g * std::cos(c.tilt);
+}
+
+double System::packing_top() const {
+  const Particles& p = st_.particles;
+  double top = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!st_.is_ghost(i)) top = std::max(top, p.z[i] + p.radius[i]);
+  if (domain_) domain_->max(&top, 1);
+  return top;
+}
+
+}  // namespace sedem
