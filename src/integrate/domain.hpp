@@ -32,6 +32,9 @@ class Domain {
   virtual void migrate(State& state, bool rebalance) = 0;
   // After the list over the new local particles is built (history all initial): the pair history by global id.
   virtual void fill_history(State& state) = 0;
+  // After a stage changed which planes exist or carry springs: the plane histories' layout (one entry each, the
+  // fields a plane has) that migration and gathers move from now on.
+  virtual void set_wall_layout(const std::array<physics::ContactHistory, kWallCount>& layout) = 0;
   // Between builds: the ghosts' positions and velocities from their owners.
   virtual void update_ghosts(Particles& particles) = 0;
   // Sums of per-particle contributions (id, values) over all processes, added in global-id order: bitwise the

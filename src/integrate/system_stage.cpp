@@ -1,6 +1,7 @@
 // A stage of a protocol on a running System (System::reconfigure): the changeable parameters from a new
 // configuration, the state carried on; and the top of the packing, where a piston that a stage starts is placed.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -31,6 +32,12 @@ void System::reconfigure(const SystemConfig& c) {
       st_.walls[w].assign(n, spring);
   }
   forces_.forget_plane_contacts();
+  if (domain_) {
+    std::array<physics::ContactHistory, kWallCount> layout;
+    for (int w = 0; w < kWallCount; ++w)
+      if (model_.planes.has(static_cast<Wall>(w))) layout[w].assign(1, model_.planes.friction[w] > 0);
+    domain_->set_wall_layout(layout);
+  }
 
   // The piston: its new law (its ramp as configured); the state kept while it stays.
   model_.piston = walls::Piston(c.piston, c.box, model_.piston.sauter_radius(), model_.tables.min_restitution());

@@ -150,6 +150,17 @@ TEST_F(Mpi, MigrationUnderPistonLoadMatchesSerial) {
   EXPECT_GT(summary(serial)["final"]["piston_contacts"].get<double>(), 0);  // loaded at the end
 }
 
+TEST_F(Mpi, StagedProtocolMatchesSerial) {
+  // tests/app/staged.toml: a condition ("settled", decided by rank 0 at a row and agreed in the next step), a piston
+  // placed on the packing (a maximum over ranks), a time with a ramp, a hold. Every rank reconfigures at one step.
+  // Shortened: settled at 0.155 s, stage 2 at 0.165 s, stage 3 at 0.175 s.
+  const fs::path file = kSource / "tests/app/staged.toml";
+  const std::vector<std::string> sets = {"run.duration=0.19", "stage.1.start=0.165", "stage.1.hold=0.01"};
+  const fs::path serial = run("serial", 0, file, sets);
+  expect_same(serial, run("two", 2, file, sets, {"--imbalance", "1"}));
+  EXPECT_EQ(summary(serial)["final"]["stage"], 3);
+}
+
 TEST_F(Mpi, CheckpointOf2RanksResumesOn1And4) {
   // Stop at t = 0.015 s on 2 ranks, continue to 0.03 s serially and on 4 ranks: both equal the uninterrupted
   // serial run (the checkpoint is the serial state, whatever the rank count that wrote it).

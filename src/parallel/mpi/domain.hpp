@@ -59,6 +59,9 @@ class MpiDomain final : public Domain {
   void migrate(State& state, bool rebalance) override;
   void fill_history(State& state) override;
   void update_ghosts(Particles& particles) override;
+  void set_wall_layout(const std::array<physics::ContactHistory, kWallCount>& layout) override {
+    wall_layout_ = layout;
+  }
   std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) override;
   Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) override;
 
