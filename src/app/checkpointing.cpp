@@ -27,16 +27,20 @@ void write_checkpoint(const fs::path& dir, const Scenario& scenario, const io::R
   io::write_checkpoint(dir / "checkpoint.h5", resolved_toml(scenario, dir), progress, sys.synced_state());
 }
 
-System restore_system(const Scenario& scenario, const io::Checkpoint& c) {
+Particles particles_of(const State& state) {
   Particles p;
-  p.resize(c.system.particles.size());
-  p.x = c.system.particles.x;
-  p.y = c.system.particles.y;
-  p.z = c.system.particles.z;
-  p.radius = c.system.particles.radius;
-  p.id = c.system.particles.id;
-  p.species = c.system.particles.species;
-  System sys = build_system(scenario, std::move(p));
+  p.resize(state.particles.size());
+  p.x = state.particles.x;
+  p.y = state.particles.y;
+  p.z = state.particles.z;
+  p.radius = state.particles.radius;
+  p.id = state.particles.id;
+  p.species = state.particles.species;
+  return p;
+}
+
+System restore_system(const Scenario& scenario, const io::Checkpoint& c) {
+  System sys = build_system(scenario, particles_of(c.system));
   StagePlan(scenario, c.progress).resume_on(sys);  // the running stage's parameters, then its state
   sys.restore(c.system);
   return sys;

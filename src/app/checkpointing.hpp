@@ -20,6 +20,9 @@ void write_resolved_scenario(const Scenario& scenario, const std::filesystem::pa
 void write_checkpoint(const std::filesystem::path& dir, const Scenario& scenario, const io::RunProgress& progress,
                       const System& sys);
 
+// The particles of a saved state by slot (positions, radii, ids, species), as a System is built from them.
+Particles particles_of(const State& state);
+
 // The system of `scenario` with the particles and the whole evolving state of the checkpoint.
 System restore_system(const Scenario& scenario, const io::Checkpoint& checkpoint);
 

@@ -119,6 +119,10 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
+  std::string from;
+  run->add_option("--from", from,
+                  "start from the state of another run (DIR/checkpoint.h5: positions, velocities, contact history; "
+                  "the box and the particles must agree), at t = 0 with this scenario's keys");
   double imbalance = 1.1;
   run->add_option("--imbalance", imbalance,
                   "MPI runs: rebalance the decomposition when max/mean particles per rank exceeds this (default 1.1)")
@@ -208,7 +212,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
         throw sedem::InputError(
             "--output is empty: expected the directory for the run's outputs (write . to mean "
             "the current directory)");
-      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance};
+      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance, from};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {

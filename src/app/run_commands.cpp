@@ -1,6 +1,7 @@
 // The entry points `sedem run` and `sedem resume`: the output directory (normalised path, guard, lock), the
 // checkpoint's checks on resume (--until, a finished run, the resolved scenario), then the run itself.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -59,6 +60,52 @@ void check_resolved_scenario(const fs::path& dir, const std::string& checkpoint_
   io::write_file_atomic(file, checkpoint_copy);
 }
 
+// `run --from DIR`: the checkpoint of DIR (finished or not), checked against the new scenario: the same box, species
+// that exist, a piston that starts above the particles. Every problem in one InputError; nothing is written.
+io::Checkpoint start_state(const Scenario& s, const fs::path& given) {
+  const fs::path dir = run_directory(given, "--from");
+  const fs::path file = dir / "checkpoint.h5";
+  if (!fs::exists(file))
+    throw InputError(fmt::format("--from {}: no checkpoint.h5 there; expected the directory of a run sedem wrote "
+                                 "(finished or interrupted)",
+                                 given.string()));
+  io::Checkpoint c = io::read_checkpoint(file);
+  const Scenario old = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
+  const Particles& p = c.system.particles;
+  std::vector<std::string> problems;
+  if (old.width != s.width)
+    problems.push_back(fmt::format("{}: [domain] width = {:g} m: the run in {} has a box of width {:g} m; expected "
+                                   "the same box to start from its particles",
+                                   location(s, "domain.width"), s.width, given.string(), old.width));
+  if (old.lateral != s.lateral)
+    problems.push_back(fmt::format("{}: [domain] lateral = \"{}\": the run in {} has \"{}\"; expected the same box",
+                                   location(s, "domain.lateral"), s.lateral, given.string(), old.lateral));
+  const std::int32_t species = static_cast<std::int32_t>(std::max<std::size_t>(1, s.species.size()));
+  std::int32_t largest = 0;
+  double top = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    largest = std::max(largest, p.species[i]);
+    top = std::max(top, p.z[i] + p.radius[i]);
+  }
+  if (largest >= species)
+    problems.push_back(fmt::format("{}: [[species]]: {} species; the particles of {} use species 0..{}: expected at "
+                                   "least {} [[species]] tables (their materials apply by index)",
+                                   s.source_file, species, given.string(), largest, largest + 1));
+  if (s.piston_mode != "none" && s.piston_start < top)
+    problems.push_back(fmt::format("{}: [piston] start_height = {:g} m: below the top of the particles of {} ({:g} "
+                                   "m); expected a height of at least {:g} m",
+                                   location(s, "piston.start_height"), s.piston_start, given.string(), top, top));
+  if (!problems.empty()) throw InputError(problems);
+  // A finished run's checkpoint holds the state before its last step (run_loop.cpp): take that step, so that the new
+  // run starts from the final state, bit for bit.
+  if (c.system.time < old.duration && c.system.time + c.system.dt >= old.duration) {
+    System last = restore_system(old, c);
+    last.step_to(old.duration);
+    c.system = last.state();
+  }
+  return c;
+}
+
 }  // namespace
 
 int run_scenario(const Scenario& scenario, const RunOptions& options) {
@@ -68,13 +115,23 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (root) check_output(dir, options.force);  // refused early, before the particles are placed
   if (options.threads > 0) parallel::set_threads(options.threads);
   std::string dense_report;
-  Particles initial = build_particles(scenario, &dense_report);  // may throw InputError: nothing written or removed yet
-  tracked_slots(scenario, initial);                            // likewise
-  report_sanity(scenario, initial, root ? stderr : nullptr);   // likewise (impossible input); warnings once
+  std::optional<io::Checkpoint> from;
+  if (!options.from.empty()) from = start_state(scenario, options.from);  // may throw InputError, likewise
+  // may throw InputError: nothing written or removed yet
+  Particles initial = from ? particles_of(from->system) : build_particles(scenario, &dense_report);
+  tracked_slots(scenario, initial);                           // likewise
+  report_sanity(scenario, initial, root ? stderr : nullptr);  // likewise (impossible input); warnings once
   if (root && !dense_report.empty() && !options.quiet) fmt::print(stderr, "sedem: {}\n", dense_report);
-  const bool drawn = scenario.insertion_mode == "random" || scenario.insertion_mode == "dense";
+  const bool drawn = !from && (scenario.insertion_mode == "random" || scenario.insertion_mode == "dense");
   const std::string sizes = drawn ? size_distribution_csv(scenario, initial) : std::string();
   System system = build_system(scenario, std::move(initial));  // likewise (e.g. a piston without any resistance)
+  if (from) {
+    system.continue_from(from->system);
+    if (root && !options.quiet)
+      fmt::print(stderr, "sedem: starting from the state of {} at its t = {:.6g} s (positions, velocities, contact "
+                         "history); this run's clock starts at 0\n",
+                 options.from.string(), from->system.time);
+  }
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
   const DirLock lock(dir);                                      // held to the end; a second writer gets exit 2
   if (check_output(dir, options.force)) remove_run_files(dir);  // checked again under the lock

@@ -15,6 +15,7 @@ struct RunOptions {
   bool force = false;                // replace an existing run in output_dir
   bool quiet = false;                // no progress line
   double imbalance = 1.1;            // MPI runs: rebalance when max/mean of the particles per rank exceeds it
+  std::filesystem::path from;        // `run --from DIR`: start from the state of DIR's checkpoint (empty: none)
 };
 
 // Exit status of a run stopped by SIGINT/SIGTERM after writing its checkpoint.

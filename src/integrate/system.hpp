@@ -67,6 +67,11 @@ class System {
   // gets a fresh history. Forces are those of the last evaluation until the next step. On every process of a
   // distributed run at the same step.
   void reconfigure(const SystemConfig& config);
+  // A new run from another run's state (`sedem run --from`): the particles' evolving fields, the pair list and its
+  // history, and the plane histories that fit this System's planes, from `state` of a System with the same
+  // particles by slot (same count and radii; the caller checks the box); then the list and the forces again under
+  // this System's models, and dt chosen afresh. The clock and the counters stay this System's (t = 0).
+  void continue_from(const State& state);
   // The highest particle top max(z + r) over all processes [m] (where a piston that a stage starts sits).
   double packing_top() const;
   // P_press now (its ramp included) [Pa]; 0 without a piston.

@@ -1,5 +1,6 @@
 // A stage of a protocol on a running System (System::reconfigure): the changeable parameters from a new
-// configuration, the state carried on; and the top of the packing, where a piston that a stage starts is placed.
+// configuration, the state carried on; a new run from another's state (continue_from); and the top of the packing,
+// where a piston that a stage starts is placed.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -60,6 +61,27 @@ void System::reconfigure(const SystemConfig& c) {
   }
   model_.gx = c.g * std::sin(c.tilt);
   model_.gz = -c.g * std::cos(c.tilt);
+}
+
+void System::continue_from(const State& s) {
+  const std::size_t n = st_.particles.size();
+  if (s.particles.size() != n || s.pairs.offsets.size() != n + 1 || !s.history.complete(s.pairs.neighbors.size()))
+    throw RuntimeError(fmt::format("continue_from: a state of {} particles for a System of {}", s.particles.size(), n));
+  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
+    if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
+  });
+  st_.pairs = s.pairs;
+  neighbor::link_mirrors(st_.pairs);
+  st_.history = s.history;
+  history_synced_ = false;
+  for (int w = 0; w < kWallCount; ++w)
+    if (s.walls[w].fits(st_.walls[w], n)) st_.walls[w] = s.walls[w];
+  forces_.forget_plane_contacts();
+  refresh();
+  if (dt_control_.adaptive()) {
+    st_.dt = 0;
+    choose_dt();
+  }
 }
 
 double System::packing_top() const {

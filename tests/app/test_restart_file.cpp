@@ -1,5 +1,6 @@
 // A run starts from another run's particles_final.csv ([insertion] mode = "file"): the header is read by name, the
-// positions and radii carry over bit for bit (17 significant digits), and the second run finishes.
+// positions and radii carry over bit for bit (17 significant digits), and the second run finishes; or from another
+// run's final state with `--from DIR` (velocities and contacts too).
 #include <gtest/gtest.h>
 
 #include "read_file.hpp"
@@ -82,6 +83,56 @@ radius = 5e-5
             0)
       << sedem::test::read(dir / "b.log");
   EXPECT_EQ(rows_of(sedem::test::read(dir / "b" / "particles_final.csv")).size(), 30u);
+  fs::remove_all(dir);
+}
+
+// `sedem run NEW.toml --from DIR`: the new run starts from the final state of DIR's run (the checkpoint holds the
+// state before its last step; that step is taken again), with velocities and contacts, under the new keys; a box that
+// differs is refused naming both widths, and nothing is written.
+TEST(RestartFile, RunFromAnotherRunStartsFromItsFinalState) {
+  const fs::path dir = fs::temp_directory_path() / ("sedem_from_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "first.toml") << R"([run]
+duration = 0.05
+seed = 3
+[domain]
+width = 5e-4
+height = 1e-3
+[material]
+youngs_modulus = 1e6
+adhesion = 0.05
+[[species]]
+radius = 5e-5
+count = 60
+)";
+  const std::string first = (dir / "first.toml").string();
+  ASSERT_EQ(run_sedem("run " + first + " --output " + (dir / "a").string() + " --quiet", dir / "a.log"), 0)
+      << sedem::test::read(dir / "a.log");
+  ASSERT_EQ(run_sedem("run " + first + " --output " + (dir / "b").string() +
+                          " --quiet --set run.duration=0.002 --set material.friction=0.5 --from " + (dir / "a").string(),
+                      dir / "b.log"),
+            0)
+      << sedem::test::read(dir / "b.log");
+  const auto last_a = rows_of(sedem::test::read(dir / "a" / "timeseries.csv")).back();
+  const auto first_b = rows_of(sedem::test::read(dir / "b" / "timeseries.csv")).front();
+  EXPECT_EQ(first_b[0], 0.0);  // its own clock
+  for (std::size_t k : {3u, 4u, 5u, 6u}) EXPECT_EQ(first_b[k], last_a[k]) << "column " << k;  // energy, speed, contacts
+  EXPECT_GT(last_a[5], 10);  // in contact: the pairs' history travels with them
+  // A wider box is refused before anything is written.
+  const int refused = run_sedem("run " + first + " --output " + (dir / "c").string() +
+                                    " --quiet --set domain.width=1e-3 --from " + (dir / "a").string(),
+                                dir / "c.log");
+  EXPECT_EQ(refused, 2);
+  EXPECT_NE(sedem::test::read(dir / "c.log")
+                .find("[domain] width = 0.001 m: the run in " + (dir / "a").string() + " has a box of width 0.0005 m"),
+            std::string::npos)
+      << sedem::test::read(dir / "c.log");
+  EXPECT_FALSE(fs::exists(dir / "c"));
+  EXPECT_EQ(run_sedem("run " + first + " --output " + (dir / "d").string() + " --quiet --from " + (dir / "none").string(),
+                      dir / "d.log"),
+            2);
+  EXPECT_NE(sedem::test::read(dir / "d.log").find("no checkpoint.h5 there"), std::string::npos);
   fs::remove_all(dir);
 }
 
