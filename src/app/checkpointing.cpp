@@ -40,7 +40,7 @@ Particles particles_of(const State& state) {
 }
 
 System restore_system(const Scenario& scenario, const io::Checkpoint& c) {
-  System sys = build_system(scenario, particles_of(c.system));
+  System sys = build_system(scenario, particles_of(c.system), c.progress.settling_reference);
   StagePlan(scenario, c.progress).resume_on(sys);  // the running stage's parameters, then its state
   sys.restore(c.system);
   return sys;

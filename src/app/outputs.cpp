@@ -84,7 +84,8 @@ std::string format_duration(double seconds) {
 
 const std::vector<SeriesColumn>& series_table() {
   using X = const SeriesSample&;
-  constexpr auto kA = SeriesColumn::kAlways, kP = SeriesColumn::kPiston, kS = SeriesColumn::kStaged;
+  constexpr auto kA = SeriesColumn::kAlways, kP = SeriesColumn::kPiston, kS = SeriesColumn::kStaged,
+                 kF = SeriesColumn::kFed;
   static const std::vector<SeriesColumn> table = {
       {"time", "s", kA, [](X x) { return x.system.time(); }},
       {"dt", "s", kA, [](X x) { return x.system.dt(); }},
@@ -129,6 +130,9 @@ const std::vector<SeriesColumn>& series_table() {
       // a staged protocol ([[stage]])
       {"stage", "1", kS, [](X x) { return static_cast<double>(x.stage); }},
       {"piston_pressure", "Pa", kS, [](X x) { return x.system.piston_pressure(); }},
+      // a feed ([feed])
+      {"particles", "1", kF, [](X x) { return static_cast<double>(x.system.particles().size()); }},
+      {"fed_volume", "m^3", kF, [](X x) { return x.fed_volume; }},
   };
   return table;
 }
@@ -138,7 +142,8 @@ TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0
   for (const Stage& stage : s.stages) piston = piston || stage.scenario->piston_mode != "none";
   for (const SeriesColumn& column : series_table())
     if (column.when == SeriesColumn::kAlways || (column.when == SeriesColumn::kPiston && piston) ||
-        (column.when == SeriesColumn::kStaged && !s.stages.empty()))
+        (column.when == SeriesColumn::kStaged && !s.stages.empty()) ||
+        (column.when == SeriesColumn::kFed && (s.feed_rate > 0 || s.feed_filtration)))
       columns_.push_back(&column);
 }
 
@@ -149,9 +154,9 @@ std::string TimeSeriesColumns::header() const {
 }
 
 std::vector<double> TimeSeriesColumns::values(const Scenario& s, const System& sys, const ContactSummary& c,
-                                              std::int64_t stage) const {
+                                              std::int64_t stage, double fed_volume) const {
   const analysis::Diagnostics d = diagnostics(sys, c);
-  const SeriesSample sample{s, sys, c, d, t0_, stage};
+  const SeriesSample sample{s, sys, c, d, t0_, stage, fed_volume};
   std::vector<double> row;
   row.reserve(columns_.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -30,14 +30,15 @@ struct SeriesSample {
   const analysis::Diagnostics& diagnostics;  // of system and contacts (§10)
   double t0;                                 // the reference time t0 [s]; NaN without settling
   std::int64_t stage;                        // the [[stage]] running (0: the base scenario)
+  double fed_volume;                         // solids volume a feed added so far [m^3]
 };
 
 // One column of timeseries.csv: its name (the header), its unit, and its value at a sample.
 struct SeriesColumn {
   const char* name;
   const char* unit;
-  enum When { kAlways, kPiston, kStaged };
-  When when;  // in every run, in runs with a piston (in some stage), in staged runs
+  enum When { kAlways, kPiston, kStaged, kFed };
+  When when;  // in every run, in runs with a piston (in some stage), in staged runs, in runs with a feed
   double (*value)(const SeriesSample&);
 };
 
@@ -52,8 +53,8 @@ class TimeSeriesColumns {
   const std::vector<const SeriesColumn*>& columns() const { return columns_; }
   std::string header() const;
   // s: the scenario of the running stage (the base scenario without stages).
-  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c,
-                             std::int64_t stage = 0) const;
+  std::vector<double> values(const Scenario& s, const System& sys, const ContactSummary& c, std::int64_t stage = 0,
+                             double fed_volume = 0) const;
 
  private:
   std::vector<const SeriesColumn*> columns_;

@@ -113,6 +113,10 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
                                                   : run_directory(options.output_dir, "--output");
   const bool root = is_root();                 // in a distributed run only rank 0 touches the output directory
   if (root) check_output(dir, options.force);  // refused early, before the particles are placed
+  if (distributed() && (scenario.feed_rate > 0 || scenario.feed_filtration))
+    throw InputError(fmt::format("{}: [feed]: a feed adds particles during the run, which a distributed (MPI) run "
+                                 "cannot take yet; run it without mpirun (and use --threads)",
+                                 location(scenario, scenario.feed_filtration ? "feed.filtration" : "feed.rate")));
   if (options.threads > 0) parallel::set_threads(options.threads);
   std::string dense_report;
   std::optional<io::Checkpoint> from;

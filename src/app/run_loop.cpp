@@ -18,6 +18,7 @@
 #include "app/check.hpp"
 #include "app/checkpointing.hpp"
 #include "app/contact_network.hpp"
+#include "app/feed.hpp"
 #include "app/fault_monitor.hpp"
 #include "app/outputs.hpp"
 #include "app/stages.hpp"
@@ -109,7 +110,10 @@ class RunLoop {
         series_(scenario, sys_.particles()),
         engine_(engine),
         live_(engine.local ? engine.local : &sys_),
-        plan_(s_, resume_from ? *resume_from : io::RunProgress{}) {
+        plan_(s_, resume_from ? *resume_from : io::RunProgress{}),
+        feed_(s_, resume_from ? FeedProgress{resume_from->feed_count, resume_from->feed_owed, resume_from->feed_volume}
+                              : FeedProgress{}) {
+    if (feed_.active() && live_ != &sys_) throw RuntimeError("[feed] in a distributed run");  // run_scenario refuses
     tracked_ = tracked_slots(s_, sys_.particles());
     // Profiles at times already passed were written before the checkpoint.
     while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= sys_.time()) ++next_profile_;
@@ -162,11 +166,13 @@ class RunLoop {
       if (std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_every) flags |= kCheckpointDue;
       if (stop_signal() != 0) flags |= kStopDue;
       engine_.propose(flags);
+      const double before = live.time();
       if (stage_step)
         live.step_to(stage_at);
       else
         live.step();
       check_step(live);
+      feed_.after_step(live, live.time() - before);
       flags = engine_.agreed(flags);
       now = std::chrono::steady_clock::now();
       if (flags != 0) engine_.sync(sys_);
@@ -295,7 +301,7 @@ class RunLoop {
         while (next_profile_ < s_.profile_times.size() && s_.profile_times[next_profile_] <= t) ++next_profile_;
       }
       if (series_due) {
-        timeseries_.write(io::csv_row(series_.values(running(), sys_, c, plan_.index())));
+        timeseries_.write(io::csv_row(series_.values(running(), sys_, c, plan_.index(), feed_.progress().volume)));
         progress_.last_series_time = t;
         if (plan_.test_condition(sys_, c) && !options_.quiet)
           fmt::print(stderr, "sedem: t = {:.6g} s: the condition of the next stage holds; it begins after the next "
@@ -332,6 +338,10 @@ class RunLoop {
     progress_.tracks_checksum = tracks_.checksum();
     progress_.wall_seconds = wall_seconds;
     plan_.save(progress_);
+    progress_.feed_count = feed_.progress().fed;
+    progress_.feed_owed = feed_.progress().owed;
+    progress_.feed_volume = feed_.progress().volume;
+    progress_.settling_reference = sys_.reference_settling_velocity();
     write_checkpoint(dir_, s_, progress_, sys_);
     record_ = {true, sys_.time(), sys_.steps()};
   }
@@ -346,7 +356,7 @@ class RunLoop {
     const std::size_t n = sys_.particles().size();
     const double rate = write_summary(dir_, s_, sys_, live_->phase_times(),
                                       {wall, session_steps, session_wall, progress_.output_seconds}, series_,
-                                      series_.values(running(), sys_, final_contacts, plan_.index()), rank_summary_);
+                                      series_.values(running(), sys_, final_contacts, plan_.index(), feed_.progress().volume), rank_summary_);
     const int ranks = engine_.ranks();
     if (!options_.quiet)
       fmt::print(stderr,
@@ -377,6 +387,7 @@ class RunLoop {
   Engine engine_;
   System* live_;
   StagePlan plan_;
+  Feed feed_;
   nlohmann::ordered_json rank_summary_;  // summary.json's block on the ranks of a distributed run
   std::size_t next_profile_ = 0;
 };

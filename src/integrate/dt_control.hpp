@@ -37,6 +37,11 @@ class DtController {
       : config_(config), m_eff_min_(m_eff_min), k_hertz_max_(k_hertz_max), paper_(paper) {}
 
   bool adaptive() const { return config_.adaptive; }
+  // New particles joined: the lightest m* and the stiffest k_H again.
+  void set_bounds(double m_eff_min, double k_hertz_max) {
+    m_eff_min_ = m_eff_min;
+    k_hertz_max_ = k_hertz_max;
+  }
   double fixed_dt() const { return config_.fixed; }
   void set_fixed(double dt) {
     config_.adaptive = false;

@@ -25,7 +25,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-System::System(const SystemConfig& c, Particles particles) {
+System::System(const SystemConfig& c, Particles particles) : config_(c) {
   Particles& p = st_.particles;
   p = std::move(particles);
   const std::size_t n = p.size();
@@ -84,6 +84,7 @@ System::System(const SystemConfig& c, Particles particles) {
     const double drho = c.material.buoyancy ? density - c.material.fluid_density : density;
     model_.v_settle = std::max(model_.v_settle, physics::stokes_velocity(species_rmax[a], drho, c.g, viscosity));
   }
+  if (c.settling_reference > 0) model_.v_settle = c.settling_reference;
   model_.law.switch_velocity = c.switch_band * model_.v_settle;
   model_.law.regularized_friction = c.regularized_friction;
   model_.law.regularization_velocity = c.regularization_velocity;

@@ -31,6 +31,7 @@ struct SystemConfig {
   physics::FrictionCap friction_cap = physics::FrictionCap::kElastic;
   double skin = 0;  // [m]
   DtConfig dt;
+  double settling_reference = 0;  // v_t of the dead band [m/s]; 0: from the particles (a resumed feed run's saved one)
 };
 
 class System {
@@ -72,6 +73,12 @@ class System {
   // particles by slot (same count and radii; the caller checks the box); then the list and the forces again under
   // this System's models, and dt chosen afresh. The clock and the counters stay this System's (t = 0).
   void continue_from(const State& state);
+  // A feed: `more` (positions, velocities, radii, species; ids continue the count) join the run between two steps.
+  // Everything the System derives from its particles (masses, the material tables, C and mu(C), the Sauter radius of
+  // the cake, tau_min, the lightest m* and the stiffest k_H of the time step, the largest radius) is derived again
+  // over all of them, as a System built from them would; the pairs keep their history; forces of the newcomers
+  // start at zero. Serial runs only (a distributed run would need the decomposition to take them).
+  void add_particles(const Particles& more);
   // The highest particle top max(z + r) over all processes [m] (where a piston that a stage starts sits).
   double packing_top() const;
   // P_press now (its ramp included) [Pa]; 0 without a piston.
@@ -146,6 +153,7 @@ class System {
   walls::PistonLoad piston_load() const;  // F_part and k_p at the current positions
 
   Model model_;
+  SystemConfig config_;  // as built, or as the last stage set it
   State st_;
   ForcePass forces_;
   DtController dt_control_;

@@ -1,18 +1,22 @@
 // A stage of a protocol on a running System (System::reconfigure): the changeable parameters from a new
-// configuration, the state carried on; a new run from another's state (continue_from); and the top of the packing,
-// where a piston that a stage starts is placed.
+// configuration, the state carried on; a new run from another's state (continue_from); particles a feed adds
+// (add_particles); and the top of the packing, where a piston that a stage starts is placed.
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
+#include "physics/body/drag.hpp"
 #include "integrate/system.hpp"
 
 namespace sedem {
 
 void System::reconfigure(const SystemConfig& c) {
+  config_ = c;
   sync_history();
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
@@ -82,6 +86,63 @@ void System::continue_from(const State& s) {
     st_.dt = 0;
     choose_dt();
   }
+}
+
+void System::add_particles(const Particles& more) {
+  if (domain_) throw RuntimeError("a feed adds particles during the run: not available in distributed (MPI) runs");
+  if (more.size() == 0) return;
+  sync_history();
+  Particles& p = st_.particles;
+  const std::size_t n0 = p.size(), n = n0 + more.size();
+  Particles::for_each_field([&](const char*, auto field, unsigned) { (p.*field).resize(n); });
+  const auto& species = config_.material.species;
+  for (std::size_t k = 0; k < more.size(); ++k) {
+    const std::size_t i = n0 + k;
+    p.x[i] = p.x_built[i] = more.x[k];
+    p.y[i] = p.y_built[i] = more.y[k];
+    p.z[i] = p.z_built[i] = more.z[k];
+    p.vx[i] = more.vx[k];
+    p.vy[i] = more.vy[k];
+    p.vz[i] = more.vz[k];
+    p.radius[i] = more.radius[k];
+    p.species[i] = more.species[k];
+    p.id[i] = static_cast<std::int64_t>(i);
+    const double r = p.radius[i];
+    p.mass[i] = species[static_cast<std::size_t>(p.species[i])].density * (4.0 / 3.0) * units::pi * r * r * r;
+    p.inv_mass[i] = 1.0 / p.mass[i];
+  }
+  for (auto& wall : st_.walls)
+    physics::ContactHistory::for_each_field([&](const char*, auto field, physics::ContactHistory::Parity) {
+      if (!(wall.*field).empty()) (wall.*field).resize(n);
+    });
+  // The old list gets empty rows for the newcomers, so that the build carries every pair's history.
+  st_.pairs.offsets.resize(n + 1, st_.pairs.offsets.back());
+
+  // What the constructor derives from the particles, over all of them in the same order.
+  model_.tables = physics::MaterialTables(config_.material, p);
+  double solid_volume = 0, r2 = 0, r3 = 0, m_min = std::numeric_limits<double>::infinity(),
+         tau_factor_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    solid_volume += p.mass[i] / model_.tables.density(p.species[i]);
+    r2 += p.radius[i] * p.radius[i];
+    r3 += p.radius[i] * p.radius[i] * p.radius[i];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    m_min = std::min(m_min, p.mass[i]);
+    tau_factor_min = std::min(tau_factor_min, p.mass[i] / physics::stokes_coefficient(1.0, p.radius[i]));
+    model_.max_radius = std::max(model_.max_radius, p.radius[i]);
+  }
+  model_.piston = walls::Piston(config_.piston, config_.box, r2 > 0 ? r3 / r2 : 0.0, model_.tables.min_restitution());
+  const bool piston = model_.piston.present();
+  const double concentration =
+      config_.fixed_concentration
+          ? *config_.fixed_concentration
+          : solid_volume / (config_.box.width * config_.box.width * (piston ? config_.piston.start : config_.height));
+  model_.fluid = physics::Fluid(config_.fluid, concentration, solid_volume, tau_factor_min);
+  if (piston) model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
+  dt_control_.set_bounds(0.5 * m_min, model_.tables.k_hertz_max());
+  forces_.forget_plane_contacts();
+  rebuild();
 }
 
 double System::packing_top() const {

@@ -71,6 +71,11 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
                            {"1", "1: the piston was faster than the next stage's piston_speed in this stage"});
     w.scalar("progress/stage_piston_start", r.stage_piston_start, {"m", "where the running piston started"});
     w.scalar("progress/stage_ramp_from", r.stage_ramp_from, {"Pa", "pressure the running stage's ramp starts from"});
+    w.scalar("progress/feed_count", r.feed_count, {"1", "particles the feed added so far"});
+    w.scalar("progress/feed_owed", r.feed_owed, {"m^3", "solids volume the feed owes (due, not yet placed)"});
+    w.scalar("progress/feed_volume", r.feed_volume, {"m^3", "solids volume the feed added so far"});
+    w.scalar("progress/settling_reference", r.settling_reference,
+             {"m/s", "reference settling velocity v_t of the run's start (of the dead band v_h)"});
     w.vector("progress/pvd_times", r.pvd_times, {"s", "time of each snapshot written so far"});
     w.texts("progress/pvd_files", r.pvd_files, {"text", "file of each snapshot, relative to the run directory"});
 
@@ -148,6 +153,12 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     p.stage_armed = r.scalar<std::int64_t>("progress/stage_armed") != 0;
     p.stage_piston_start = r.scalar<double>("progress/stage_piston_start");
     p.stage_ramp_from = r.scalar<double>("progress/stage_ramp_from");
+  }
+  if (r.exists("progress/feed_count")) {  // written since the feed
+    p.feed_count = r.scalar<std::int64_t>("progress/feed_count");
+    p.feed_owed = r.scalar<double>("progress/feed_owed");
+    p.feed_volume = r.scalar<double>("progress/feed_volume");
+    p.settling_reference = r.scalar<double>("progress/settling_reference");
   }
   p.pvd_times = r.vector<double>("progress/pvd_times");
   p.pvd_files = r.texts("progress/pvd_files");

@@ -36,6 +36,11 @@ struct RunProgress {
   bool stage_armed = false;       // "piston-slow": the piston was faster than the threshold in this stage
   double stage_piston_start = 0;  // [m]
   double stage_ramp_from = 0;     // [Pa]
+  // The feed ([feed]): particles fed, solids volume due and not placed, solids volume fed; and the reference settling
+  // velocity v_t of the start (a System rebuilt from more particles would derive another).
+  std::int64_t feed_count = 0;
+  double feed_owed = 0, feed_volume = 0;  // [m^3]
+  double settling_reference = 0;          // [m/s]; 0: none saved
 };
 
 struct Checkpoint {

@@ -15,9 +15,12 @@ SystemConfig system_config(const Scenario& scenario);
 
 // The System of the scenario with these particles (from build_particles, a file or a checkpoint). The engine's
 // input errors (a piston without any resistance) get the location of the key they name.
-inline System build_system(const Scenario& scenario, Particles particles) {
+// settling_reference: the v_t of the dead band saved by a resumed run with a feed (0: from the particles).
+inline System build_system(const Scenario& scenario, Particles particles, double settling_reference = 0) {
   try {
-    return System(system_config(scenario), std::move(particles));
+    SystemConfig config = system_config(scenario);
+    config.settling_reference = settling_reference;
+    return System(config, std::move(particles));
   } catch (const InputError& e) {
     std::vector<std::string> located;
     for (const std::string& m : e.messages())

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/units.hpp"
+#include "physics/body/drag.hpp"
 #include "io/csv.hpp"
 #include "scenario/sedem_schema.hpp"
 #include "scenario/size_distribution.hpp"
@@ -168,6 +169,48 @@ void check_output_intervals(const toml::table& root, const Scenario& s, Issues& 
 
 }  // namespace
 
+// [feed]: one rate, a piston to follow for filtration, an entry layer inside the box, and a flux that settling can carry
+// away from the layer (its concentration C_f Q / (S v_St) at most 0.3, v_St of the smallest particle).
+void check_feed(const toml::table& root, Scenario& s, double r_min, double r_max, Issues& is) {
+  if (!(s.feed_rate > 0 || s.feed_filtration)) return;
+  const toml::node* rate = root.at_path("feed.rate").node();
+  if (s.feed_layer < 0) s.feed_layer = 4 * 2 * r_max;
+  if (s.feed_rate > 0 && s.feed_filtration)
+    is.error(rate, "[feed] rate and filtration = true: expected one of them (filtration feeds at the piston's rate)");
+  if (s.feed_filtration && s.piston_mode == "none")
+    is.error(root.at_path("feed.filtration").node(),
+             "[feed] filtration = true: no piston; expected [piston] mode = \"darcy\" or \"massive\" (the feed "
+             "replaces its filtrate)");
+  if (s.dt_mode == "paper")
+    is.error(root.at_path("time_step.mode").node(),
+             "[time_step] mode = \"paper\" with a [feed]: expected \"adaptive\" or \"fixed\" (the paper's rule "
+             "is set by the particles present at the start)");
+  const double top = s.piston_mode != "none" ? s.piston_start : s.height;
+  if (s.feed_layer > top - 2 * r_max)
+    is.error(root.at_path("feed.layer").node(),
+             fmt::format("[feed] layer = {:g} m: the entry layer reaches below the floor (its top at {:g} m); "
+                         "expected a thickness in (2 r_max, {:g}) (m)",
+                         s.feed_layer, top, top - 2 * r_max));
+  if (s.feed_layer < 2 * 2 * r_max)
+    is.error(root.at_path("feed.layer").node(),
+             fmt::format("[feed] layer = {:g} m: thinner than two diameters of the largest particle; expected at "
+                         "least {:g} m",
+                         s.feed_layer, 4 * r_max));
+  const double density = s.species.empty() ? s.material.density : s.species[0].material.density;
+  const double drho = s.buoyancy ? density - s.fluid_density : density;
+  const double v_min = physics::stokes_velocity(r_min, drho, s.g, s.viscosity);
+  const double area = s.width * s.width;
+  if (s.feed_rate > 0 && v_min > 0) {
+    const double layer_concentration = s.feed_concentration * s.feed_rate / (area * v_min);
+    if (layer_concentration > 0.3)
+      is.error(rate, fmt::format("[feed] rate = {:g} m^3/s: the entry layer would fill to C = C_f Q / (S v_St) = "
+                                 "{:.3g} (its smallest particles settle out at v_St = {:.3g} m/s); random placement "
+                                 "fits up to 0.3: expected a rate of at most {:.3g} m^3/s",
+                                 s.feed_rate, layer_concentration, v_min,
+                                 0.3 * area * v_min / s.feed_concentration));
+  }
+}
+
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
 void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   const bool dense = s.insertion_mode == "dense", column = s.insertion_mode == "column";
@@ -295,6 +338,7 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
     else
       check_piston(root, s, csv.particles, is);
   }
+  check_feed(root, s, r_min, r_max, is);
   check_duplicates(root, s, is);
   for (std::size_t k = 0; s.dt_mode == "paper" && k < std::max<std::size_t>(1, s.species.size()); ++k) {
     const double density = s.species.empty() ? s.material.density : s.species[k].material.density;

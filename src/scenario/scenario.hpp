@@ -161,6 +161,13 @@ struct Scenario {
   std::int64_t cake_interval = 50;    // steps between updates of the cake height and porosity in R_tot
   double piston_ramp = 0;             // [s]: P_press rises linearly over this time (from 0, or the last stage's)
 
+  // [feed]: suspension entering through the top (app/feed.cpp): the scenario's species by their volume shares, placed
+  // without overlap in an entry layer below the piston (or below L0), at a volume rate or at the piston's filtrate rate.
+  double feed_rate = 0;             // Q: suspension volume per time [m^3/s]; 0 = no feed (unless filtration)
+  double feed_concentration = 0.1;  // C_f: solids fraction of the fed suspension [1]
+  bool feed_filtration = false;     // Q = S |v_p|: the suspension replaces the filtrate the piston presses out
+  double feed_layer = -1;           // thickness of the entry layer [m]; resolved to 4 d_max if < 0
+
   // [[stage]]: the protocol after the base scenario (stage 0), in order.
   std::vector<Stage> stages;
 };

@@ -96,6 +96,7 @@ Schema make_schema() {
   const auto kind_is = [](std::string_view k) { return [k](const D& d) { return d.kind == k; }; };
   const auto piston_on = [](const S& s) { return s.piston_mode != "none"; };
   const std::string_view on_text = "mode = \"darcy\" or \"massive\"";
+  const auto feed_on = [](const S& s) { return s.feed_rate > 0 || s.feed_filtration; };
   Schema sc;
   sc.tables = {
       {"run",
@@ -179,6 +180,18 @@ Schema make_schema() {
          field("max_growth", &S::max_growth, "1", in(0, 1), "largest relative rise of dt per step"),
          field("exact_drag", &S::exact_drag, "exact exponential drag update")}}},
       {"neighbor", {{field("skin", &S::skin, "m", positive, "Verlet skin").default_note("auto: 0.2 d_max")}}},
+      {"feed",
+       {{field("rate", &S::feed_rate, "m^3/s", non_negative,
+               "suspension volume entering through the top per time (0: no feed); excludes filtration"),
+         field("concentration", &S::feed_concentration, "1", in(0, 0.3, "(]"),
+               "solids volume fraction of the fed suspension (random placement: up to 0.3)")
+             .when(feed_on, "rate > 0 or filtration = true"),
+         field("filtration", &S::feed_filtration,
+               "feed at the piston's filtrate rate S |v_p| (a fed filter: the suspension replaces the filtrate)"),
+         field("layer", &S::feed_layer, "m", positive,
+               "thickness of the entry layer below the piston (or below [domain] height) where fed particles appear")
+             .when(feed_on, "rate > 0 or filtration = true")
+             .default_note("auto: 4 d_max")}}},
       {"output",
        {{field("timeseries_interval", &S::timeseries_interval, "s", in(1e-15, inf, "[)"),
                "time-series sampling interval (also at least 1e-9 of the duration)"),
