@@ -204,3 +204,19 @@ TEST_F(Mpi, BadInputIsReportedOnceAndNothingIsWritten) {
 }
 
 }  // namespace
+
+namespace {
+TEST_F(Mpi, AFeedIsRefusedAndNothingIsWritten) {
+  // A feed adds particles during the run, which the decomposition cannot take: refused before anything is written.
+  const fs::path log = dir_ / "feed.log", out = dir_ / "feed";
+  EXPECT_EQ(sedem(2,
+                  {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set", "feed.rate=1e-10"},
+                  log),
+            2);
+  EXPECT_NE(sedem::test::read(log).find("[feed]: a feed adds particles during the run, which a distributed (MPI) run "
+                                        "cannot take yet"),
+            std::string::npos)
+      << sedem::test::read(log);
+  EXPECT_FALSE(fs::exists(out));
+}
+}  // namespace
