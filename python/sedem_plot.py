@@ -61,7 +61,8 @@ TIMESERIES_COLUMNS = (
     "floor_force", "max_overlap_ratio", "neighbor_builds", "sediment_height", "paper_layer_height",
     "suspension_interface", "porosity_bulk", "porosity_full", "clusters", "mean_cluster_size", "largest_cluster",
     "segregation_index", "time_over_t0", "height_over_L0", "piston_position", "piston_velocity", "piston_contacts",
-    "piston_particle_pressure", "pressure_drop", "cake_height", "cake_porosity", "filtrate_volume")
+    "piston_particle_pressure", "pressure_drop", "cake_height", "cake_porosity", "filtrate_volume",
+    "stage", "piston_pressure", "total_resistance", "specific_cake_resistance", "particles", "fed_volume")
 TRACK_COLUMNS = ("time", "id", "x", "y", "z", "vx", "vy", "vz")
 PROFILE_NAME = re.compile(r"^profile_(.+)\.csv$")
 MEMBER_COLUMNS = ("dir", "member", "directory")  # the column of sweep.csv naming each member's run directory
@@ -777,6 +778,99 @@ def plot_piston(run, note):
     return fig
 
 
+def stage_ends(run):
+    """Per stage of a staged piston run: (name, last row index) of each stage with a piston; [] without stages."""
+    ts = run.timeseries()
+    if "stage" not in ts or "piston_pressure" not in ts:
+        return []
+    stages = ts["stage"]
+    names = [st.get("name", "") if isinstance(st, dict) else "" for st in run.scenario().get("stage", []) or []]
+    ends = []
+    for k in np.unique(stages[np.isfinite(stages)]).astype(int):
+        rows = np.nonzero(stages == k)[0]
+        last = rows[-1]
+        if not np.isfinite(ts["cake_height"][last]) or ts["piston_pressure"][last] <= 0:
+            continue
+        label = names[k - 1] if 0 < k <= len(names) and names[k - 1] else ("scenario" if k == 0 else f"stage {k}")
+        ends.append((label, last))
+    return ends
+
+
+def plot_compression(run, note):
+    """The compression curve of a staged piston protocol: cake height and porosity at the end of each pressing stage
+    against its pressure, and the specific cake resistance per stage (a compression-permeability test)."""
+    ends = stage_ends(run)
+    if not ends:
+        raise Unavailable("not a staged piston run: timeseries.csv has no stage with a piston pressure above 0")
+    ts = run.timeseries()
+    p = np.array([ts["piston_pressure"][i] for _, i in ends])
+    h = np.array([ts["cake_height"][i] for _, i in ends])
+    phi = np.array([ts["cake_porosity"][i] for _, i in ends])
+    alpha = np.array([ts["specific_cake_resistance"][i] for _, i in ends])
+    fig, (ax_h, ax_a) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
+    ax_h.plot(p, h * MM_PER_M, "o-", color="tab:blue", label="cake height h_L")
+    ax_h.set_xlabel("piston pressure [Pa]")
+    ax_h.set_ylabel("cake height at the end of the stage [mm]", color="tab:blue")
+    ax_phi = ax_h.twinx()
+    ax_phi.plot(p, phi, "s--", color="tab:orange", label="cake porosity φ_L")
+    ax_phi.set_ylabel("cake porosity φ_L [1]", color="tab:orange")
+    for (label, _), x, y in zip(ends, p, h * MM_PER_M):
+        ax_h.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    if np.all(p > 0) and p.max() / p.min() > 5:
+        ax_h.set_xscale("log")
+    ax_h.set_title("Compression curve")
+    ax_h.grid(True, alpha=0.3)
+    finite = np.isfinite(alpha)
+    if finite.any():
+        ax_a.plot(p[finite], alpha[finite], "o-", color="tab:green")
+        for (label, _), x, y, ok in zip(ends, p, alpha, finite):
+            if ok:
+                ax_a.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+        ax_a.set_yscale("log")
+        if np.all(p > 0) and p.max() / p.min() > 5:
+            ax_a.set_xscale("log")
+    else:
+        note("specific_cake_resistance not drawn: no stage ends with a cake")
+        ax_a.text(0.5, 0.5, "no cake at the stage ends", transform=ax_a.transAxes, ha="center", color="0.4")
+    ax_a.set_xlabel("piston pressure [Pa]")
+    ax_a.set_ylabel("specific cake resistance α [m/kg]")
+    ax_a.set_title("Specific resistance per stage (Kozeny–Carman)")
+    ax_a.grid(True, alpha=0.3, which="both")
+    return fig
+
+
+def plot_size_distribution(run, note):
+    """Realised against target: the cumulative volume (Q3) and number (Q0) distributions of each species from
+    size_distribution.csv."""
+    path = run.file("size_distribution.csv")
+    if not os.path.isfile(path):
+        raise Unavailable(f"{path}: file not found (written for random and dense insertions)")
+    header, rows = read_text_csv(path)
+    species = []
+    for row in rows:
+        if row.get("species") not in species:
+            species.append(row.get("species"))
+    fig, axes = plt.subplots(1, len(species), figsize=(5.2 * len(species), 4.2), layout="constrained", squeeze=False)
+    for ax, name in zip(axes[0], species):
+        mine = [r for r in rows if r.get("species") == name]
+        d_hi = np.array([float(r["d_hi"]) for r in mine]) * 1e6
+        for column, target, label, colour in (("volume_fraction", "target_volume_fraction", "Q3 (volume)", "tab:blue"),
+                                              ("number_fraction", "target_number_fraction", "Q0 (number)",
+                                               "tab:orange")):
+            realised = np.cumsum([float(r[column]) for r in mine])
+            wanted = np.cumsum([float(r[target]) for r in mine])
+            ax.step(d_hi, realised, where="post", color=colour, label=f"{label} realised")
+            ax.plot(d_hi, wanted, "o--", color=colour, alpha=0.6, markersize=3, label=f"{label} target")
+        kind = mine[0].get("kind", "") if mine else ""
+        ax.set_title(f"{name} ({kind})")
+        ax.set_xlabel("diameter (upper bound of the class) [µm]")
+        ax.set_ylabel("cumulative fraction [1]")
+        ax.set_ylim(0, 1.05)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
 # (output stem, figure function); add new run figures here.
 RUN_FIGURES = (
     ("packing_side", plot_packing_side),
@@ -788,6 +882,8 @@ RUN_FIGURES = (
     ("profiles", plot_profiles),
     ("trajectories", plot_trajectories),
     ("piston", plot_piston),
+    ("compression", plot_compression),
+    ("size_distribution", plot_size_distribution),
 )
 
 

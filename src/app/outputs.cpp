@@ -57,6 +57,19 @@ analysis::Diagnostics diagnostics(const System& sys, const ContactSummary& c) {
   return analysis::compute_diagnostics(p, c.contacts, c.pairs, settings);
 }
 
+// The cake's specific resistance alpha = (R_tot - R_m) / (rho_s (1 - phi_L) h_L) [m/kg]; NaN without a cake.
+double specific_cake_resistance(const System& sys) {
+  if (!sys.has_piston()) return std::nan("");
+  const walls::PistonState& ps = sys.piston();
+  const double cake = ps.resistance - sys.model().piston.filter_resistance();
+  const Particles& p = sys.particles();
+  double mass = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) mass += p.mass[i];
+  const double rho_s = mass / sys.model().fluid.solid_volume();
+  const double solids = rho_s * (1 - ps.cake_porosity) * ps.cake_height;  // [kg/m^2]
+  return cake > 0 && solids > 0 ? cake / solids : std::nan("");
+}
+
 // The piston's particle pressure P_part = F_part / S [Pa].
 double particle_pressure_on_piston(const System& sys) { return sys.piston().particle_force / sys.piston_area(); }
 
@@ -130,6 +143,10 @@ const std::vector<SeriesColumn>& series_table() {
       // a staged protocol ([[stage]])
       {"stage", "1", kS, [](X x) { return static_cast<double>(x.stage); }},
       {"piston_pressure", "Pa", kS, [](X x) { return x.system.piston_pressure(); }},
+      {"total_resistance", "1/m", kS,
+       [](X x) { return x.system.has_piston() ? x.system.piston().resistance : std::nan(""); }},
+      // alpha = (R_tot - R_m) / w, w = rho_s (1 - phi_L) h_L the cake's solids per filter area (Kozeny–Carman)
+      {"specific_cake_resistance", "m/kg", kS, [](X x) { return specific_cake_resistance(x.system); }},
       // a feed ([feed])
       {"particles", "1", kF, [](X x) { return static_cast<double>(x.system.particles().size()); }},
       {"fed_volume", "m^3", kF, [](X x) { return x.fed_volume; }},

@@ -65,6 +65,14 @@ std::vector<std::string> changed_lines(const Scenario& before, const Scenario& n
   return changed;
 }
 
+// The ramp as the resolved scenario writes it.
+std::string ramp_text(const Scenario& s) {
+  std::istringstream in(to_resolved_toml(s));
+  for (std::string line; std::getline(in, line);)
+    if (line.starts_with("ramp = ")) return line.substr(7, line.find("  #") - 7);
+  return "0";
+}
+
 }  // namespace
 
 StagePlan::StagePlan(const Scenario& base, const io::RunProgress& at) : base_(&base), at_(at) {}
@@ -193,6 +201,9 @@ std::string stage_plan_text(const Scenario& s) {
     if (!st.piston_start_given)
       for (std::string& line : changes)
         if (line.starts_with("piston.start_height")) line = "the piston starts on the top of the packing";
+    const std::string ramp = fmt::format("piston.ramp = {} s", ramp_text(*st.scenario));
+    if (st.scenario->piston_ramp > 0 && std::find(changes.begin(), changes.end(), ramp) == changes.end())
+      changes.push_back(ramp);  // a stage's own, even when the stage before had the same
     out += fmt::format("  stage {}: {}; changes {}\n", stage_name(s, static_cast<std::int64_t>(k + 1)), when,
                        changes.empty() ? std::string("nothing") : fmt::format("{}", fmt::join(changes, ", ")));
     before = st.scenario.get();

@@ -66,6 +66,7 @@ class Piston {
   }
   double sauter_radius() const { return sauter_radius_; }
   double start() const { return config_.start; }  // z_p(0) [m]
+  double filter_resistance() const { return config_.filter_resistance; }  // R_m [1/m]
   double area() const { return area_; }  // S = W^2 [m^2]
   bool cake_due(const PistonState& ps, std::int64_t step) const { return step - ps.cake_step >= config_.cake_interval; }
   double band() const { return band_; }  // the piston contacts' L/U dead band [m/s], set by each move

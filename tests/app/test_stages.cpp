@@ -146,6 +146,15 @@ TEST_F(Stages, APistonAStageStartsSitsOnThePacking) {
   EXPECT_GT(t.value(first, "piston_position"), t.value(first, "sediment_height"));
   EXPECT_LT(t.value(first, "piston_position"), t.value(first, "sediment_height") + 4 * 5e-5);
   EXPECT_GT(t.value(t.rows.size() - 1, "filtrate_volume"), 0);  // it pressed
+  // The specific cake resistance is Kozeny–Carman's: alpha = 37.5 (1 - phi) / (rho_s r^2 phi^3) (r = 50 um).
+  int cakes = 0;
+  for (std::size_t r = first; r < t.rows.size(); ++r) {
+    const double alpha = t.value(r, "specific_cake_resistance"), phi = t.value(r, "cake_porosity");
+    if (!std::isfinite(alpha)) continue;
+    ++cakes;
+    EXPECT_NEAR(alpha, 37.5 * (1 - phi) / (2500 * 2.5e-9 * phi * phi * phi), 1e-6 * alpha) << "row " << r;
+  }
+  EXPECT_GT(cakes, 10);
 }
 
 TEST_F(Stages, CheckPrintsThePlan) {
