@@ -157,6 +157,17 @@ TEST_F(Stages, APistonAStageStartsSitsOnThePacking) {
   EXPECT_GT(cakes, 10);
 }
 
+// sedem plot draws the compression curve of a staged piston run and the realised size distribution.
+TEST_F(Stages, PlotDrawsTheCompressionCurve) {
+  const fs::path out = dir_ / "run";
+  ASSERT_EQ(sedem(staged(out)), 0) << read(log_);
+  ASSERT_EQ(sedem({"plot", out.string()}), 0) << read(log_);
+  for (const char* figure : {"compression.png", "size_distribution.png", "piston.png"}) {
+    const std::string png = read(out / "figures" / figure);
+    EXPECT_EQ(png.substr(0, 4), "\x89PNG") << figure << "\n" << read(log_);
+  }
+}
+
 TEST_F(Stages, CheckPrintsThePlan) {
   ASSERT_EQ(sedem({"check", kStaged.string()}), 0) << read(log_);
   const std::string log = read(log_);

@@ -272,7 +272,15 @@ TEST_F(PlotTest, DrawsEveryFigureOfAFullRunInPngAndSvgByDefault) {
     const auto svg = run_dir / "figures" / (stem + ".svg");
     EXPECT_NE(read(svg).find("<svg"), std::string::npos) << svg;
   }
-  EXPECT_EQ(err().find("skipped"), std::string::npos) << err();
+  // The fake run has no stages and no size_distribution.csv: those two figures are skipped, saying why, and only they
+  // (tests/app/test_stages.cpp draws the compression curve of a real staged run).
+  std::string rest = err();
+  for (const char* skipped : {"skipped compression", "skipped size_distribution"}) {
+    const auto at = rest.find(skipped);
+    EXPECT_NE(at, std::string::npos) << err();
+    if (at != std::string::npos) rest.erase(at, std::string(skipped).size());
+  }
+  EXPECT_EQ(rest.find("skipped"), std::string::npos) << err();
   expect_no_tmp(run_dir / "figures");
 }
 
