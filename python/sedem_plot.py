@@ -787,9 +787,8 @@ def stage_ends(run):
     names = [st.get("name", "") if isinstance(st, dict) else "" for st in run.scenario().get("stage", []) or []]
     ends = []
     for k in np.unique(stages[np.isfinite(stages)]).astype(int):
-        rows = np.nonzero(stages == k)[0]
-        last = rows[-1]
-        if not np.isfinite(ts["cake_height"][last]) or ts["piston_pressure"][last] <= 0:
+        last = np.nonzero(stages == k)[0][-1]
+        if not np.isfinite(ts["piston_position"][last]) or ts["piston_pressure"][last] <= 0:
             continue
         label = names[k - 1] if 0 < k <= len(names) and names[k - 1] else ("scenario" if k == 0 else f"stage {k}")
         ends.append((label, last))
@@ -797,25 +796,31 @@ def stage_ends(run):
 
 
 def plot_compression(run, note):
-    """The compression curve of a staged piston protocol: cake height and porosity at the end of each pressing stage
-    against its pressure, and the specific cake resistance per stage (a compression-permeability test)."""
+    """The compression curve of a staged piston protocol: at the end of each pressing stage, the cake's top (the
+    piston) and the porosity below the piston, 1 - V_s / (S z_p), against the stage's pressure; and the specific cake
+    resistance per stage (a compression-permeability test)."""
     ends = stage_ends(run)
     if not ends:
         raise Unavailable("not a staged piston run: timeseries.csv has no stage with a piston pressure above 0")
     ts = run.timeseries()
     p = np.array([ts["piston_pressure"][i] for _, i in ends])
-    h = np.array([ts["cake_height"][i] for _, i in ends])
-    phi = np.array([ts["cake_porosity"][i] for _, i in ends])
+    z = np.array([ts["piston_position"][i] for _, i in ends])
     alpha = np.array([ts["specific_cake_resistance"][i] for _, i in ends])
+    width = (run.scenario().get("domain") or {}).get("width")
+    radius = run.particles()["radius"]
+    solids = float(np.sum(4.0 / 3.0 * np.pi * radius ** 3))
     fig, (ax_h, ax_a) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
-    ax_h.plot(p, h * MM_PER_M, "o-", color="tab:blue", label="cake height h_L")
+    ax_h.plot(p, z * MM_PER_M, "o-", color="tab:blue")
     ax_h.set_xlabel("piston pressure [Pa]")
-    ax_h.set_ylabel("cake height at the end of the stage [mm]", color="tab:blue")
-    ax_phi = ax_h.twinx()
-    ax_phi.plot(p, phi, "s--", color="tab:orange", label="cake porosity φ_L")
-    ax_phi.set_ylabel("cake porosity φ_L [1]", color="tab:orange")
-    for (label, _), x, y in zip(ends, p, h * MM_PER_M):
+    ax_h.set_ylabel("cake top (piston) at the end of the stage [mm]", color="tab:blue")
+    for (label, _), x, y in zip(ends, p, z * MM_PER_M):
         ax_h.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    if isinstance(width, (int, float)) and width > 0:
+        ax_phi = ax_h.twinx()
+        ax_phi.plot(p, 1 - solids / (width * width * z), "s--", color="tab:orange")
+        ax_phi.set_ylabel("porosity below the piston 1 − V_s/(S z_p) [1]", color="tab:orange")
+    else:
+        note("porosity not drawn: scenario.resolved.toml has no [domain] width")
     if np.all(p > 0) and p.max() / p.min() > 5:
         ax_h.set_xscale("log")
     ax_h.set_title("Compression curve")
@@ -829,9 +834,12 @@ def plot_compression(run, note):
         ax_a.set_yscale("log")
         if np.all(p > 0) and p.max() / p.min() > 5:
             ax_a.set_xscale("log")
+        if not finite.all():
+            note("specific_cake_resistance missing for stages whose cake is looser than C = 0.3 (no cake height)")
     else:
-        note("specific_cake_resistance not drawn: no stage ends with a cake")
-        ax_a.text(0.5, 0.5, "no cake at the stage ends", transform=ax_a.transAxes, ha="center", color="0.4")
+        note("specific_cake_resistance not drawn: no stage ends with a cake (C >= 0.3)")
+        ax_a.text(0.5, 0.5, "no cake (C ≥ 0.3) at the stage ends", transform=ax_a.transAxes, ha="center",
+                  color="0.4")
     ax_a.set_xlabel("piston pressure [Pa]")
     ax_a.set_ylabel("specific cake resistance α [m/kg]")
     ax_a.set_title("Specific resistance per stage (Kozeny–Carman)")
