@@ -109,8 +109,8 @@ void merge_sections(toml::table& t, const std::string& label, toml::table& merge
 void read_start(const toml::table& t, const std::string& label, std::size_t k, const std::vector<Stage>& before,
                 double duration, Stage& st, Issues& is) {
   const toml::node* n = t.get("start");
-  const std::string expected = fmt::format("expected a time in [0, {:g}) (s, the run's duration) or one of \"{}\"",
-                                           duration, fmt::join(kConditions, "\", \""));
+  const std::string expected =
+      fmt::format("expected a time in [0, inf) (s) or one of \"{}\"", fmt::join(kConditions, "\", \""));
   if (!n) {
     if (k == 0 || !(before.back().hold > 0))
       is.error(&t, fmt::format("{}: start: missing; {} (start may be left out only after a stage with a hold)", label,
@@ -126,15 +126,18 @@ void read_start(const toml::table& t, const std::string& label, std::size_t k, c
     return;
   }
   st.start_kind = "time";
-  if (const std::string why = read_scalar(*n, st.start, in(0, duration, "[)"), "s"); !why.empty())
+  if (const std::string why = read_scalar(*n, st.start, non_negative, "s"); !why.empty())
     return is.error(n, fmt::format("{}: start = {}: {}", label, show(*n), expected));
+  if (st.start >= duration)
+    is.warn(n, fmt::format("{}: start = {}: at or after the end of the run ([run] duration = {:g} s); this stage "
+                           "and the ones after it never begin",
+                           label, show(*n), duration));
   for (std::size_t j = before.size(); j-- > 0;)
     if (before[j].start_kind == "time") {
       if (!(st.start > before[j].start))
         is.error(n, fmt::format("{}: start = {}: not after the start of {} ({:g} s); stages run in the order given: "
-                                "expected a start in ({:g}, {:g}) (s)",
-                                label, show(*n), stage_label(j, before[j].name), before[j].start, before[j].start,
-                                duration));
+                                "expected a start after {:g} s",
+                                label, show(*n), stage_label(j, before[j].name), before[j].start, before[j].start));
       break;
     }
 }

@@ -132,7 +132,12 @@ TEST(Stages, WhatCannotChangeIsRefusedNamingTheStage) {
             std::string::npos);
   EXPECT_NE(error_of(base + "[[stage]]\nstart = 0.1\nstrat = 1\n").find("strat: unknown key; did you mean 'start'?"),
             std::string::npos);
-  EXPECT_NE(error_of(base + "[[stage]]\nstart = 5\n").find("expected a time in [0, 1)"), std::string::npos);
+  EXPECT_NE(error_of(base + "[[stage]]\nstart = -1\n").find("expected a time in [0, inf) (s)"), std::string::npos);
+  // A stage after the end is legal (a shortened run): it is warned, and never begins.
+  const auto late = load_scenario_string(base + "[[stage]]\nstart = 5\n", "staged.toml");
+  ASSERT_EQ(late.warnings.size(), 1u);
+  EXPECT_NE(late.warnings[0].find("at or after the end of the run ([run] duration = 1 s)"), std::string::npos)
+      << late.warnings[0];
 }
 
 }  // namespace
