@@ -346,6 +346,12 @@ std::string key_unit(std::string_view dotted_key) {
       if (f.key == key) return f.unit.empty() ? "text" : std::string(f.unit);
     return "text";
   };
+  if (!path.empty() && path[0] == "stage") {  // stage.1.piston.pressure: the key of the section it changes
+    path.erase(path.begin());
+    if (path.size() == 1) return path[0] == "hold" || path[0] == "start" ? "s" : path[0] == "piston_speed" ? "m/s"
+                                 : path[0] == "settled_energy"                ? "J"
+                                                                              : "text";
+  }
   const Schema& sc = schema();
   if (path.size() == 2 && path[0] == "material") return in(sc.material, path[1]);
   if (path.size() == 3 && path[0] == "material" && path[1] == "dlvo") return in(sc.dlvo, path[2]);

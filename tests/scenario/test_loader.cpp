@@ -178,6 +178,9 @@ TEST(Loader, KeyUnitComesFromTheSchema) {
   EXPECT_EQ(key_unit("piston.mode"), "text");
   EXPECT_EQ(key_unit("species.0.name"), "text");
   EXPECT_EQ(key_unit("no.such_key"), "text");
+  EXPECT_EQ(key_unit("stage.1.piston.pressure"), "Pa");  // a stage changes the key of its section
+  EXPECT_EQ(key_unit("stage.0.material.adhesion"), "N/m");
+  EXPECT_EQ(key_unit("stage.0.hold"), "s");
 }
 
 TEST(Loader, MinimalScenarioGetsDefaultsAndResolvedAutos) {
