@@ -195,11 +195,15 @@ std::string track_row(double t, const Particles& p, std::size_t i) {
 void write_particles_csv(const fs::path& path, const System& sys, const ContactSummary& c) {
   const Particles& p = sys.particles();
   const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
-  std::string text = "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]\n";
-  for (std::size_t i = 0; i < p.size(); ++i)
+  const bool spin = sys.rotation();  // a rotating run adds omega (a translation-only run writes what it always wrote)
+  std::string text = "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]";
+  text += spin ? ",wx[rad/s],wy[rad/s],wz[rad/s]\n" : "\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
     text +=
-        fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}\n", p.id[i], p.species[i],
+        fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}", p.id[i], p.species[i],
                     p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i], pressure[i]);
+    text += spin ? fmt::format(",{:.10g},{:.10g},{:.10g}\n", p.wx[i], p.wy[i], p.wz[i]) : "\n";
+  }
   io::write_file_atomic(path, text);
 }
 
@@ -215,6 +219,12 @@ void write_snapshot(const fs::path& path, const Scenario& s, const System& sys, 
     force.values.insert(force.values.end(), {p.fx[i], p.fy[i], p.fz[i]});
   }
   std::vector<io::PointArray> arrays{std::move(contacts), std::move(pressure), std::move(force)};
+  if (sys.rotation()) {  // omega [rad/s] of a rotating run
+    io::PointArray spin{"angular_velocity", 3, {}};
+    spin.values.reserve(3 * p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) spin.values.insert(spin.values.end(), {p.wx[i], p.wy[i], p.wz[i]});
+    arrays.push_back(std::move(spin));
+  }
   if (!stress.empty()) arrays.push_back({"stress", 9, std::move(stress)});
   io::FieldData field{sys.time(), {{"species_names", {}}}};
   for (const Species& sp : s.species) field.strings[0].second.push_back(sp.name);

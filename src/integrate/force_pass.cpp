@@ -1,6 +1,6 @@
 // The two parallel loops of the force pass (pairs from their lower index, batched for the vectorized law; then, per
 // block of particles, the plane contacts and each particle's sum of body, pair and plane forces, with its half-kick),
-// the piston's sums, and the contact visitors built on the same evaluation.
+// the piston's sums and the mirror of the pair history. The contact visitors are in contact_visitors.cpp.
 #include "integrate/force_pass.hpp"
 
 #include <algorithm>
@@ -31,6 +31,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   if (piston && piston_force_.size() != n) {                       // a distributed rebuild changes the local particles
     piston_force_.assign(n, 0.0);
     piston_stiffness_.assign(n, 0.0);
+  }
+  if (m.rotation) {  // one branch per pass: the translation-only path below stays as it was
+    const PassMaxima out = compute_rotating(st, m, loads, dt, kick);
+    sum_piston(st, m, domain);
+    return out;
   }
   auto evaluate = [&](ContactBatch& b, std::size_t count, bool pairs) {
     if (pairs)
@@ -327,6 +332,14 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         }
         for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];
       });
+  sum_piston(st, m, domain);
+  return {maxima[0], maxima[1], maxima[2]};
+}
+
+void ForcePass::sum_piston(State& st, const Model& m, Domain* domain) const {
+  const Particles& p = st.particles;
+  const std::size_t n = p.size();
+  const bool piston = m.planes.has(kPiston);
   walls::PistonState& ps = st.piston;
   if (piston && domain) {  // the same sums over all processes, in global-id order
     std::vector<Domain::Contribution> parts;
@@ -346,7 +359,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       ps.contacts += piston_stiffness_[i] > 0;
     }
   }
-  return {maxima[0], maxima[1], maxima[2]};
 }
 
 void ForcePass::mirror_history(State& st) {
@@ -362,112 +374,16 @@ void ForcePass::mirror_history(State& st) {
       h.unloading[k] = h.unloading[e];
     }
   });
-}
-
-void for_each_contact(const State& st, const Model& m, const std::function<void(const ContactRecord&)>& visit) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const Particles& p = st.particles;
-  // The law on copies of the history with dt = 0 (no slip increment) and an infinite dead band (no switch).
-  physics::LawSettings frozen = m.law;
-  frozen.switch_velocity = kInf;
-  const std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t k = st.pairs.offsets[i]; k < st.pairs.offsets[i + 1]; ++k) {
-      const std::uint32_t j = st.pairs.neighbors[k];
-      if (j < i) continue;
-      const PairGeometry g = pair_geometry(p.x[i], p.y[i], p.z[i], p.radius[i], p, j, m.box);
-      if (!g.touching()) continue;
-      const auto pp = m.tables.pair(p, i, j);
-      double xi_x = st.history.xi_x[k], xi_y = st.history.xi_y[k], xi_z = st.history.xi_z[k];
-      std::uint8_t unloading = st.history.unloading[k];
-      const auto c = evaluate_pair(g, p.vx[i], p.vy[i], p.vz[i], p, j, 0.0, pp, frozen, {xi_x, xi_y, xi_z, unloading});
-      const double dist = std::sqrt(g.d2), inv = 1.0 / dist;
-      visit({.i = static_cast<std::uint32_t>(i),
-             .j = static_cast<std::int32_t>(j),
-             .wall = -1,
-             .nx = g.dx * inv,
-             .ny = g.dy * inv,
-             .nz = g.dz * inv,
-             .overlap = g.touch - dist,
-             .lx = g.dx,
-             .ly = g.dy,
-             .lz = g.dz,
-             .elastic = c.elastic,
-             .normal = c.elastic - pp.adhesion_force,
-             .fx = c.fx,
-             .fy = c.fy,
-             .fz = c.fz});
+  if (!st.rotation) return;
+  parallel::for_each(n, [&](std::size_t i) {  // the rolling spring is odd, the twisting spring even
+    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) {
+      const std::uint32_t e = pairs.mirror[k];
+      h.roll_x[k] = -h.roll_x[e];
+      h.roll_y[k] = -h.roll_y[e];
+      h.roll_z[k] = -h.roll_z[e];
+      h.twist[k] = h.twist[e];
     }
-    for (int q = 0; q < m.planes.active_count; ++q) {
-      const int w = m.planes.active[q];
-      double dist, nx, ny, nz;
-      walls::plane_geometry(p, i, static_cast<Wall>(w), m.box, st.piston.position, dist, nx, ny, nz);
-      if (dist >= p.radius[i]) continue;
-      const physics::ContactHistory& h = st.walls[w];
-      const bool spring = !h.xi_x.empty();
-      double xi_x = spring ? h.xi_x[i] : 0.0, xi_y = spring ? h.xi_y[i] : 0.0, xi_z = spring ? h.xi_z[i] : 0.0;
-      std::uint8_t unloading = h.unloading[i];
-      const auto pp = m.tables.wall(p, i, static_cast<Wall>(w));
-      const double wall_vz = w == kPiston ? st.piston.velocity : 0.0;
-      const auto c = physics::contact_force({nx, ny, nz, p.radius[i] - dist}, {p.vx[i], p.vy[i], p.vz[i] - wall_vz},
-                                            0.0, pp, frozen, {xi_x, xi_y, xi_z, unloading});
-      visit({.i = static_cast<std::uint32_t>(i),
-             .j = -1,
-             .wall = w,
-             .nx = nx,
-             .ny = ny,
-             .nz = nz,
-             .overlap = p.radius[i] - dist,
-             .lx = dist * nx,
-             .ly = dist * ny,
-             .lz = dist * nz,
-             .elastic = c.elastic,
-             .normal = c.elastic - pp.adhesion_force,
-             .fx = c.fx,
-             .fy = c.fy,
-             .fz = c.fz});
-    }
-  }
-}
-
-ContactSummary contact_summary(const State& st, const Model& m) {
-  const Particles& p = st.particles;
-  const std::size_t n = p.size();
-  ContactSummary out;
-  out.contacts.assign(n, 0);
-  out.elastic_sum.assign(n, 0.0);
-  for_each_contact(st, m, [&](const ContactRecord& c) {
-    ++out.contacts[c.i];
-    out.elastic_sum[c.i] += c.elastic;
-    double r_min = p.radius[c.i];
-    if (c.j >= 0) {
-      const auto j = static_cast<std::size_t>(c.j);
-      ++out.contacts[j];
-      out.elastic_sum[j] += c.elastic;
-      ++out.pair_contacts;
-      out.pairs.emplace_back(c.i, static_cast<std::uint32_t>(j));
-      r_min = std::min(r_min, p.radius[j]);
-    } else {
-      ++out.wall_contacts;
-      if (c.wall == kBottom) out.floor_force += c.normal;
-    }
-    out.max_overlap_ratio = std::max(out.max_overlap_ratio, c.overlap / r_min);
   });
-  return out;
-}
-
-EnergyBudget energy(const State& st, const Model& m) {
-  const Particles& p = st.particles;
-  const auto& weight_factor = m.tables.weight_factors();
-  EnergyBudget e;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    e.kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
-    const double weight = p.mass[i] * weight_factor[p.species[i]];
-    e.gravitational -= weight * (m.gx * p.x[i] + m.gy * p.y[i] + m.gz * p.z[i]);
-  }
-  // Hertz energy on the current branch: (2/5) beta k_H delta^2.5 = (2/5) delta f_el.
-  for_each_contact(st, m, [&](const ContactRecord& c) { e.elastic += 0.4 * c.overlap * c.elastic; });
-  return e;
 }
 
 }  // namespace sedem

@@ -52,12 +52,48 @@ inline physics::ContactForce evaluate_pair(const PairGeometry& g, double vxi, do
                                 {vxi - p.vx[j], vyi - p.vy[j], vzi - p.vz[j]}, dt, pp, law, h);
 }
 
+// The contact-point term of a rotating run, (a_i omega_i + a_j omega_j) x n, with the arms a = r - delta/2 of a pair;
+// j = size_t(-1): a plane (arm r - delta, at rest) [m/s]. The contact point moves at v_i - v_j - this.
+struct SpinVelocity {
+  double x = 0, y = 0, z = 0;
+};
+inline SpinVelocity spin_velocity(const Particles& p, std::size_t i, std::size_t j, double nx, double ny, double nz,
+                                  double delta) {
+  const bool plane = j == static_cast<std::size_t>(-1);
+  const double a_i = plane ? p.radius[i] - delta : p.radius[i] - 0.5 * delta;
+  double sx = a_i * p.wx[i], sy = a_i * p.wy[i], sz = a_i * p.wz[i];
+  if (!plane) {
+    const double a_j = p.radius[j] - 0.5 * delta;
+    sx += a_j * p.wx[j];
+    sy += a_j * p.wy[j];
+    sz += a_j * p.wz[j];
+  }
+  return {sy * nz - sz * ny, sz * nx - sx * nz, sx * ny - sy * nx};
+}
+
 // The exact split drag around a half-kick (optional): v <- v_l + (v - v_l) exp(-h/tau), tau = m / (6 pi mu r).
 inline void drag_decay(Particles& p, std::size_t i, double h, double viscosity, double fluid_vz) {
   const double f = std::exp(-h * physics::stokes_coefficient(viscosity, p.radius[i]) * p.inv_mass[i]);
   p.vx[i] *= f;
   p.vy[i] *= f;
   p.vz[i] = fluid_vz + (p.vz[i] - fluid_vz) * f;
+}
+// The same for the spin of a rotating run: omega <- omega exp(-h/tau_r), tau_r = I / (8 pi mu r^3) (the fluid does
+// not rotate).
+inline void spin_drag_decay(Particles& p, std::size_t i, double h, double viscosity) {
+  const double r = p.radius[i];
+  const double f = std::exp(-h * physics::rotational_stokes_coefficient(viscosity, r) * 2.5 * p.inv_mass[i] / (r * r));
+  p.wx[i] *= f;
+  p.wy[i] *= f;
+  p.wz[i] *= f;
+}
+// The half-kick of the spin: omega += h tau / I, I = (2/5) m r^2.
+inline void spin_kick(Particles& p, std::size_t i, double h) {
+  const double r = p.radius[i];
+  const double a = h * 2.5 * p.inv_mass[i] / (r * r);
+  p.wx[i] += a * p.tqx[i];
+  p.wy[i] += a * p.tqy[i];
+  p.wz[i] += a * p.tqz[i];
 }
 
 // The closing half-kick of a step, done by the force pass as soon as a particle's force is complete:
@@ -90,7 +126,17 @@ class ForcePass {
   struct PairForce {
     double fx, fy, fz, k;  // force on i [N], k_n + k_t [N/m]
   };
+  struct PairTorque {
+    double ti_x, ti_y, ti_z, tj_x, tj_y, tj_z;  // torque on i and on j [N m] (rotating runs)
+  };
+  // compute() of a rotating run (force_pass_rotation.cpp): each pair once through the scalar law with the spins,
+  // then each particle's forces and torques and its half-kicks of v and omega.
+  PassMaxima compute_rotating(State& state, const Model& model, const ExternalLoads& loads, double dt,
+                              const HalfKick* kick);
+  // The piston's F_part, k_p and contacts from the per-particle sums of the pass, in index (or global-id) order.
+  void sum_piston(State& state, const Model& model, Domain* domain) const;
   std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
+  std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
   // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
   // from a plane whose bit is clear has nothing to reset there, and its history is not read.

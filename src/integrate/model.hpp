@@ -20,6 +20,7 @@ struct Model {
   double gx = 0, gy = 0, gz = 0;  // gravity vector [m/s^2]
   bool simd_law = true;           // pairs through the vectorized law; false: the scalar law lane by lane (tests)
   bool exact_drag = false;        // exponential drag decay around the half-kicks instead of drag in the force
+  bool rotation = false;          // rotating spheres (contact.rotation): omega, torques, rolling and twisting
   double skin = 0;                // pair-list skin [m]
   double max_radius = 0;          // largest radius [m]
   double v_settle = 0;            // v_t of the largest particle with mu(C) at the start [m/s]

@@ -22,6 +22,9 @@ struct State {
   std::int64_t steps = 0, neighbor_builds = 0;
   double step_vmax = 0, step_amax = 0, step_ratio_min = 0;  // the dt controller's inputs from the last step
   walls::PistonState piston;
+  // Whether the particles rotate (contact.rotation): the layout of the arrays, fixed by the System at setup. Rotating
+  // runs hold omega and the torques (Particles::kRotation) and the rolling and twisting springs; others hold none.
+  bool rotation = false;
   // Distributed runs: 1 for a ghost (a copy of a particle another process owns); empty when every particle is
   // owned. Not part of a checkpoint (a checkpoint holds the serial state).
   std::vector<std::uint8_t> ghost;

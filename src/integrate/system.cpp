@@ -30,6 +30,8 @@ System::System(const SystemConfig& c, Particles particles) {
   p = std::move(particles);
   const std::size_t n = p.size();
   model_.box = c.box;
+  model_.rotation = st_.rotation = c.rotation;
+  p.set_rotation(c.rotation);  // omega and the torques exist only in rotating runs (given omega is kept)
   const auto& species = c.material.species;
 
   // Masses from the species densities, then the pair and plane tables (§3).
@@ -43,7 +45,7 @@ System::System(const SystemConfig& c, Particles particles) {
   const bool piston = c.piston.mode != walls::PistonMode::kNone;
   model_.planes = walls::Planes(c.box, piston, c.material.wall_friction);
   for (int w = 0; w < kWallCount; ++w)
-    if (model_.planes.has(static_cast<Wall>(w))) st_.walls[w].assign(n, model_.planes.friction[w] > 0);
+    if (model_.planes.has(static_cast<Wall>(w))) st_.walls[w].assign(n, model_.planes.friction[w] > 0, c.rotation);
 
   // Fluid (§7): domain-average concentration (below the piston, if any) unless fixed, Krieger–Dougherty viscosity.
   double solid_volume = 0, r2 = 0, r3 = 0;
@@ -88,6 +90,8 @@ System::System(const SystemConfig& c, Particles particles) {
   model_.law.regularized_friction = c.regularized_friction;
   model_.law.regularization_velocity = c.regularization_velocity;
   model_.law.friction_cap = c.friction_cap;
+  model_.law.rolling_model = c.rolling_model;
+  model_.law.rolling_damping = c.rolling_damping;
   model_.skin = c.skin;
 
   // The time-step criteria (§9): smallest m*, stiffest k_H over pair types and planes; for the paper's rule the
@@ -144,7 +148,7 @@ void System::rebuild(bool count) {
     builder_.build(p, model_.box, model_.skin, model_.max_radius, st_.pairs);
     // Each surviving pair keeps its history; new pairs start from the initial state.
     std::swap(carried_, st_.history);
-    st_.history.assign(st_.pairs.entries());
+    st_.history.assign(st_.pairs.entries(), true, st_.rotation);
     st_.history.carry(carried_, builder_.carried(), neighbor::PairListBuilder::kNone);
     carried_ = physics::ContactHistory{};  // neither the old history nor the map stays between builds (memory)
     builder_.release_carried();
@@ -255,6 +259,12 @@ void System::step() {
                  uz = p.z[i] - p.z_built[i];
     acc[0] = std::max(acc[0], ux * ux + uy * uy + uz * uz);
   });
+  if (model_.rotation && !frozen_)  // the spins' opening half-kick (spheres: no orientation to drift)
+    parallel::for_each(n, [&](std::size_t i) {
+      if (ghost && ghost[i]) return;
+      if (exact_drag) spin_drag_decay(p, i, half, viscosity);
+      spin_kick(p, i, half);
+    });
   if (model_.piston.present()) {  // the piston moves with the forces at the start of the step, like the particles
     if (model_.piston.cake_due(st_.piston, st_.steps)) update_cake();
     move_piston(dt);
@@ -326,7 +336,7 @@ void System::distributed_list() {
   at.radius = p.radius;
   st_.pairs = neighbor::PairList{};  // no carry-over by slot: slots changed
   builder_.build(at, model_.box, model_.skin, model_.max_radius, st_.pairs);
-  st_.history.assign(st_.pairs.entries());
+  st_.history.assign(st_.pairs.entries(), true, st_.rotation);
   domain_->fill_history(st_);
 }
 
@@ -348,13 +358,16 @@ void System::restore(const State& s) {
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
   const std::size_t entries = s.pairs.neighbors.size();
+  physics::ContactHistory layout;  // the pair history of this System's layout (with or without rotation)
+  layout.assign(1, true, st_.rotation);
   const bool pairs_ok =
-      s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() && s.history.complete(entries);
+      s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() && s.history.fits(layout, entries);
   bool walls_ok = true;
   for (int w = 0; w < kWallCount; ++w) walls_ok = walls_ok && s.walls[w].fits(st_.walls[w], n);
   bool particles_ok = s.particles.size() == n;
   Particles::for_each_field([&](const char*, auto field, unsigned roles) {
-    if (roles & Particles::kEvolving) particles_ok = particles_ok && (s.particles.*field).size() == n;
+    const std::size_t expected = Particles::present(roles, st_.rotation) ? n : 0;
+    if (roles & Particles::kEvolving) particles_ok = particles_ok && (s.particles.*field).size() == expected;
   });
   if (!particles_ok || !pairs_ok || !walls_ok)
     throw RuntimeError(fmt::format("checkpoint state does not match the scenario ({} particles saved, {} built)",

@@ -1,5 +1,6 @@
 // The simulated system as a thin stepper: it owns the state (integrate/state.hpp) and the models (integrate/model.hpp)
-// and advances them by translation-only velocity-Verlet steps with the adaptive time step (PHYSICS.md §2, §9).
+// and advances them by velocity-Verlet steps (translation; with contact.rotation also the spins) with the adaptive time
+// step (PHYSICS.md §2, §9, §16).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -29,7 +30,10 @@ struct SystemConfig {
   bool regularized_friction = false;
   double regularization_velocity = 1e-3;  // [m/s]
   physics::FrictionCap friction_cap = physics::FrictionCap::kElastic;
-  double skin = 0;  // [m]
+  bool rotation = false;  // rotating spheres with rolling and twisting resistance (PHYSICS §16)
+  physics::RollingModel rolling_model = physics::RollingModel::kEpsd;
+  double rolling_damping = 0.3;  // eta_r [1]
+  double skin = 0;               // [m]
   DtConfig dt;
 };
 
@@ -62,6 +66,7 @@ class System {
   double concentration() const { return model_.fluid.concentration(); }  // C used in mu(C)
   double viscosity() const { return model_.fluid.viscosity(); }          // mu(C) [Pa s]
   bool has_piston() const { return model_.planes.has(kPiston); }
+  bool rotation() const { return model_.rotation; }  // the spheres rotate: Particles holds omega and the torques
   const walls::PistonState& piston() const { return st_.piston; }
   double piston_area() const { return model_.piston.area(); }  // S = W^2 [m^2]
   // Permeability k_D(phi) of a packing of porosity phi (Kozeny–Carman on the Sauter radius) [m^2].

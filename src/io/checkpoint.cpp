@@ -1,6 +1,6 @@
-// HDF5 checkpoint writer and reader of format 4. Layout (`h5dump checkpoint.h5` prints it; every dataset has a
+// HDF5 checkpoint writer and reader of format 5 (and 4, the same layout without rotation). Layout (`h5dump checkpoint.h5` prints it; every dataset has a
 // `unit` and a `description` attribute, "1" when dimensionless, "text" for strings): /format_version, /scenario
-// (the resolved TOML, one string), /progress/<name>, /system/<particle field>, /system/controller/<name>,
+// (the resolved TOML, one string), /progress/<name>, /system/rotation, /system/<particle field>, /system/controller/<name>,
 // /system/counters/<name>, /system/pairs/*, /system/walls/<wall name>/*, /system/piston/<name>. Every dataset is
 // chunked with the Fletcher-32 filter, so HDF5 itself verifies each one on read. Formats 2 and 3 are read by
 // checkpoint_legacy.cpp.
@@ -21,15 +21,18 @@ namespace {
 
 using hdf5::Meta;
 
-void write_history(hdf5::Writer& w, const std::string& group, const physics::ContactHistory& h) {
-  physics::ContactHistory::for_each_field(
-      [&](const char* name, auto field, auto) { w.vector(group + "/" + name, h.*field, history_field_meta(name)); });
+// The rolling and twisting springs are written only by rotating runs (and read only from them).
+void write_history(hdf5::Writer& w, const std::string& group, const physics::ContactHistory& h, bool rotation) {
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    if (rotation || !physics::ContactHistory::rotation_field(name))
+      w.vector(group + "/" + name, h.*field, history_field_meta(name));
+  });
 }
 
-void read_history(const hdf5::Reader& r, const std::string& group, physics::ContactHistory& h) {
+void read_history(const hdf5::Reader& r, const std::string& group, physics::ContactHistory& h, bool rotation) {
   physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
     using T = typename std::remove_reference_t<decltype(h.*field)>::value_type;
-    h.*field = r.vector<T>(group + "/" + name);
+    if (rotation || !physics::ContactHistory::rotation_field(name)) h.*field = r.vector<T>(group + "/" + name);
   });
 }
 
@@ -67,8 +70,10 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     w.texts("progress/pvd_files", r.pvd_files, {"text", "file of each snapshot, relative to the run directory"});
 
     w.group("system", "the engine's evolving state: particles (by slot), controller, pair list, contact history");
+    w.scalar<std::int64_t>("system/rotation", s.rotation ? 1 : 0,
+                           {"1", "1: the spheres rotate (omega, torques, rolling and twisting springs saved)"});
     Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-      if (roles & Particles::kSaved)
+      if ((roles & Particles::kSaved) && Particles::present(roles, s.rotation))
         w.vector(std::string("system/") + name, s.particles.*field, particle_field_meta(name));
     });
     w.group("system/controller", "the time-step controller");
@@ -84,12 +89,12 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     w.group("system/pairs", "the Verlet list (CSR) and the history of each of its entries");
     w.vector("system/pairs/offsets", s.pairs.offsets, {"1", "CSR row offsets, one per particle slot plus one"});
     w.vector("system/pairs/neighbors", s.pairs.neighbors, {"1", "CSR neighbor slots"});
-    write_history(w, "system/pairs", s.history);
+    write_history(w, "system/pairs", s.history, s.rotation);
     w.group("system/walls", "the history of each particle with each plane, one group per plane");
     for (int k = 0; k < kWallCount; ++k) {
       const std::string g = std::string("system/walls/") + wall_name(k);
       w.group(g, "contact history per particle slot with this plane");
-      write_history(w, g, s.walls[k]);
+      write_history(w, g, s.walls[k], s.rotation);
     }
     const walls::PistonState& ps = s.piston;
     w.group("system/piston", "the piston (PHYSICS §8)");
@@ -115,7 +120,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const hdf5::Reader r(file, path.string());
   const auto version = r.scalar<std::int64_t>("format_version");
   if (version == 2 || version == 3) return read_legacy_checkpoint(r, version);
-  if (version != kCheckpointFormat)
+  if (version != 4 && version != kCheckpointFormat)
     throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads versions 2 to {}", path.string(),
                                    version, kCheckpointFormat));
   Checkpoint c;
@@ -138,9 +143,11 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   if (p.pvd_files.size() != p.pvd_times.size()) r.fail("progress/pvd_files", "not one file per progress/pvd_times");
 
   SystemState& s = c.system;
+  s.rotation = version >= 5 && r.scalar<std::int64_t>("system/rotation") != 0;  // format 4: translation only
   Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
     using T = typename std::remove_reference_t<decltype(s.particles.*field)>::value_type;
-    if (roles & Particles::kSaved) s.particles.*field = r.vector<T>(std::string("system/") + name);
+    if ((roles & Particles::kSaved) && Particles::present(roles, s.rotation))
+      s.particles.*field = r.vector<T>(std::string("system/") + name);
   });
   s.dt = r.scalar<double>("system/controller/dt");
   s.time = r.scalar<double>("system/controller/time");
@@ -151,8 +158,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   s.neighbor_builds = r.scalar<std::int64_t>("system/counters/neighbor_builds");
   s.pairs.offsets = r.vector<std::uint32_t>("system/pairs/offsets");
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
-  read_history(r, "system/pairs", s.history);
-  for (int k = 0; k < kWallCount; ++k) read_history(r, std::string("system/walls/") + wall_name(k), s.walls[k]);
+  read_history(r, "system/pairs", s.history, s.rotation);
+  for (int k = 0; k < kWallCount; ++k)
+    read_history(r, std::string("system/walls/") + wall_name(k), s.walls[k], s.rotation);
   walls::PistonState& ps = s.piston;
   ps.position = r.scalar<double>("system/piston/position");
   ps.velocity = r.scalar<double>("system/piston/velocity");

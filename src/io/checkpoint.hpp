@@ -12,8 +12,9 @@
 namespace sedem::io {
 
 // 2: piston plane (walls/5) and /system/piston; 3: /progress/checksums; 4: named datasets with unit and description
-// attributes, the scenario as a string, walls by name. Formats 2 (without checksums) and 3 are still read.
-inline constexpr std::int64_t kCheckpointFormat = 4;
+// attributes, the scenario as a string, walls by name; 5: /system/rotation and, in rotating runs, omega, the torques
+// and the rolling and twisting springs. Formats 2 (without checksums), 3 and 4 are still read.
+inline constexpr std::int64_t kCheckpointFormat = 5;
 
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {
@@ -42,7 +43,7 @@ inline void write_checkpoint(const std::filesystem::path& path, const Checkpoint
   write_checkpoint(path, c.scenario_toml, c.progress, c.system);
 }
 
-// Reads a checkpoint (format 2, 3 or 4); throws RuntimeError naming the file and the dataset when it is missing, of
+// Reads a checkpoint (format 2, 3, 4 or 5); throws RuntimeError naming the file and the dataset when it is missing, of
 // another format version, or fails its checksum.
 Checkpoint read_checkpoint(const std::filesystem::path& path);
 

@@ -16,6 +16,9 @@ hdf5::Meta particle_field_meta(std::string_view name) {
   if (name == "species") return {"1", "species index ([[species]] order)"};
   if (name == "x_built" || name == "y_built" || name == "z_built")
     return {"m", "particle centre at the last pair-list build"};
+  if (name == "wx" || name == "wy" || name == "wz")
+    return {"rad/s", "angular velocity omega (half-step at a checkpoint; rotating runs)"};
+  if (name == "tqx" || name == "tqy" || name == "tqz") return {"N m", "total torque on the particle (rotating runs)"};
   throw RuntimeError(fmt::format("checkpoint: particle field {} has no unit (io/checkpoint_fields.cpp)", name));
 }
 
@@ -23,6 +26,9 @@ hdf5::Meta history_field_meta(std::string_view name) {
   if (name == "unloading") return {"1", "hysteresis branch per contact entry: 0 = loading, 1 = unloading"};
   if (name == "xi_x" || name == "xi_y" || name == "xi_z")
     return {"m", "tangential spring per contact entry (empty on a plane without friction)"};
+  if (name == "roll_x" || name == "roll_y" || name == "roll_z")
+    return {"rad", "rolling spring per contact entry (rotating runs; empty on a plane without friction)"};
+  if (name == "twist") return {"rad", "twisting spring per contact entry (rotating runs; empty on a plane without friction)"};
   throw RuntimeError(fmt::format("checkpoint: history field {} has no unit (io/checkpoint_fields.cpp)", name));
 }
 

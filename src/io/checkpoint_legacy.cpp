@@ -17,7 +17,7 @@ void finish_particles(Checkpoint& c, const std::string& path) {
   p.mass.assign(n, 0.0);  // derived fields follow from the scenario
   p.inv_mass.assign(n, 0.0);
   Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
-    if ((roles & Particles::kSaved) && (p.*field).size() != n)
+    if ((roles & Particles::kSaved) && Particles::present(roles, c.system.rotation) && (p.*field).size() != n)
       throw RuntimeError(
           fmt::format("checkpoint {}: system/{} has {} values for {} particles", path, name, (p.*field).size(), n));
   });
@@ -59,7 +59,8 @@ Checkpoint read_legacy_checkpoint(const hdf5::Reader& r, std::int64_t version) {
   SystemState& s = c.system;
   Particles::for_each_field([&](const char* name, auto field, unsigned roles) {
     using T = typename std::remove_reference_t<decltype(s.particles.*field)>::value_type;
-    if (roles & Particles::kSaved) s.particles.*field = r.vector<T>(std::string("system/") + name);
+    if ((roles & Particles::kSaved) && Particles::present(roles, false))  // translation only
+      s.particles.*field = r.vector<T>(std::string("system/") + name);
   });
   const auto controller = r.vector<double>("system/controller");
   const auto counters = r.vector<std::int64_t>("system/counters");
@@ -76,6 +77,7 @@ Checkpoint read_legacy_checkpoint(const hdf5::Reader& r, std::int64_t version) {
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
   physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
     using T = typename std::remove_reference_t<decltype(s.history.*field)>::value_type;
+    if (physics::ContactHistory::rotation_field(name)) return;
     s.history.*field = r.vector<T>(std::string("system/pairs/") + name);
     for (int k = 0; k < kWallCount; ++k) s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
   });

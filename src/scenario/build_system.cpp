@@ -10,8 +10,8 @@ SystemConfig system_config(const Scenario& s) {
   c.box = {s.width, s.lateral == "periodic"};
   c.height = s.height;
   auto species_material = [](const Material& m) {
-    return physics::SpeciesMaterial{m.density,  m.youngs_modulus, m.poisson_ratio, m.restitution_energy,
-                                    m.friction, m.adhesion};
+    return physics::SpeciesMaterial{m.density,  m.youngs_modulus, m.poisson_ratio,      m.restitution_energy,
+                                    m.friction, m.adhesion,       m.rolling_friction, m.twisting_friction};
   };
   if (s.species.empty()) c.material.species.push_back(species_material(s.material));
   for (const Species& sp : s.species) c.material.species.push_back(species_material(sp.material));
@@ -52,6 +52,9 @@ SystemConfig system_config(const Scenario& s) {
   c.friction_cap = s.friction_cap == "net"        ? physics::FrictionCap::kNet
                    : s.friction_cap == "thornton" ? physics::FrictionCap::kThornton
                                                   : physics::FrictionCap::kElastic;
+  c.rotation = s.rotation;
+  c.rolling_model = s.rolling_model == "cdt" ? physics::RollingModel::kCdt : physics::RollingModel::kEpsd;
+  c.rolling_damping = s.rolling_damping;
   c.skin = s.skin;
   c.dt.adaptive = s.dt_mode != "fixed";
   c.dt.paper = s.dt_mode == "paper";

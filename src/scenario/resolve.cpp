@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -271,6 +272,21 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   if (s.output.empty()) is.error(root.at_path("run.output").node(), "[run] output = \"\": expected a directory name");
   if (s.gap < 0) s.gap = column ? 1e-3 : 1e-3 * r_min;
   if (s.skin < 0) s.skin = 0.2 * 2 * r_max;
+  if (!s.rotation) {  // rolling and twisting resistance act on spins: without rotation there are none
+    std::vector<std::tuple<std::string, std::string, const Material*>> materials{{"material", "material", &s.material}};
+    for (std::size_t i = 0; i < s.species.size(); ++i)
+      materials.emplace_back(fmt::format("species.{}.material", i), fmt::format("species[{}].material", i),
+                             &s.species[i].material);
+    for (const auto& [table, path, m] : materials)
+      for (const auto& [key, value] : {std::pair{"rolling_friction", m->rolling_friction},
+                                       std::pair{"twisting_friction", m->twisting_friction}}) {
+        const toml::node* at = root.at_path(path + "." + key).node();
+        if (value > 0 && at)
+          is.error(at, fmt::format("[{}] {} = {:g}: needs [contact] rotation = true (the translation-only model has no "
+                                   "torques); expected 0 or rotation on",
+                                   table, key, value));
+      }
+  }
   if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;
   if (s.bottom_adhesion < 0) s.bottom_adhesion = s.material.adhesion;
   if (s.piston_mode != "none") {

@@ -20,6 +20,8 @@ struct Material {
   double restitution_energy = 0.9;  // B [1], energy ratio per collision
   double friction = 0.1;            // k_fr [1]
   double adhesion = 0;              // K_ad [N/m]
+  double rolling_friction = 0;      // mu_r [1] (contact.rotation)
+  double twisting_friction = 0;     // mu_tw [1] (contact.rotation)
   std::optional<DlvoParams> dlvo;   // if set, adhesion was computed from it
 };
 
@@ -97,6 +99,9 @@ struct Scenario {
   std::string friction_model = "spring";  // | "regularized" (research option, PHYSICS §6)
   double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"
   std::string friction_cap = "elastic";   // F_max = k_fr f_el | "net" (k_fr max(f_el - F_ad, 0)) | "thornton"
+  bool rotation = false;                  // rotating spheres, rolling and twisting resistance (PHYSICS §16)
+  std::string rolling_model = "epsd";     // | "cdt" (constant directional torque)
+  double rolling_damping = 0.3;           // eta_r [1] of the rolling and twisting dashpots (epsd)
 
   // [walls]
   double bottom_friction = -1;  // [1]; resolved from material.friction if < 0

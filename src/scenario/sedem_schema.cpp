@@ -96,6 +96,7 @@ Schema make_schema() {
   const auto kind_is = [](std::string_view k) { return [k](const D& d) { return d.kind == k; }; };
   const auto piston_on = [](const S& s) { return s.piston_mode != "none"; };
   const std::string_view on_text = "mode = \"darcy\" or \"massive\"";
+  const auto rotation_on = [](const S& s) { return s.rotation; };
   Schema sc;
   sc.tables = {
       {"run",
@@ -154,7 +155,19 @@ Schema make_schema() {
                "v_eps of the regularized friction law"),
          choice("friction_cap", &S::friction_cap, {"elastic", "net", "thornton"},
                 "normal force of the Coulomb cap F_max = k_fr x: f_el (PHYSICS §6), the net load max(f_el - F_ad, 0), "
-                "or f_el + F_ad (Thornton's adhesion-aware sliding); research options of §15 E17")}}},
+                "or f_el + F_ad (Thornton's adhesion-aware sliding); research options of §15 E17"),
+         field("rotation", &S::rotation,
+               "rotating spheres (PHYSICS §16): omega, I = (2/5) m r^2, torques of the tangential force, the "
+               "rotational drag 8 pi mu r^3 omega, rolling and twisting resistance; false: the paper's "
+               "translation-only model")
+             .written_if([](const S& s) { return s.rotation; }),
+         choice("rolling_model", &S::rolling_model, {"epsd", "cdt"},
+                "rolling resistance: the elastic-plastic spring-dashpot (Ai et al. 2011, type C) or the constant "
+                "directional torque mu_r R* F_cap against the rolling velocity (type A)")
+             .when(rotation_on, "rotation = true"),
+         field("rolling_damping", &S::rolling_damping, "1", in(0, 1, "[]"),
+               "damping ratio eta_r of the rolling and twisting dashpots (epsd): C = 2 eta_r sqrt(I_r k_r)")
+             .when(rotation_on, "rotation = true")}}},
       {"walls",
        {{field("bottom_friction", &S::bottom_friction, "1", non_negative, "friction coefficient at the floor")
              .default_note("auto: [material] friction"),
@@ -236,7 +249,15 @@ Schema make_schema() {
              "energy restitution B per collision (eq. 3)"),
        field("friction", &Material::friction, "1", non_negative, "generalized friction coefficient k_fr"),
        field("adhesion", &Material::adhesion, "N/m", non_negative, "adhesion coefficient K_ad; F_ad = K_ad R_ad")
-           .written_if([](const Material& m) { return !m.dlvo; })},
+           .written_if([](const Material& m) { return !m.dlvo; }),
+       field("rolling_friction", &Material::rolling_friction, "1", non_negative,
+             "rolling friction mu_r: rolling torque cap mu_r R* F_cap, k_r = 2.25 k_n mu_r^2 R*^2 (needs [contact] "
+             "rotation = true)")
+           .written_if([](const Material& m) { return m.rolling_friction > 0; }),
+       field("twisting_friction", &Material::twisting_friction, "1", non_negative,
+             "twisting friction mu_tw: twisting torque cap mu_tw R* F_cap, k_tw = 2.25 k_n mu_tw^2 R*^2 (needs "
+             "[contact] rotation = true)")
+           .written_if([](const Material& m) { return m.twisting_friction > 0; })},
       {{"dlvo", "table: DLVO parameters; adhesion is computed from them (PHYSICS §5); excludes adhesion"}}};
   sc.dlvo = {{
       field("hamaker", &DlvoParams::hamaker, "J", positive, "Hamaker constant A"),

@@ -345,6 +345,11 @@ std::vector<CheckResult> fast_checks() {
   out.push_back(check_pull_off(false, 0.9, 1e11));
   out.push_back(check_adhesive_equilibrium());
   out.push_back(check_chatter(1e-4));
+  for (const auto& [tilt, friction] : {std::pair{10.0, 0.1}, std::pair{10.0, 0.02}})
+    for (auto& r : check_incline_rolling(tilt, friction)) out.push_back(r);
+  out.push_back(check_sliding_to_rolling(0.1));
+  out.push_back(check_rolling_deceleration(0.05));
+  for (auto& r : check_rolling_static(0.1)) out.push_back(r);
   return out;
 }
 

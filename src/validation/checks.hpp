@@ -46,6 +46,18 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
 CheckResult check_adhesive_equilibrium();                                          // V9 (B = 1)
 CheckResult check_chatter(double switch_band);                                     // V11: std/mean of f_el
 
+// Rotating spheres (PHYSICS §16, rotation_checks.cpp), one sphere on the floor, no fluid drag:
+// V24 on an incline of tilt_deg with floor friction k_fr: a = (5/7) g' sin(theta) and v = omega r when it rolls
+// (k_fr >= (2/7) tan(theta)), a = g'(sin(theta) - k_fr cos(theta)) and d omega/dt = (5/2) k_fr g' cos(theta)/r when it
+// slides. With rotation off it slides as in V7.
+std::vector<CheckResult> check_incline_rolling(double tilt_deg, double friction, bool rotation = true);
+// V25 launched sliding at v0 with omega0 = 0 on a level floor: pure rolling at v = (5/7) v0 whatever k_fr.
+CheckResult check_sliding_to_rolling(double friction);
+// V26 rolling resistance: "cdt" decelerates a rolling sphere at (5/7) mu_r g'; "epsd" holds it at rest on an incline
+// with tan(theta) = mu_r / 2 with the static rolling torque w_b sin(theta) (r - delta), below the cap mu_r r N.
+CheckResult check_rolling_deceleration(double rolling_friction);
+std::vector<CheckResult> check_rolling_static(double rolling_friction);
+
 // The fast subset run by `sedem validate`.
 std::vector<CheckResult> fast_checks();
 

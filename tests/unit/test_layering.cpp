@@ -114,14 +114,14 @@ TEST(Layering, HotPathsKeepTheirShape) {
   // Rule 4: no virtual call, std::function or container lookup in the force kernel, the law or the plane geometry.
   for (const Source& s : sources()) {
     std::string text = s.text;
-    if (s.path == "integrate/force_pass.cpp") {
-      const auto begin = text.find("PassMaxima ForcePass::compute("), end = text.find("void for_each_contact(");
+    if (s.path == "integrate/force_pass.cpp") {  // the pass and the history mirror (the visitors live elsewhere)
+      const auto begin = text.find("PassMaxima ForcePass::compute(");
       ASSERT_NE(begin, std::string::npos);
-      ASSERT_NE(end, std::string::npos);
-      text = text.substr(begin, end - begin);
+      text = text.substr(begin);
     } else if (s.path != "physics/contact/contact_law.hpp" && s.path != "walls/planes.hpp" &&
                s.path != "physics/contact/contact_batch.cpp" &&
-               s.path != "physics/contact/material_tables.hpp") {
+               s.path != "physics/contact/material_tables.hpp" &&
+               s.path != "physics/contact/rolling_resistance.hpp" && s.path != "integrate/force_pass_rotation.cpp") {
       continue;
     }
     for (const char* banned : {"virtual", "std::function", "std::map", "unordered_map", ".find(", ".at("})

@@ -76,6 +76,7 @@ class MpiDomain final : public Domain {
   std::vector<RcbNode> tree_;
   // The plane history's layout (which planes and fields are present), the same on every rank: from attach.
   std::array<physics::ContactHistory, kWallCount> wall_layout_;
+  bool rotation_ = false;  // the State's layout: omega, torques and rolling springs present (State::rotation)
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
   std::vector<MPI_Request> requests_;

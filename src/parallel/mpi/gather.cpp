@@ -23,9 +23,11 @@ using value_of = typename std::remove_reference_t<V>::value_type;
 
 // The number of evolving fields of a particle (positions, velocities, forces, build positions: doubles, gathered in
 // one array of doubles).
-std::size_t evolving_fields() {
+std::size_t evolving_fields(bool rotation) {
   std::size_t k = 0;
-  Particles::for_each_field([&](const char*, auto, unsigned roles) { k += (roles & Particles::kEvolving) != 0; });
+  Particles::for_each_field([&](const char*, auto, unsigned roles) {
+    k += (roles & Particles::kEvolving) != 0 && Particles::present(roles, rotation);
+  });
   return k;
 }
 
@@ -73,19 +75,20 @@ Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::ui
 
 const State* MpiDomain::gather(const State& s) {
   const Particles& p = s.particles;
-  const std::size_t per = evolving_fields();
+  const std::size_t per = evolving_fields(rotation_);
   // The owned particles' evolving fields, ids, planes' history, row lengths, partners' ids and row history.
   Gathered& m = mine_;
   m.state.clear();
   m.ids.clear();
   m.lengths.clear();
   m.partners.clear();
-  m.rows.assign(0);
+  m.rows.assign(0, true, rotation_);
   for (int w = 0; w < kWallCount; ++w) m.walls[w].assign_like(wall_layout_[w], 0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (s.is_ghost(i)) continue;
     Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-      if (roles & Particles::kEvolving) m.state.push_back(static_cast<double>((p.*f)[i]));
+      if ((roles & Particles::kEvolving) && Particles::present(roles, rotation_))
+        m.state.push_back(static_cast<double>((p.*f)[i]));
     });
     m.ids.push_back(p.id[i]);
     for (int w = 0; w < kWallCount; ++w)
@@ -96,7 +99,9 @@ const State* MpiDomain::gather(const State& s) {
     m.lengths.push_back(end - begin);
     for (std::uint32_t k = begin; k < end; ++k) {
       m.partners.push_back(p.id[s.pairs.neighbors[k]]);
-      History::for_each_field([&](const char*, auto f, History::Parity) { (m.rows.*f).push_back((s.history.*f)[k]); });
+      History::for_each_field([&](const char*, auto f, History::Parity) {
+        if (!(s.history.*f).empty()) (m.rows.*f).push_back((s.history.*f)[k]);
+      });
     }
   }
   Gathered& g = all_;
@@ -121,20 +126,22 @@ const State* MpiDomain::gather(const State& s) {
   }
   State& st = gathered_;
   Particles& q = st.particles;
-  if (q.size() != n) q.resize(n);
+  if (q.size() != n) q.resize(n, rotation_);
   for (int w = 0; w < kWallCount; ++w) st.walls[w].assign_like(wall_layout_[w], n);
   st.pairs.offsets.assign(n + 1, 0);
   for (std::size_t u = 0; u < n; ++u) st.pairs.offsets[g.ids[u] + 1] = g.lengths[u];
   std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
   const std::size_t entries = st.pairs.offsets[n];
   st.pairs.neighbors.resize(entries);
-  st.history.assign(entries);
+  st.history.assign(entries, true, rotation_);
+  st.rotation = rotation_;
   std::size_t row = 0;  // the next row entry of the concatenation (each particle's rows follow in its order)
   for (std::size_t u = 0; u < n; ++u) {
     const auto k = static_cast<std::size_t>(g.ids[u]);
     const double* v = g.state.data() + per * u;
     Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-      if (roles & Particles::kEvolving) (q.*f)[k] = static_cast<value_of<decltype(q.*f)>>(*v++);
+      if ((roles & Particles::kEvolving) && Particles::present(roles, rotation_))
+        (q.*f)[k] = static_cast<value_of<decltype(q.*f)>>(*v++);
     });
     q.id[k] = static_cast<std::int64_t>(k);
     for (int w = 0; w < kWallCount; ++w)

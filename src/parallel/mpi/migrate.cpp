@@ -25,20 +25,23 @@ namespace {
 template <class V>
 using value_of = typename std::remove_reference_t<V>::value_type;
 
-// One particle's fields whose roles include `roles` (all fields with roles 0), appended to a stream or to `to`.
-void put_particle(Packer& b, const Particles& p, std::size_t i, unsigned roles) {
+// One particle's fields whose roles include `roles` (all fields with roles 0), appended to a stream or to `to`; the
+// rotation fields only in a rotating run (`rotation`).
+void put_particle(Packer& b, const Particles& p, std::size_t i, unsigned roles, bool rotation) {
   Particles::for_each_field([&](const char*, auto f, unsigned r) {
-    if ((r & roles) == roles) b.put((p.*f)[i]);
+    if ((r & roles) == roles && Particles::present(r, rotation)) b.put((p.*f)[i]);
   });
 }
-void get_particle(Reader& in, Particles& to, unsigned roles) {  // fields not in the record are 0
+void get_particle(Reader& in, Particles& to, unsigned roles, bool rotation) {  // fields not in the record are 0
   Particles::for_each_field([&](const char*, auto f, unsigned r) {
     using T = value_of<decltype(to.*f)>;
-    (to.*f).push_back((r & roles) == roles ? in.get<T>() : T{});
+    if (Particles::present(r, rotation)) (to.*f).push_back((r & roles) == roles ? in.get<T>() : T{});
   });
 }
-void push_particle(Particles& to, const Particles& from, std::size_t i) {
-  Particles::for_each_field([&](const char*, auto f, unsigned) { (to.*f).push_back((from.*f)[i]); });
+void push_particle(Particles& to, const Particles& from, std::size_t i, bool rotation) {
+  Particles::for_each_field([&](const char*, auto f, unsigned r) {
+    if (Particles::present(r, rotation)) (to.*f).push_back((from.*f)[i]);
+  });
 }
 
 // Plane history of one particle: every field present in `layout`.
@@ -60,8 +63,10 @@ void push_walls(const Walls& layout, Walls& to, const Walls& from, std::size_t i
       if (!(layout[w].*f).empty()) (to[w].*f).push_back((from[w].*f)[i]);
     });
 }
-void push_entry(History& to, const History& from, std::size_t k) {
-  History::for_each_field([&](const char*, auto f, History::Parity) { (to.*f).push_back((from.*f)[k]); });
+void push_entry(History& to, const History& from, std::size_t k) {  // the fields present in `from`
+  History::for_each_field([&](const char*, auto f, History::Parity) {
+    if (!(from.*f).empty()) (to.*f).push_back((from.*f)[k]);
+  });
 }
 
 }  // namespace
@@ -76,6 +81,7 @@ void MpiDomain::attach(State& s, const Box& box, double halo) {
   width_ = box.width;
   periodic_ = box.periodic;
   halo_ = halo;
+  rotation_ = s.rotation;
   for (int w = 0; w < kWallCount; ++w) wall_layout_[w].assign_like(s.walls[w], s.walls[w].size() > 0 ? 1 : 0);
   // Every rank holds everything: each takes a block of ids, then the ordinary migration sends particles to the
   // owners of their regions.
@@ -119,13 +125,13 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   Walls mine_walls;
   carried_a_.clear();
   carried_b_.clear();
-  carried_.assign(0);
+  carried_.assign(0, true, rotation_);
   const std::vector<std::uint32_t>& offsets = s.pairs.offsets;
   std::vector<Packer> packers(size_);
   for (std::size_t i = 0; i < n; ++i) {
     if (dest[i] < 0) continue;
     if (dest[i] == rank_) {
-      push_particle(mine, p, i);
+      push_particle(mine, p, i, rotation_);
       push_walls(wall_layout_, mine_walls, s.walls, i);
       for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
         if (s.history.is_set(k)) {
@@ -136,7 +142,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
       continue;
     }
     Packer& b = packers[dest[i]];
-    put_particle(b, p, i, 0);
+    put_particle(b, p, i, 0, rotation_);
     put_walls(b, wall_layout_, s.walls, i);
     std::uint32_t rows = 0;
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) rows += s.history.is_set(k);
@@ -144,7 +150,9 @@ void MpiDomain::migrate(State& s, bool rebalance) {
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
       if (!s.history.is_set(k)) continue;
       b.put(p.id[s.pairs.neighbors[k]]);
-      History::for_each_field([&](const char*, auto f, History::Parity) { b.put((s.history.*f)[k]); });
+      History::for_each_field([&](const char* name, auto f, History::Parity) {
+        if (rotation_ || !History::rotation_field(name)) b.put((s.history.*f)[k]);
+      });
     }
     ++migrated_;
   }
@@ -155,14 +163,15 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   {
     Reader in(arrived.data(), arrived.data() + arrived.size());
     while (!in.done()) {
-      get_particle(in, mine, 0);
+      get_particle(in, mine, 0, rotation_);
       get_walls(in, wall_layout_, mine_walls);
       const auto rows = in.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < rows; ++k) {
         carried_a_.push_back(mine.id.back());
         carried_b_.push_back(in.get<std::int64_t>());
-        History::for_each_field([&](const char*, auto f, History::Parity) {
-          (carried_.*f).push_back(in.get<value_of<decltype(carried_.*f)>>());
+        History::for_each_field([&](const char* name, auto f, History::Parity) {
+          if (rotation_ || !History::rotation_field(name))
+            (carried_.*f).push_back(in.get<value_of<decltype(carried_.*f)>>());
         });
       }
     }
@@ -181,7 +190,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   for (std::size_t k = 0; k < owned_count; ++k) {
     ranks_near(mine.x_built[k], mine.y_built[k], mine.z_built[k], near);
     for (int r : near) {
-      put_particle(packers[r], mine, k, Particles::kGhost);
+      put_particle(packers[r], mine, k, Particles::kGhost, rotation_);
       sent[r].push_back(static_cast<std::uint32_t>(k));
     }
   }
@@ -191,7 +200,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   for (int r = 0; r < size_; ++r) {
     Reader in(ghosts_in.data() + at[r], ghosts_in.data() + at[r + 1]);
     while (!in.done()) {
-      get_particle(in, mine, Particles::kGhost);
+      get_particle(in, mine, Particles::kGhost, rotation_);
       ghost_source.push_back(r);
     }
   }
@@ -204,11 +213,13 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   std::vector<std::uint32_t> slot_of(m);
   for (std::size_t k = 0; k < m; ++k) slot_of[order[k]] = static_cast<std::uint32_t>(k);
   Particles q;
-  q.resize(m);
+  q.resize(m, rotation_);
   s.ghost.assign(m, 0);
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t u = order[k];
-    Particles::for_each_field([&](const char*, auto f, unsigned) { (q.*f)[k] = (mine.*f)[u]; });
+    Particles::for_each_field([&](const char*, auto f, unsigned r) {
+      if (Particles::present(r, rotation_)) (q.*f)[k] = (mine.*f)[u];
+    });
     s.ghost[k] = u >= owned_count;
   }
   for (int w = 0; w < kWallCount; ++w) {
@@ -256,7 +267,7 @@ void MpiDomain::update_ghosts(Particles& p) {
   // The fields that change every step (positions and velocities), per particle in the send and receive lists.
   std::size_t per = 0;
   Particles::for_each_field([&](const char*, auto, unsigned r) {
-    if (r & Particles::kMoving) ++per;  // positions and velocities: doubles
+    if ((r & Particles::kMoving) && Particles::present(r, rotation_)) ++per;  // positions, velocities, spins: doubles
   });
   std::vector<MPI_Request>& requests = requests_;  // members: nothing is allocated per step
   std::vector<std::size_t>& send_at = send_at_;
@@ -282,7 +293,7 @@ void MpiDomain::update_ghosts(Particles& p) {
     double* b = send_buffer_.data() + send_at[r];
     for (std::uint32_t i : send_[r])
       Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-        if (roles & Particles::kMoving) *b++ = static_cast<double>((p.*f)[i]);
+        if ((roles & Particles::kMoving) && Particles::present(roles, rotation_)) *b++ = static_cast<double>((p.*f)[i]);
       });
     requests.emplace_back();
     check(MPI_Isend(send_buffer_.data() + send_at[r], to_int(send_at[r + 1] - send_at[r], "the ghost update"),
@@ -294,7 +305,8 @@ void MpiDomain::update_ghosts(Particles& p) {
     const double* b = recv_buffer_.data() + recv_at[r];
     for (std::uint32_t i : recv_[r])
       Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-        if (roles & Particles::kMoving) (p.*f)[i] = static_cast<value_of<decltype(p.*f)>>(*b++);
+        if ((roles & Particles::kMoving) && Particles::present(roles, rotation_))
+          (p.*f)[i] = static_cast<value_of<decltype(p.*f)>>(*b++);
       });
   }
 }

@@ -1,4 +1,4 @@
-// Stokes drag with Krieger–Dougherty viscosity (PHYSICS.md §7), and gravity with buoyancy (§2).
+// Stokes drag (translational, and rotational for rotating runs) with Krieger–Dougherty viscosity (PHYSICS.md §7).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -14,6 +14,10 @@ inline double krieger_dougherty(double mu0, double concentration, double cap = 0
 }
 // Stokes drag coefficient 6 pi mu r: F_d = -coef (v - v_l).  [kg/s]
 inline double stokes_coefficient(double mu, double radius) { return 6 * units::pi * mu * radius; }
+// Rotational Stokes drag coefficient 8 pi mu r^3 of a sphere in a fluid at rest: T_d = -coef omega.  [kg m^2/s]
+inline double rotational_stokes_coefficient(double mu, double radius) {
+  return 8 * units::pi * mu * radius * radius * radius;
+}
 // Terminal settling speed 2 r^2 (rho_p - rho_f) g / (9 mu).  [m/s]
 inline double stokes_velocity(double radius, double density_difference, double g, double mu) {
   return 2 * radius * radius * density_difference * g / (9 * mu);

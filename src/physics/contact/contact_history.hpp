@@ -14,6 +14,10 @@ namespace sedem::physics {
 struct ContactHistory {
   std::vector<double> xi_x, xi_y, xi_z;  // tangential spring xi [m]; empty on a plane without friction
   std::vector<std::uint8_t> unloading;   // hysteresis state: 0 = L (loading), 1 = U (unloading)
+  // Rotating runs only (contact.rotation), where the tangential spring is: the rolling spring psi_r, the accumulated
+  // tangential relative rotation (omega_i - omega_j)_t dt [rad], and the twisting spring psi_tw, the accumulated
+  // ((omega_i - omega_j) . n) dt [rad] (even: both factors change sign from the other side).
+  std::vector<double> roll_x, roll_y, roll_z, twist;
 
   // How a field looks from the other side of a pair contact: odd fields change sign, even ones are equal.
   enum Parity : bool { kEven = false, kOdd = true };
@@ -26,14 +30,22 @@ struct ContactHistory {
     f("xi_x", &ContactHistory::xi_x, kOdd);
     f("xi_y", &ContactHistory::xi_y, kOdd);
     f("xi_z", &ContactHistory::xi_z, kOdd);
+    f("roll_x", &ContactHistory::roll_x, kOdd);
+    f("roll_y", &ContactHistory::roll_y, kOdd);
+    f("roll_z", &ContactHistory::roll_z, kOdd);
+    f("twist", &ContactHistory::twist, kEven);
   }
+  // The fields held only in rotating runs.
+  static bool rotation_field(std::string_view name) { return name.starts_with("roll_") || name == "twist"; }
 
   std::size_t size() const { return unloading.size(); }
 
-  // n zero entries; with `spring` false the spring fields stay empty (a frictionless plane).
-  void assign(std::size_t n, bool spring = true) {
+  // n zero entries; with `spring` false the spring fields stay empty (a frictionless plane), with `rotation` false
+  // the rolling and twisting springs.
+  void assign(std::size_t n, bool spring = true, bool rotation = false) {
     for_each_field([&](const char* name, auto field, Parity) {
-      const bool keep = spring || std::string_view(name) == "unloading";  // the one field a plane always has
+      const std::string_view key(name);
+      const bool keep = key == "unloading" || (spring && (rotation || !rotation_field(key)));
       (this->*field).assign(keep ? n : 0, {});
     });
   }
@@ -66,6 +78,13 @@ struct ContactHistory {
       });
     });
   }
+  // Entry k back to the initial state (present fields only).
+  void reset_entry(std::size_t k) {
+    for_each_field([&](const char*, auto field, Parity) {
+      auto& v = this->*field;
+      if (!v.empty()) v[k] = {};
+    });
+  }
   // Whether entry k holds anything but the initial state.
   bool is_set(std::size_t k) const {
     bool set = false;
@@ -75,18 +94,12 @@ struct ContactHistory {
     });
     return set;
   }
-  // Every field of n entries (a pair history, which has them all).
-  bool complete(std::size_t n) const {
-    bool ok = true;
-    for_each_field([&](const char*, auto field, Parity) { ok = ok && (this->*field).size() == n; });
-    return ok;
-  }
-  // The same fields present as in `like`, each of n entries (a saved history that fits this layout).
+  // The same fields present as in `like`, each of n entries (a saved history that fits this layout; n = 0: none).
   bool fits(const ContactHistory& like, std::size_t n) const {
     bool ok = true;
     for_each_field([&](const char*, auto field, Parity) {
       const auto& a = this->*field;
-      ok = ok && a.empty() == (like.*field).empty() && (a.empty() || a.size() == n);
+      ok = ok && (n == 0 ? a.empty() : a.empty() == (like.*field).empty() && (a.empty() || a.size() == n));
     });
     return ok;
   }

@@ -22,6 +22,11 @@ struct PairParams {
   double friction;        // k_fr [1]
   double adhesion_force;  // F_ad = K_ad R_ad, R_ad = 2 R* [N]
   double switch_kick;     // chatter guard g (1 - B)/m* [1/kg]: the dead band is at least switch_kick f_el dt
+  // Rotating runs only (rolling_resistance.hpp); the vectorized law does not read them.
+  double rolling_friction = 0;   // mu_r [1]
+  double twisting_friction = 0;  // mu_tw [1]
+  double rolling_radius = 0;     // R* [m]: the lever of the rolling and twisting springs and caps
+  double rolling_inertia = 0;    // I_r = [1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)]^-1 [kg m^2] (Ai et al. 2011)
 };
 
 // The normal force that caps friction, F_max = k_fr x (this force) (§6; the alternatives test §15 E17):
@@ -31,12 +36,20 @@ enum class FrictionCap : std::uint8_t {
   kThornton,  // f_el - F_ad + 2 F_ad = f_el + F_ad: adhesion-aware sliding (Thornton's JKR cap)
 };
 
+// The rolling resistance of rotating runs (rolling_resistance.hpp):
+enum class RollingModel : std::uint8_t {
+  kEpsd,  // elastic-plastic spring-dashpot (Ai, Chen, Rotter & Ooi 2011, type C): spring, dashpot, cap
+  kCdt,   // constant directional torque (Ai et al. 2011, type A): the cap against the rolling velocity
+};
+
 // Settings shared by every contact of a run.
 struct LawSettings {
   double switch_velocity = 0;             // v_h [m/s]: dead band of the L/U switch (0 = the paper's literal switch)
   bool regularized_friction = false;      // research option F_t = -F_max v_t / sqrt(v_t^2 + v_eps^2)
   double regularization_velocity = 1e-3;  // v_eps [m/s]
   FrictionCap friction_cap = FrictionCap::kElastic;
+  RollingModel rolling_model = RollingModel::kEpsd;  // rotating runs only
+  double rolling_damping = 0.3;                      // eta_r [1] of the rolling and twisting dashpots (EPSD)
 };
 
 // History of one contact, held beside its neighbour entry (pairs) or per particle and plane (walls).
@@ -62,7 +75,14 @@ struct ContactForce {
   double fx, fy, fz;  // force on i [N]
   double elastic;     // f_el = beta k_H delta^1.5 [N]
   double stiffness;   // k_n + k_t [N/m], for the stiffness time-step criterion (§9)
+  double tx = 0, ty = 0, tz = 0;  // its tangential part F_t [N] (what turns the spheres of a rotating run)
 };
+
+// The normal force that caps friction (F_max = k_fr x this) and, in rotating runs, the rolling and twisting
+// torques: f_el, the net load f_n = f_el - F_ad (not below 0), or f_el + F_ad (FrictionCap).
+inline double cap_load(FrictionCap cap, double f_el, double f_n, double adhesion_force) noexcept {
+  return cap == FrictionCap::kElastic ? f_el : cap == FrictionCap::kNet ? std::max(f_n, 0.0) : f_el + adhesion_force;
+}
 
 // The Hertz loading force k_H delta^1.5 (sqrt_delta = sqrt(delta)), and the elastic normal force f_el = beta k_H
 // delta^1.5 of a contact in hysteresis state `unloading` (beta = 1 in L, B in U) [N].
@@ -99,16 +119,16 @@ inline ContactForce contact_force(const ContactGeometry& g, const RelativeVeloci
   if (p.friction <= 0) return out;
 
   const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;  // tangential relative velocity
-  const double f_cap = s.friction_cap == FrictionCap::kElastic ? f_el
-                       : s.friction_cap == FrictionCap::kNet   ? std::max(f_n, 0.0)
-                                                               : f_el + p.adhesion_force;
-  const double f_max = p.friction * f_cap;
+  const double f_max = p.friction * cap_load(s.friction_cap, f_el, f_n, p.adhesion_force);
   if (s.regularized_friction) {
     const double scale =
         -f_max / std::sqrt(tx * tx + ty * ty + tz * tz + s.regularization_velocity * s.regularization_velocity);
-    out.fx += scale * tx;
-    out.fy += scale * ty;
-    out.fz += scale * tz;
+    out.tx = scale * tx;
+    out.ty = scale * ty;
+    out.tz = scale * tz;
+    out.fx += out.tx;
+    out.fy += out.ty;
+    out.fz += out.tz;
     return out;
   }
   // Rotate the spring into the current tangent plane, keeping its length, then add this step's slip.
@@ -144,6 +164,9 @@ inline ContactForce contact_force(const ContactGeometry& g, const RelativeVeloci
   out.fx += ftx;
   out.fy += fty;
   out.fz += ftz;
+  out.tx = ftx;
+  out.ty = fty;
+  out.tz = ftz;
   out.stiffness += k_t;
   return out;
 }

@@ -20,6 +20,13 @@ inline double effective_shear(double e_i, double nu_i, double e_j, double nu_j) 
 // R* = r_i r_j/(r_i + r_j); a plane has r_j = inf, so R* = r_i.  [m]
 inline double effective_radius(double r_i, double r_j) { return r_i * r_j / (r_i + r_j); }
 inline double effective_mass(double m_i, double m_j) { return m_i * m_j / (m_i + m_j); }
+// Moment of inertia of a solid sphere, I = (2/5) m r^2 [kg m^2], and the rolling inertia of Ai et al. (2011),
+// I_r = [1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)]^-1 (a plane: I_i + m_i r_i^2) [kg m^2].
+inline double sphere_inertia(double m, double r) { return 0.4 * m * r * r; }
+inline double rolling_inertia(double m_i, double r_i) { return sphere_inertia(m_i, r_i) + m_i * r_i * r_i; }
+inline double rolling_inertia(double m_i, double r_i, double m_j, double r_j) {
+  return 1.0 / (1.0 / rolling_inertia(m_i, r_i) + 1.0 / rolling_inertia(m_j, r_j));
+}
 // k_H = (4/3) E* sqrt(R*)  [N/m^1.5]; the paper's R = 2R* makes it sqrt(2) larger (E1).
 inline double hertz_stiffness(double e_eff, double r_eff, bool paper) {
   return (4.0 / 3.0) * e_eff * std::sqrt(r_eff) * (paper ? std::sqrt(2.0) : 1.0);

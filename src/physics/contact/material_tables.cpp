@@ -20,9 +20,9 @@ MaterialTables::MaterialTables(const MaterialConfig& c, const Particles& p) {
   ns_ = std::max<int>(1, static_cast<int>(c.species.size()));
   const auto material = [&](int a) -> const SpeciesMaterial& { return c.species[static_cast<std::size_t>(a)]; };
   e_eff_.resize(ns_ * ns_);
-  g8_eff_ = restitution_ = friction_ = adhesion_ = e_eff_;
+  g8_eff_ = restitution_ = friction_ = adhesion_ = rolling_ = twisting_ = e_eff_;
   wall_e_eff_.resize(ns_);
-  wall_g8_eff_ = species_restitution_ = weight_factor_ = density_ = wall_e_eff_;
+  wall_g8_eff_ = species_restitution_ = weight_factor_ = density_ = species_rolling_ = species_twisting_ = wall_e_eff_;
   for (int a = 0; a < ns_; ++a) {
     const SpeciesMaterial& ma = material(a);
     for (int b = 0; b < ns_; ++b) {
@@ -33,7 +33,11 @@ MaterialTables::MaterialTables(const MaterialConfig& c, const Particles& p) {
       restitution_[k] = mix(ma.restitution, mb.restitution);
       friction_[k] = mix(ma.friction, mb.friction);
       adhesion_[k] = mix(ma.adhesion, mb.adhesion);
+      rolling_[k] = mix(ma.rolling_friction, mb.rolling_friction);
+      twisting_[k] = mix(ma.twisting_friction, mb.twisting_friction);
     }
+    species_rolling_[a] = ma.rolling_friction;
+    species_twisting_[a] = ma.twisting_friction;
     const double e = ma.youngs_modulus, nu = ma.poisson_ratio;
     if (c.rigid_walls) {
       wall_e_eff_[a] = e / (1 - nu * nu);
@@ -87,11 +91,13 @@ MaterialTables::MaterialTables(const MaterialConfig& c, const Particles& p) {
       const double mb = material(b).density * (4.0 / 3.0) * units::pi * rb * rb * rb;
       const int k = a * ns_ + b;
       pair_table_[k] = make_params(e_eff_[k], g8_eff_[k], effective_radius(ra, rb), effective_mass(ma, mb),
-                                   restitution_[k], friction_[k], adhesion_[k]);
+                                   restitution_[k], friction_[k], adhesion_[k],
+                                   {rolling_[k], twisting_[k], rolling_inertia(ma, ra, mb, rb)});
     }
     for (int w = 0; w < kWallCount; ++w)
-      wall_table_[a * kWallCount + w] = make_params(wall_e_eff_[a], wall_g8_eff_[a], ra, ma, species_restitution_[a],
-                                                    wall_friction_[w], w == kBottom ? bottom_adhesion_ : 0.0);
+      wall_table_[a * kWallCount + w] =
+          make_params(wall_e_eff_[a], wall_g8_eff_[a], ra, ma, species_restitution_[a], wall_friction_[w],
+                      w == kBottom ? bottom_adhesion_ : 0.0, wall_rolling(a, w, ma, ra));
   }
 }
 
