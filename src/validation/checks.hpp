@@ -57,6 +57,9 @@ CheckResult check_sliding_to_rolling(double friction);
 // with tan(theta) = mu_r / 2 with the static rolling torque w_b sin(theta) (r - delta), below the cap mu_r r N.
 CheckResult check_rolling_deceleration(double rolling_friction);
 std::vector<CheckResult> check_rolling_static(double rolling_friction);
+// V27 twisting resistance: a sphere spinning about the floor's normal at full mobilisation slows at
+// d omega_z/dt = mu_tw r N / I = 2.5 mu_tw g' / r.
+CheckResult check_twisting_deceleration(double twisting_friction);
 
 // The fast subset run by `sedem validate`.
 std::vector<CheckResult> fast_checks();

@@ -134,4 +134,18 @@ std::vector<CheckResult> check_rolling_static(double rolling_friction) {
            torque / (rolling_friction * kRadius * f.w_b * std::cos(tilt)), 1e-2}};
 }
 
+CheckResult check_twisting_deceleration(double twisting_friction) {
+  FloorSphere f = floor_sphere(0.0, 0.5, true);
+  f.s.material.twisting_friction = twisting_friction;
+  sync_material(f.s);
+  System sys = build(f);
+  sys.mutable_particles().wz[0] = 100;  // [rad/s]: the spring reaches its cap within microseconds
+  run_until(sys, 1e-4);
+  const double t1 = sys.time(), w1 = sys.particles().wz[0];
+  run_until(sys, 5e-4);
+  const double rate = (sys.particles().wz[0] - w1) / (sys.time() - t1);
+  return {fmt::format("V27 twisting resistance, mu_tw = {:g}", twisting_friction), "-d omega_z/dt [rad/s^2]",
+          2.5 * twisting_friction * f.g_eff / kRadius, -rate, 5e-3};
+}
+
 }  // namespace sedem::validation

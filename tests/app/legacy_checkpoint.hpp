@@ -1,5 +1,6 @@
 // Writes a checkpoint in the layout of formats 2 and 3 (what sedem wrote before format 4: the scenario as uint8
-// bytes, unnamed vectors, walls as groups 0-5, no attributes), so that the tests can resume such a file.
+// bytes, unnamed vectors, walls as groups 0-5, no attributes), or of format 4 (format 5 of a translation-only run
+// without /system/rotation), so that the tests can resume such a file.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -12,9 +13,26 @@
 
 namespace sedem::test {
 
-// The checkpoint `c` rewritten at `path` in format 3, or in format 2 (no /progress/checksums).
+// The checkpoint `c` (of a run without rotation) rewritten at `path` in format 4: what format 5 writes for it, less
+// /system/rotation, with format_version 4.
+inline void write_format4_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c) {
+  namespace h = io::hdf5;
+  if (c.system.rotation) throw std::runtime_error("format 4 has no rotation");
+  std::filesystem::remove(path);
+  io::write_checkpoint(path, c);
+  h::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  if (!file.ok() || H5Ldelete(file, "system/rotation", H5P_DEFAULT) < 0)
+    throw std::runtime_error("cannot rewrite " + path.string());
+  h::Handle version(H5Dopen2(file, "format_version", H5P_DEFAULT), H5Dclose);
+  const std::int64_t four = 4;
+  if (!version.ok() || H5Dwrite(version, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &four) < 0)
+    throw std::runtime_error("cannot rewrite " + path.string());
+}
+
+// The checkpoint `c` rewritten at `path` in format 3, or in format 2 (no /progress/checksums); format 4 as above.
 inline void write_legacy_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c, int version) {
   namespace h = io::hdf5;
+  if (version == 4) return write_format4_checkpoint(path, c);
   std::filesystem::remove(path);
   h::Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw std::runtime_error("cannot create " + path.string());

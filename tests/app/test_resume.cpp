@@ -142,6 +142,29 @@ TEST_F(Resume, OneAndTwoThreadsAcrossAResumeAreBitwiseIdentical) {
   expect_same_results(one, mixed);
 }
 
+TEST_F(Resume, RotatingRunAcrossAResumeWithOneAndTwoThreadsIsBitwiseIdentical) {
+  // A settled, frictional, adhesive bed of 902 spheres that rotate, with rolling and twisting resistance (its tilted
+  // gravity shears it): one thread throughout, against two threads stopped half-way and resumed. The checkpoint
+  // carries omega, the torques and the rolling and twisting springs (format 5).
+  setenv("SEDEM_SERIAL_BELOW", "128", 1);
+  struct Restore {
+    ~Restore() { unsetenv("SEDEM_SERIAL_BELOW"); }
+  } restore;
+  auto args = [&](const fs::path& out, double duration, int threads) {
+    return std::vector<std::string>{"run", (fs::path(SEDEM_SOURCE_DIR) / "tests" / "mpi" / "bed.toml").string(),
+                                    "--output", out.string(), "--set", "run.duration=" + std::to_string(duration),
+                                    "--set", "contact.rotation=true", "--set", "material.rolling_friction=0.1",
+                                    "--set", "material.twisting_friction=0.05", "--quiet", "--threads",
+                                    std::to_string(threads)};
+  };
+  const fs::path one = dir_ / "one", mixed = dir_ / "mixed";
+  ASSERT_EQ(run(args(one, 2e-4, 1), log_), 0) << read(log_);
+  ASSERT_EQ(run(args(mixed, 1e-4, 2), log_), 0) << read(log_);
+  ASSERT_EQ(run({"resume", mixed.string(), "--until", "2e-4", "--quiet", "--threads", "2"}, log_), 0) << read(log_);
+  expect_same_results(one, mixed);
+  EXPECT_NE(read(one / "particles_final.csv").find("wz[rad/s]"), std::string::npos);
+}
+
 TEST_F(Resume, CorruptedCheckpointIsRefused) {
   const fs::path out = dir_ / "run";
   ASSERT_EQ(run(run_args(out, 0.005), log_), 0) << read(log_);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -122,6 +123,41 @@ TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {
   const auto j = summary(serial);
   EXPECT_GT(j["final"]["contacts"].get<double>(), 1500);  // the bed is in contact throughout
   EXPECT_GT(j["neighbor_builds"].get<int>(), 20);         // and rebuilt (history carried by id) while loaded
+}
+
+TEST_F(Mpi, RotatingBedMatchesSerialAndResumes) {
+  // The bed with rotating spheres and rolling and twisting resistance: omega rides with the ghosts, the torques'
+  // other side with the pair slots, the rolling springs with the pair and plane history. 2 ranks with 2 threads
+  // (loops split: threshold lowered), 4 ranks, and a checkpoint of 2 ranks resumed serially: all the serial bits.
+  setenv("SEDEM_SERIAL_BELOW", "128", 1);
+  struct Restore {
+    ~Restore() { unsetenv("SEDEM_SERIAL_BELOW"); }
+  } restore;
+  const fs::path file = kSource / "tests/mpi/bed.toml";
+  const std::vector<std::string> sets = {"contact.rotation=true", "material.rolling_friction=0.1",
+                                         "material.twisting_friction=0.05"};
+  const fs::path serial = run("serial", 0, file, sets);
+  expect_same(serial, run("two", 2, file, sets, {"--threads", "2"}));
+  expect_same(serial, run("four", 4, file, sets));
+  std::vector<std::string> half = sets;
+  half.push_back("run.duration=1e-4");
+  const fs::path first = run("first", 2, file, half);
+  const fs::path log = dir_ / "resume.log";
+  ASSERT_EQ(sedem(0, {"resume", first.string(), "--until", "2e-4", "-q"}, log), 0) << sedem::test::read(log);
+  for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"})
+    EXPECT_EQ(sedem::test::read(serial / f), sedem::test::read(first / f)) << f;
+  // The spheres turned: particles_final.csv has the spin columns, and they are not all zero.
+  const std::string final = sedem::test::read(serial / "particles_final.csv");
+  ASSERT_NE(final.find("wx[rad/s],wy[rad/s],wz[rad/s]"), std::string::npos);
+  EXPECT_GT(summary(serial)["final"]["contacts"].get<double>(), 1500);
+  std::size_t lines = 0, still = 0;
+  for (std::size_t begin = final.find('\n') + 1, end; (end = final.find('\n', begin)) != std::string::npos;
+       begin = end + 1) {
+    ++lines;
+    still += std::string_view(final).substr(begin, end - begin).ends_with(",0,0,0");
+  }
+  EXPECT_EQ(lines, 902u);
+  EXPECT_LT(still, 90u);
 }
 
 TEST_F(Mpi, PeriodicBedMatchesSerial) {
