@@ -1,4 +1,4 @@
-// The force pass of a rotating run (contact.rotation, PHYSICS.md §16): each pair once from its lower index through the
+// The force pass of a rotating run (contact.rotation, MODEL.md §16): each pair once from its lower index through the
 // scalar law with the spins (physics/contact/rolling_resistance.hpp), then per particle its forces and torques in the
 // fixed order of the translation-only pass, and the closing half-kicks of v and omega.
 #include <algorithm>

@@ -1,6 +1,6 @@
 // The simulated system as a thin stepper: it owns the state (integrate/state.hpp) and the models (integrate/model.hpp)
 // and advances them by velocity-Verlet steps (translation; with contact.rotation also the spins) with the adaptive time
-// step (PHYSICS.md §2, §9, §16).
+// step (PHYSICS.md §2, §9; rotation: MODEL.md §16).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -30,7 +30,7 @@ struct SystemConfig {
   bool regularized_friction = false;
   double regularization_velocity = 1e-3;  // [m/s]
   physics::FrictionCap friction_cap = physics::FrictionCap::kElastic;
-  bool rotation = false;  // rotating spheres with rolling and twisting resistance (PHYSICS §16)
+  bool rotation = false;  // rotating spheres with rolling and twisting resistance (MODEL.md §16)
   physics::RollingModel rolling_model = physics::RollingModel::kEpsd;
   double rolling_damping = 0.3;  // eta_r [1]
   double skin = 0;               // [m]

@@ -99,7 +99,7 @@ struct Scenario {
   std::string friction_model = "spring";  // | "regularized" (research option, PHYSICS §6)
   double regularization_velocity = 1e-3;  // v_eps [m/s] for "regularized"
   std::string friction_cap = "elastic";   // F_max = k_fr f_el | "net" (k_fr max(f_el - F_ad, 0)) | "thornton"
-  bool rotation = false;                  // rotating spheres, rolling and twisting resistance (PHYSICS §16)
+  bool rotation = false;                  // rotating spheres, rolling and twisting resistance (MODEL.md §16)
   std::string rolling_model = "epsd";     // | "cdt" (constant directional torque)
   double rolling_damping = 0.3;           // eta_r [1] of the rolling and twisting dashpots (epsd)
 

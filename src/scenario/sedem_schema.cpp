@@ -157,7 +157,7 @@ Schema make_schema() {
                 "normal force of the Coulomb cap F_max = k_fr x: f_el (PHYSICS §6), the net load max(f_el - F_ad, 0), "
                 "or f_el + F_ad (Thornton's adhesion-aware sliding); research options of §15 E17"),
          field("rotation", &S::rotation,
-               "rotating spheres (PHYSICS §16): omega, I = (2/5) m r^2, torques of the tangential force, the "
+               "rotating spheres (MODEL.md §16): omega, I = (2/5) m r^2, torques of the tangential force, the "
                "rotational drag 8 pi mu r^3 omega, rolling and twisting resistance; false: the paper's "
                "translation-only model")
              .written_if([](const S& s) { return s.rotation; }),

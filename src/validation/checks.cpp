@@ -351,6 +351,7 @@ std::vector<CheckResult> fast_checks() {
   out.push_back(check_rolling_deceleration(0.05));
   for (auto& r : check_rolling_static(0.1)) out.push_back(r);
   out.push_back(check_twisting_deceleration(0.05));
+  for (bool exact : {false, true}) out.push_back(check_spin_drag(exact));
   return out;
 }
 

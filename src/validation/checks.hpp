@@ -46,7 +46,7 @@ CheckResult check_pull_off(bool wall, double restitution, double youngs_modulus)
 CheckResult check_adhesive_equilibrium();                                          // V9 (B = 1)
 CheckResult check_chatter(double switch_band);                                     // V11: std/mean of f_el
 
-// Rotating spheres (PHYSICS §16, rotation_checks.cpp), one sphere on the floor, no fluid drag:
+// Rotating spheres (MODEL.md §16, rotation_checks.cpp), one sphere on the floor, no fluid drag:
 // V24 on an incline of tilt_deg with floor friction k_fr: a = (5/7) g' sin(theta) and v = omega r when it rolls
 // (k_fr >= (2/7) tan(theta)), a = g'(sin(theta) - k_fr cos(theta)) and d omega/dt = (5/2) k_fr g' cos(theta)/r when it
 // slides. With rotation off it slides as in V7.
@@ -60,6 +60,10 @@ std::vector<CheckResult> check_rolling_static(double rolling_friction);
 // V27 twisting resistance: a sphere spinning about the floor's normal at full mobilisation slows at
 // d omega_z/dt = mu_tw r N / I = 2.5 mu_tw g' / r.
 CheckResult check_twisting_deceleration(double twisting_friction);
+// V28 rotational Stokes drag: a free sphere's spin decays as omega0 exp(-t/tau_r), tau_r = I/(8 pi mu r^3), at
+// t = 2 tau_r (dt = tau_r/200), with the drag torque in the force pass (first order: 1.5 dt/tau_r) or the exact
+// split decay (1e-4).
+CheckResult check_spin_drag(bool exact_drag);
 
 // The fast subset run by `sedem validate`.
 std::vector<CheckResult> fast_checks();

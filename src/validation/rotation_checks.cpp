@@ -1,4 +1,4 @@
-// Analytic checks of rotating spheres (contact.rotation, PHYSICS.md §16): rolling and sliding on an incline, the
+// Analytic checks of rotating spheres (contact.rotation, MODEL.md §16): rolling and sliding on an incline, the
 // transition from sliding to rolling, and rolling resistance (constant torque and EPSD), for `sedem validate` and tests.
 #include <cmath>
 
@@ -146,6 +146,27 @@ CheckResult check_twisting_deceleration(double twisting_friction) {
   const double rate = (sys.particles().wz[0] - w1) / (sys.time() - t1);
   return {fmt::format("V27 twisting resistance, mu_tw = {:g}", twisting_friction), "-d omega_z/dt [rad/s^2]",
           2.5 * twisting_friction * f.g_eff / kRadius, -rate, 5e-3};
+}
+
+CheckResult check_spin_drag(bool exact_drag) {
+  Scenario s = base_scenario(kRadius);
+  s.g = 0;
+  s.rotation = true;
+  s.exact_drag = exact_drag;
+  Particles p = make_particles({{{0.5 * s.width, 0.5 * s.width, 0.5 * s.height}}}, kRadius);
+  p.set_rotation(true);
+  p.wx[0] = 300;  // [rad/s]
+  p.wz[0] = -200;
+  const double mass = s.material.density * volume(kRadius);
+  const double tau = physics::sphere_inertia(mass, kRadius) / (8 * kPi * s.viscosity * kRadius * kRadius * kRadius);
+  System sys = build_system(s, std::move(p));
+  sys.set_fixed_dt(tau / 200);
+  for (int k = 0; k < 400; ++k) sys.step();
+  // The drag torque at the half-step spin serves both kicks of a step (as the translational drag), an explicit Euler
+  // step in the drag: relative error dt/tau_r = 5e-3 at 2 tau_r (measured 4.998e-3), tolerance 1.5 dt/tau_r. The
+  // exact split decay is exact (1e-4; measured 3e-14).
+  return {fmt::format("V28 spin decay in the fluid{}", exact_drag ? " (exact drag)" : ""), "omega_x(2 tau_r) [rad/s]",
+          300 * std::exp(-2.0), sys.particles().wx[0], exact_drag ? 1e-4 : 1.5 / 200};
 }
 
 }  // namespace sedem::validation

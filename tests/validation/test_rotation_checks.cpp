@@ -1,7 +1,8 @@
-// Rotating spheres against their analytic motion (PHYSICS.md §16, checks V24-V27 shared with `sedem validate`): the
+// Rotating spheres against their analytic motion (MODEL.md §16, checks V24-V28 shared with `sedem validate`): the
 // incline (rolling and sliding, and sliding as before with rotation off), sliding to rolling, rolling and twisting
-// resistance. Each tolerance is 0.5 % (the issue's), far above the measured errors (1e-7 to 1e-4, printed by
-// `sedem validate`): a wrong factor (the 2/5 of I, a lever arm, the 5/7) or a sign moves them by tens of percent.
+// resistance, the spin's Stokes drag. Tolerances: 0.5 % (the issue's) for V24-V27, far above the measured errors
+// (1e-7 to 1e-4, printed by `sedem validate`); V28 1e-4 with the exact decay, 1.5 dt/tau_r (first order) without. A wrong factor (the 2/5 of I, a lever arm, the 5/7)
+// or a sign moves them by tens of percent.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,6 +48,12 @@ TEST(Rotation, V26EpsdHoldsAStaticTorqueBelowTheCap) {
 }
 
 TEST(Rotation, V27TwistingSpinSlowsAtTheCap) { expect_pass(check_twisting_deceleration(0.05)); }
+
+TEST(Rotation, V28SpinDecaysWithTheRotationalStokesTime) {
+  // Exact split decay: 1e-4. Drag torque in the pass: 1.5 dt/tau_r, its first-order error (the drag at the half-step
+  // spin serves both kicks, as for the translation, where V2 measures near the terminal speed and does not see it).
+  for (bool exact : {false, true}) expect_pass(check_spin_drag(exact));
+}
 
 }  // namespace
 }  // namespace sedem::validation
