@@ -80,6 +80,11 @@ io::Checkpoint start_state(const Scenario& s, const fs::path& given) {
   if (old.lateral != s.lateral)
     problems.push_back(fmt::format("{}: [domain] lateral = \"{}\": the run in {} has \"{}\"; expected the same box",
                                    location(s, "domain.lateral"), s.lateral, given.string(), old.lateral));
+  if (old.rotation != s.rotation)
+    problems.push_back(fmt::format("{}: [contact] rotation = {}: the run in {} has rotation = {}; expected the same "
+                                   "(its state {} spins)",
+                                   location(s, "contact.rotation"), s.rotation, given.string(), old.rotation,
+                                   old.rotation ? "has" : "has no"));
   const std::int32_t species = static_cast<std::int32_t>(std::max<std::size_t>(1, s.species.size()));
   std::int32_t largest = 0;
   double top = 0;

@@ -34,13 +34,13 @@ void System::reconfigure(const SystemConfig& c) {
     if (!model_.planes.has(wall))
       st_.walls[w] = physics::ContactHistory{};
     else if (!before.has(wall) || (before.friction[w] > 0) != spring)
-      st_.walls[w].assign(n, spring);
+      st_.walls[w].assign(n, spring, st_.rotation);
   }
   forces_.forget_plane_contacts();
   if (domain_) {
     std::array<physics::ContactHistory, kWallCount> layout;
     for (int w = 0; w < kWallCount; ++w)
-      if (model_.planes.has(static_cast<Wall>(w))) layout[w].assign(1, model_.planes.friction[w] > 0);
+      if (model_.planes.has(static_cast<Wall>(w))) layout[w].assign(1, model_.planes.friction[w] > 0, st_.rotation);
     domain_->set_wall_layout(layout);
   }
 
@@ -69,8 +69,12 @@ void System::reconfigure(const SystemConfig& c) {
 
 void System::continue_from(const State& s) {
   const std::size_t n = st_.particles.size();
-  if (s.particles.size() != n || s.pairs.offsets.size() != n + 1 || !s.history.complete(s.pairs.neighbors.size()))
-    throw RuntimeError(fmt::format("continue_from: a state of {} particles for a System of {}", s.particles.size(), n));
+  physics::ContactHistory layout;  // this System's pair-history layout (with or without rotation)
+  layout.assign(1, true, st_.rotation);
+  if (s.particles.size() != n || s.pairs.offsets.size() != n + 1 || s.rotation != st_.rotation ||
+      !s.history.fits(layout, s.pairs.neighbors.size()))
+    throw RuntimeError(fmt::format("continue_from: a state of {} particles{} for a System of {}", s.particles.size(),
+                                   s.rotation != st_.rotation ? " (rotation differs)" : "", n));
   Particles::for_each_field([&](const char*, auto field, unsigned roles) {
     if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
   });
@@ -94,7 +98,9 @@ void System::add_particles(const Particles& more) {
   sync_history();
   Particles& p = st_.particles;
   const std::size_t n0 = p.size(), n = n0 + more.size();
-  Particles::for_each_field([&](const char*, auto field, unsigned) { (p.*field).resize(n); });
+  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
+    (p.*field).resize(Particles::present(roles, st_.rotation) ? n : 0);  // spins zero, present when rotating
+  });
   const auto& species = config_.material.species;
   for (std::size_t k = 0; k < more.size(); ++k) {
     const std::size_t i = n0 + k;
