@@ -355,6 +355,16 @@ State System::state() const {
   return s;
 }
 
+void System::take_arrays(const State& s) {
+  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
+    if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
+  });
+  st_.pairs = s.pairs;
+  neighbor::link_mirrors(st_.pairs);
+  st_.history = s.history;
+  history_synced_ = false;
+}
+
 void System::restore(const State& s) {
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
@@ -373,13 +383,7 @@ void System::restore(const State& s) {
   if (!particles_ok || !pairs_ok || !walls_ok)
     throw RuntimeError(fmt::format("checkpoint state does not match the scenario ({} particles saved, {} built)",
                                    s.particles.size(), n));
-  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
-    if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
-  });
-  st_.pairs = s.pairs;
-  neighbor::link_mirrors(st_.pairs);
-  st_.history = s.history;
-  history_synced_ = false;
+  take_arrays(s);
   st_.walls = s.walls;
   forces_.forget_plane_contacts();
   st_.copy_counters(s);

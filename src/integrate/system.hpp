@@ -148,6 +148,8 @@ class System {
  private:
   void compute_forces(double dt, const HalfKick* kick = nullptr);
   void sync_history() const;  // every lower entry of the pair history to the mirror of its upper entry
+  // The evolving particle fields, the pair list and its history of `s` (restore and continue_from).
+  void take_arrays(const State& s);
   void rebuild(bool count = true);
   // Distributed runs: the list over this process's particles at their build positions, then the history by id.
   void distributed_list();

@@ -75,13 +75,7 @@ void System::continue_from(const State& s) {
       !s.history.fits(layout, s.pairs.neighbors.size()))
     throw RuntimeError(fmt::format("continue_from: a state of {} particles{} for a System of {}", s.particles.size(),
                                    s.rotation != st_.rotation ? " (rotation differs)" : "", n));
-  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
-    if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
-  });
-  st_.pairs = s.pairs;
-  neighbor::link_mirrors(st_.pairs);
-  st_.history = s.history;
-  history_synced_ = false;
+  take_arrays(s);
   for (int w = 0; w < kWallCount; ++w)
     if (s.walls[w].fits(st_.walls[w], n)) st_.walls[w] = s.walls[w];
   forces_.forget_plane_contacts();
