@@ -13,6 +13,7 @@
 #include "analysis/diagnostics.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/loader.hpp"
+#include "scenario/schema_engine.hpp"
 
 namespace sedem::app {
 namespace {
@@ -63,14 +64,6 @@ std::vector<std::string> changed_lines(const Scenario& before, const Scenario& n
   for (const std::string& line : b)
     if (std::find(a.begin(), a.end(), line) == a.end()) changed.push_back(line);
   return changed;
-}
-
-// The ramp as the resolved scenario writes it.
-std::string ramp_text(const Scenario& s) {
-  std::istringstream in(to_resolved_toml(s));
-  for (std::string line; std::getline(in, line);)
-    if (line.starts_with("ramp = ")) return line.substr(7, line.find("  #") - 7);
-  return "0";
 }
 
 }  // namespace
@@ -201,7 +194,7 @@ std::string stage_plan_text(const Scenario& s) {
     if (!st.piston_start_given)
       for (std::string& line : changes)
         if (line.starts_with("piston.start_height")) line = "the piston starts on the top of the packing";
-    const std::string ramp = fmt::format("piston.ramp = {} s", ramp_text(*st.scenario));
+    const std::string ramp = fmt::format("piston.ramp = {} s", loader_detail::toml_text(st.scenario->piston_ramp));
     if (st.scenario->piston_ramp > 0 && std::find(changes.begin(), changes.end(), ramp) == changes.end())
       changes.push_back(ramp);  // a stage's own, even when the stage before had the same
     out += fmt::format("  stage {}: {}; changes {}\n", stage_name(s, static_cast<std::int64_t>(k + 1)), when,
