@@ -11,10 +11,10 @@
 
 namespace sedem::parallel {
 
-// Loops shorter than this run on the calling thread alone. On the 2-core VM of the benchmarks a second thread made
-// loops of a few thousand particles slower (the settled bed of 2000: 0.62x of one thread), because in index order
-// the neighbours of a thread's particles are spread over the other thread's cache lines; see README, Performance.
-inline constexpr std::size_t kDefaultSerialBelow = 8192;
+// Loops shorter than this run on the calling thread alone: below it, the team's hand-over (a wake-up and a few
+// atomic claims per loop, ~µs) costs more than a second core gives. Since the members keep their home blocks from
+// loop to loop (parallel/team.hpp), the settled bed of 2000 scales 1.7x on the 2-core VM (README, Performance).
+inline constexpr std::size_t kDefaultSerialBelow = 1024;
 // The threshold; the environment variable SEDEM_SERIAL_BELOW sets it at start-up (a test hook: the thread-count
 // tests lower it so that small systems do run in parallel).
 std::size_t serial_below();

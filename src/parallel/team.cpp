@@ -1,5 +1,5 @@
-// The team's workers, the chunk claims of a loop (a compare-and-swap on generation and chunk together, so a late
-// member can never take a chunk of the next loop), and the waits: a short busy spin, yields, then a futex sleep.
+// The team's workers, the chunk claims of a loop (a compare-and-swap on a block's generation and range together, so a
+// late member can never take a chunk of the next loop), and the waits: a short busy spin, then a futex sleep.
 #include "parallel/team.hpp"
 
 #include "parallel/for_each.hpp"
@@ -78,22 +78,40 @@ void Team::set_threads(int threads) {
   for (int m = 1; m < threads_; ++m) workers_.emplace_back([this, m, now] { work(m, now); });
 }
 
-void Team::take_chunks(std::uint32_t generation, int member) {
-  std::uint64_t v = next_.load(std::memory_order_acquire);
+bool Team::claim(int b, std::uint32_t generation, bool front, std::uint32_t& chunk) {
+  std::atomic<std::uint64_t>& range = blocks_[b].range;
+  std::uint64_t v = range.load(std::memory_order_acquire);
   while (true) {
-    const std::uint64_t limit = limit_.load(std::memory_order_acquire);
-    // Both words must name this loop: a late member sees the next loop's and takes nothing.
-    if (static_cast<std::uint32_t>(v >> 32) != generation || static_cast<std::uint32_t>(limit >> 32) != generation)
-      return;
-    const auto chunks = static_cast<std::uint32_t>(limit);
-    if (static_cast<std::uint32_t>(v) >= chunks) return;
-    if (!next_.compare_exchange_weak(v, v + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    // The loop cannot end before this chunk is done: its function and context stay valid.
-    function_(context_, static_cast<std::uint32_t>(v), member);
-    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == chunks && sleepers_.load(std::memory_order_seq_cst) > 0)
-      done_.notify_all();
-    v = next_.load(std::memory_order_acquire);
+    if (static_cast<std::uint32_t>(v >> 40) != (generation & 0xffffffu)) return false;
+    const auto first = static_cast<std::uint32_t>(v >> 20) & kMaxChunks, last = static_cast<std::uint32_t>(v) & kMaxChunks;
+    if (first >= last) return false;
+    const std::uint64_t taken = front ? v + (std::uint64_t{1} << 20) : v - 1;
+    if (range.compare_exchange_weak(v, taken, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      chunk = front ? first : last - 1;
+      return true;
+    }
   }
+}
+
+void Team::take_chunks(std::uint32_t generation, int member) {
+  std::uint32_t finished = 0, chunk = 0;
+  // The loop cannot end before a claimed chunk is done: its function and context stay valid.
+  while (claim(member, generation, true, chunk)) {
+    function_(context_, chunk, member);
+    ++finished;
+  }
+  for (int k = 1; k < threads_; ++k) {
+    const int b = (member + k) % threads_;
+    while (claim(b, generation, false, chunk)) {
+      function_(context_, chunk, member);
+      ++finished;
+    }
+  }
+  if (finished == 0) return;
+  const std::uint32_t chunks = chunks_.load(std::memory_order_relaxed);
+  if (done_.fetch_add(finished, std::memory_order_acq_rel) + finished == chunks &&
+      sleepers_.load(std::memory_order_seq_cst) > 0)
+    done_.notify_all();
 }
 
 void Team::work(int member, std::uint32_t seen) {
@@ -105,12 +123,17 @@ void Team::work(int member, std::uint32_t seen) {
 }
 
 void Team::run_erased(std::uint32_t chunks, Function function, void* context) {
+  if (chunks > kMaxChunks) chunks = kMaxChunks;  // for_each never cuts this many (Chunking: 16 per member)
   const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
   function_ = function;
   context_ = context;
+  chunks_.store(chunks, std::memory_order_relaxed);
   done_.store(0, std::memory_order_relaxed);
-  limit_.store(static_cast<std::uint64_t>(generation) << 32 | chunks, std::memory_order_release);
-  next_.store(static_cast<std::uint64_t>(generation) << 32, std::memory_order_release);
+  const std::uint64_t tag = static_cast<std::uint64_t>(generation & 0xffffffu) << 40;
+  for (int b = 0; b < threads_; ++b) {
+    const std::uint64_t first = std::uint64_t{chunks} * b / threads_, last = std::uint64_t{chunks} * (b + 1) / threads_;
+    blocks_[b].range.store(tag | first << 20 | last, std::memory_order_release);
+  }
   generation_.store(generation, std::memory_order_seq_cst);
   if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
   take_chunks(generation, 0);

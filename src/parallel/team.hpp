@@ -1,6 +1,8 @@
-// A persistent team of threads for the particle loops. A loop is cut into chunks that the members claim in turn, so
-// a member that is late (its core busy with other work) costs nothing: the others take its chunks. Members wait for
-// the next loop by spinning briefly, then yielding, then sleeping. The calling thread is member 0.
+// A persistent team of threads for the particle loops. A loop is cut into chunks, and each member has a home share of
+// them, the same contiguous block in every loop: member m starts on the m-th block, so the particles of one block stay
+// in one core's cache from loop to loop and step to step. A member that finishes its block takes the chunks left in
+// the others' (from their ends), so one that is late (its core busy with other work) costs nothing. Members wait for
+// the next loop by spinning briefly, then sleeping. The calling thread is member 0.
 #pragma once
 #include <atomic>
 #include <cstddef>
@@ -38,8 +40,11 @@ class Team {
   Team();
   using Function = void (*)(void*, std::uint32_t, int);
   void run_erased(std::uint32_t chunks, Function function, void* context);
-  // Claims and runs chunks of the loop of generation `generation` until none is left.
+  // Claims and runs chunks of the loop of generation `generation` until none is left: its own block's from the front,
+  // then the other blocks' from the back.
   void take_chunks(std::uint32_t generation, int member);
+  // Claims one chunk of block b (from the front or the back); false when the block is empty or of another loop.
+  bool claim(int b, std::uint32_t generation, bool front, std::uint32_t& chunk);
   void work(int member, std::uint32_t seen);
   void stop();
 
@@ -47,9 +52,15 @@ class Team {
   std::vector<std::thread> workers_;
   Function function_ = nullptr;
   void* context_ = nullptr;
-  std::atomic<std::uint64_t> limit_{0};       // generation << 32 | the chunks of that loop
-  std::atomic<std::uint64_t> next_{0};        // generation << 32 | the next chunk to claim
+  // Block b of a loop: the chunks [first, last) not yet claimed, in one word with the loop's generation, so that a
+  // late member can never take a chunk of the next loop; one cache line per block.
+  struct alignas(64) Block {
+    std::atomic<std::uint64_t> range{0};  // generation << 40 | first << 20 | last
+  };
+  static constexpr std::uint32_t kMaxChunks = (1u << 20) - 1;
+  Block blocks_[kMaxThreads];
   std::atomic<std::uint32_t> generation_{0};  // what waiting members watch: bumped for each loop and to stop
+  std::atomic<std::uint32_t> chunks_{0};      // chunks of the current loop
   std::atomic<std::uint32_t> done_{0};        // chunks finished in the current loop
   std::atomic<int> sleepers_{0};              // threads blocked in a wait (a notify is needed)
   std::atomic<bool> stopping_{false};
