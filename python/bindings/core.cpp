@@ -64,7 +64,9 @@ PYBIND11_MODULE(_core, m) {
   py::class_<sedem::System>(m, "System")
       .def(py::init([](const PyScenario& s) {
              try {
-               return sedem::build_system(s.scenario, sedem::build_particles(s.scenario));
+               sedem::System system = sedem::build_system(s.scenario, sedem::build_particles(s.scenario));
+               system.set_spatial_order(false);  // `arrays` are views by slot = id, read between any two steps
+               return system;
              } catch (const sedem::InputError& e) {
                raise_value_error(e);
              }

@@ -56,9 +56,8 @@ std::pair<std::int64_t, double> fastest(const System& sys) {
 }  // namespace
 
 void check_step(const System& sys) {
-  const State& st = sys.live_state();
   // The step's maxima of |v|^2 and |a|^2 are infinite when a value is NaN or infinite, or its square overflows.
-  if (!std::isfinite(st.step_vmax) || !std::isfinite(st.step_amax)) {
+  if (!std::isfinite(sys.step_vmax()) || !std::isfinite(sys.step_amax())) {
     if (const std::int64_t id = first_non_finite(sys); id >= 0)
       fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", id), kBlowUpCause);
     const auto [id, value] = fastest(sys);

@@ -116,11 +116,18 @@ class ForcePass {
   // contacts.
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
                      const HalfKick* kick = nullptr);
-  // compute() advances the history of each pair at its upper entry (j > i) only. This sets every lower entry to
+  // compute() advances the history of each pair at its upper entry (id j > id i) only. This sets every lower entry to
   // the mirror of its pair's upper one (xi odd, state equal), for whatever reads the whole list.
   static void mirror_history(State& state);
   // The particles were replaced or reordered (restore, a distributed rebuild): forget which touched a plane.
   void forget_plane_contacts() { plane_contact_.clear(); }
+  // The particles moved to other slots (new slot r is old slot from[r]): the per-particle marks follow them.
+  void permute_particles(const std::vector<std::uint32_t>& from) {
+    if (plane_contact_.size() != from.size()) return plane_contact_.clear();
+    std::vector<std::uint8_t> moved(from.size());
+    for (std::size_t r = 0; r < from.size(); ++r) moved[r] = plane_contact_[from[r]];
+    plane_contact_ = std::move(moved);
+  }
 
  private:
   struct PairForce {

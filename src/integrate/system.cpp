@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <string_view>
 #include <limits>
 
 #include <fmt/format.h>
@@ -109,6 +111,7 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   }
   dt_control_ = DtController(c.dt, 0.5 * m_min, model_.tables.k_hertz_max(), paper);
 
+  if (const char* spatial = std::getenv("SEDEM_SPATIAL_ORDER")) spatial_setting_ = std::string_view(spatial) == "0" ? 0 : 1;
   rebuild();
   compute_forces(0.0);
   update_motion_bounds();
@@ -143,6 +146,10 @@ void System::rebuild(bool count) {
     domain_->migrate(st_, count);
     distributed_list();
   } else {
+    if (spatial_allowed())
+      to_spatial_order();  // the slots in the order of the cells the list is built on
+    else
+      in_id_order();
     p.x_built = p.x;
     p.y_built = p.y;
     p.z_built = p.z;
@@ -223,6 +230,13 @@ void System::step_to(double t_end) {
 }
 
 void System::step() {
+  // Back to the last spatial order some steps after an output put the arrays in id order (not at once: a caller
+  // that reads the particles at every step, like a feed, keeps them in id order until the next list build).
+  if (!spatial_ && !spatial_ids_.empty() && ++steps_in_id_order_ >= 64 &&
+      spatial_ids_.size() == st_.particles.size() && spatial_allowed()) {
+    permute(spatial_ids_);  // in id order, slot = id: new slot r is the slot of id spatial_ids_[r]
+    spatial_ = true;
+  }
   Particles& p = st_.particles;
   const std::size_t n = p.size();
   const double dt = st_.dt, half = 0.5 * dt;
@@ -320,6 +334,7 @@ void System::refresh() {
 }
 
 void System::attach(Domain& domain) {
+  in_id_order();  // a distributed run keeps each process's particles in id order
   if (!loads_.empty()) throw RuntimeError("distributed run: external forces are a serial test hook");
   domain_ = &domain;
   forces_.forget_plane_contacts();
@@ -349,6 +364,7 @@ void System::sync_history() const {
 }
 
 State System::state() const {
+  in_id_order();
   sync_history();
   State s = st_;
   s.ghost.clear();
@@ -366,6 +382,7 @@ void System::take_arrays(const State& s) {
 }
 
 void System::restore(const State& s) {
+  in_id_order();
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
   const std::size_t entries = s.pairs.neighbors.size();

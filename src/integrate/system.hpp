@@ -51,14 +51,30 @@ class System {
   double time() const { return st_.time; }
   std::int64_t steps() const { return st_.steps; }
   double dt() const { return st_.dt; }
-  const Particles& particles() const { return st_.particles; }
+  // The particles by slot, slot = id in a serial run (a distributed run: this process's, ascending id). Between
+  // steps a serial run may keep them in a spatial order (see set_spatial_order); every accessor below puts them back
+  // in id order first, so that nothing outside the stepper sees it.
+  const Particles& particles() const {
+    in_id_order();
+    return st_.particles;
+  }
   const Box& box() const { return model_.box; }
-  const neighbor::PairList& pairs() const { return st_.pairs; }
+  const neighbor::PairList& pairs() const {
+    in_id_order();
+    return st_.pairs;
+  }
   const physics::ContactHistory& pair_history() const {
+    in_id_order();
     sync_history();
     return st_.history;
   }
-  const physics::ContactHistory& wall_history(Wall w) const { return st_.walls[w]; }
+  const physics::ContactHistory& wall_history(Wall w) const {
+    in_id_order();
+    return st_.walls[w];
+  }
+  // The last step's largest |v - v_l| and |a| over all processes (read every step: no reordering).
+  double step_vmax() const { return st_.step_vmax; }
+  double step_amax() const { return st_.step_amax; }
   std::int64_t neighbor_builds() const { return st_.neighbor_builds; }
   const PhaseTimes& phase_times() const { return times_; }
   const Model& model() const { return model_; }
@@ -112,14 +128,22 @@ class System {
   void restore(const State& state);
   // The state in place. Its pair history is complete at the upper entries (j > i), the ones the pass reads;
   // synced_state() also brings every lower entry up to date (for a gather of the whole state).
-  const State& live_state() const { return st_; }
+  const State& live_state() const {
+    in_id_order();
+    return st_;
+  }
   const State& synced_state() const {
+    in_id_order();
     sync_history();
     return st_;
   }
 
-  ContactSummary contact_summary() const { return sedem::contact_summary(st_, model_); }
+  ContactSummary contact_summary() const {
+    in_id_order();
+    return sedem::contact_summary(st_, model_);
+  }
   void for_each_contact(const std::function<void(const ContactRecord&)>& visit) const {
+    in_id_order();
     sedem::for_each_contact(st_, model_, visit);
   }
   std::vector<ContactRecord> contacts() const {  // every contact of for_each_contact, in its order
@@ -127,27 +151,53 @@ class System {
     for_each_contact([&](const ContactRecord& c) { out.push_back(c); });
     return out;
   }
-  EnergyBudget energy() const { return sedem::energy(st_, model_); }
+  EnergyBudget energy() const {
+    in_id_order();
+    return sedem::energy(st_, model_);
+  }
   double kinetic_energy() const { return energy().kinetic; }
   double max_speed() const;
 
   // Test and analysis hooks.
   void set_fixed_dt(double dt);
-  Particles& mutable_particles() { return st_.particles; }  // callers must call refresh() after moving particles
+  Particles& mutable_particles() {  // callers must call refresh() after moving particles
+    in_id_order();
+    return st_.particles;
+  }
   void refresh();                                       // rebuild the list and recompute forces at the current state
   void set_simd_law(bool on) { model_.simd_law = on; }  // the scalar reference of the vectorized pair law
   void set_frozen(bool frozen) { frozen_ = frozen; }    // particles keep their positions (the piston still moves)
-  ExternalLoads& external_loads() { return loads_; }    // extra force per particle [N] (empty = none)
+  ExternalLoads& external_loads() {  // extra force per particle by slot (id) [N] (empty = none)
+    in_id_order();
+    return loads_;
+  }
+  // Whether a serial run keeps its particles in a spatial order (Morton order of the cells of the pair list, set at
+  // every list build) while it steps: neighbours then sit close in memory and each thread's block of slots is a
+  // region of space. Results are the same either way (rows and pair orientation go by id); the default is on from
+  // kSpatialOrderFrom particles, without a piston (whose sums run in slot order). A test hook.
+  void set_spatial_order(bool on);
+  static constexpr std::size_t kSpatialOrderFrom = 1024;
+  bool spatially_ordered() const { return spatial_; }  // whether the arrays are in the spatial order now
 
   // Distributed runs: hands this System's particles over to `domain` (which keeps this process's share) and runs on
   // it from then on. Null domain(): serial.
   void attach(Domain& domain);
   Domain* domain() const { return domain_; }
-  const std::vector<std::uint8_t>& ghosts() const { return st_.ghost; }
+  const std::vector<std::uint8_t>& ghosts() const {
+    in_id_order();
+    return st_.ghost;
+  }
 
  private:
   void compute_forces(double dt, const HalfKick* kick = nullptr);
   void sync_history() const;  // every lower entry of the pair history to the mirror of its upper entry
+  // The spatial order: whether this run may use it; the particles (with their plane histories, marks, loads, pair
+  // rows and pair history) moved so that new slot r is old slot from[r]; back to id order (const: the logical state
+  // does not change, only where it is stored); the Morton order of the current positions, applied.
+  bool spatial_allowed() const;
+  void permute(const std::vector<std::uint32_t>& from);
+  void in_id_order() const;
+  void to_spatial_order();
   // The evolving particle fields, the pair list and its history of `s` (restore and continue_from).
   void take_arrays(const State& s);
   void rebuild(bool count = true);
@@ -170,6 +220,10 @@ class System {
   Domain* domain_ = nullptr;
   bool frozen_ = false;
   mutable bool history_synced_ = false;  // whether the lower entries mirror the upper ones
+  int spatial_setting_ = -1;             // set_spatial_order: -1 default, 0 off, 1 on
+  bool spatial_ = false;                 // the arrays are in spatial_ids_'s order (else slot = id)
+  std::vector<std::uint32_t> spatial_ids_;  // the id in each slot of the last spatial order
+  std::int64_t steps_in_id_order_ = 0;       // steps since in_id_order() last moved the arrays back
   PassMaxima maxima_;                    // of this process's particles at the last force evaluation
   PhaseTimes times_;
 };

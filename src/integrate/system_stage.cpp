@@ -16,6 +16,7 @@
 namespace sedem {
 
 void System::reconfigure(const SystemConfig& c) {
+  in_id_order();
   config_ = c;
   sync_history();
   const Particles& p = st_.particles;
@@ -68,6 +69,7 @@ void System::reconfigure(const SystemConfig& c) {
 }
 
 void System::continue_from(const State& s) {
+  in_id_order();
   const std::size_t n = st_.particles.size();
   physics::ContactHistory layout;  // this System's pair-history layout (with or without rotation)
   layout.assign(1, true, st_.rotation);
@@ -87,6 +89,7 @@ void System::continue_from(const State& s) {
 }
 
 void System::add_particles(const Particles& more) {
+  in_id_order();
   if (domain_) throw RuntimeError("a feed adds particles during the run: not available in distributed (MPI) runs");
   if (more.size() == 0) return;
   sync_history();

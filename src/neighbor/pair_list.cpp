@@ -123,6 +123,8 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
     }
   };
 
+  const std::int64_t* const id = p.id.size() == n ? p.id.data() : nullptr;
+  auto by_id = [id](std::uint32_t a, std::uint32_t b) { return id ? id[a] < id[b] : a < b; };
   list.offsets.assign(n + 1, 0);
   parallel::for_each(n, [&](std::size_t i) {
     std::uint32_t count = 0;
@@ -139,34 +141,38 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
     std::uint32_t* row = list.neighbors.data() + list.offsets[i];
     std::uint32_t k = 0;
     for_each_neighbor(i, [&](std::uint32_t j) { row[k++] = j; });
-    std::sort(row, row + k);
+    std::sort(row, row + k, by_id);
     if (!has_old) return;
-    // Merge with the old row (both ascending): each surviving pair's entry before the build.
+    // Merge with the old row (both in ascending id): each surviving pair's entry before the build.
     std::uint32_t a = old_.offsets[i];
     const std::uint32_t a_end = old_.offsets[i + 1];
     for (std::uint32_t b = list.offsets[i]; b < list.offsets[i + 1] && a < a_end; ++b) {
-      while (a < a_end && old_.neighbors[a] < list.neighbors[b]) ++a;
+      while (a < a_end && by_id(old_.neighbors[a], list.neighbors[b])) ++a;
       if (a < a_end && old_.neighbors[a] == list.neighbors[b]) carried_[b] = a;
     }
   });
-  link_mirrors(list);
+  link_mirrors(list, id);
   old_ = PairList{};  // the previous list is not kept between builds (memory)
 }
 
-void link_mirrors(PairList& list) {
+void link_mirrors(PairList& list, const std::int64_t* id) {
   const std::size_t n = list.offsets.empty() ? 0 : list.offsets.size() - 1;
   list.mirror.resize(list.entries());
   list.upper.resize(n);
+  auto key = [id](std::uint32_t j) { return id ? id[j] : static_cast<std::int64_t>(j); };
   parallel::for_each(n, [&](std::size_t i) {
     const auto* row = list.neighbors.data();
+    const std::int64_t own = key(static_cast<std::uint32_t>(i));
     list.upper[i] = static_cast<std::uint32_t>(
-        std::upper_bound(row + list.offsets[i], row + list.offsets[i + 1], static_cast<std::uint32_t>(i)) - row);
+        std::partition_point(row + list.offsets[i], row + list.offsets[i + 1],
+                             [&](std::uint32_t j) { return key(j) <= own; }) -
+        row);
     for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
       const std::uint32_t j = list.neighbors[k];
       const auto* first = list.neighbors.data() + list.offsets[j];
       const auto* last = list.neighbors.data() + list.offsets[j + 1];
-      list.mirror[k] = static_cast<std::uint32_t>(std::lower_bound(first, last, static_cast<std::uint32_t>(i)) -
-                                                  list.neighbors.data());
+      list.mirror[k] = static_cast<std::uint32_t>(
+          std::partition_point(first, last, [&](std::uint32_t m) { return key(m) < own; }) - list.neighbors.data());
     }
   });
   // The pairs numbered in list order: row i's upper entries take the slots after those of rows < i; a lower entry
@@ -179,6 +185,28 @@ void link_mirrors(PairList& list) {
   parallel::for_each(n, [&](std::size_t i) {
     for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) list.slot[k] = list.slot[list.mirror[k]];
   });
+}
+
+void permute_rows(PairList& list, const std::vector<std::uint32_t>& from, const std::int64_t* id,
+                  std::vector<std::uint32_t>& entry_from) {
+  const std::size_t n = from.size();
+  std::vector<std::uint32_t> to(n);
+  for (std::size_t r = 0; r < n; ++r) to[from[r]] = static_cast<std::uint32_t>(r);
+  std::vector<std::uint32_t> offsets(n + 1, 0);
+  for (std::size_t r = 0; r < n; ++r) offsets[r + 1] = offsets[r] + (list.offsets[from[r] + 1] - list.offsets[from[r]]);
+  std::vector<std::uint32_t> neighbors(list.entries());
+  entry_from.resize(list.entries());
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::uint32_t old_begin = list.offsets[from[r]];
+    for (std::uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
+      const std::uint32_t old_k = old_begin + (k - offsets[r]);
+      neighbors[k] = to[list.neighbors[old_k]];
+      entry_from[k] = old_k;
+    }
+  }
+  list.offsets = std::move(offsets);
+  list.neighbors = std::move(neighbors);
+  link_mirrors(list, id);
 }
 
 }  // namespace sedem::neighbor
