@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
+#include "io/h5part.hpp"
 #include "io/vtk.hpp"
 #include "physics/body/drag.hpp"
 #include "parallel/team.hpp"
@@ -239,8 +240,14 @@ void write_particles_csv(const fs::path& path, const System& sys, const ContactS
   io::write_file_atomic(path, text);
 }
 
-void write_snapshot(const fs::path& path, const Scenario& s, const System& sys, const ContactSummary& c,
-                    std::vector<double> stress) {
+std::vector<std::string> species_names(const Scenario& s) {
+  std::vector<std::string> names;
+  for (const Species& sp : s.species) names.push_back(sp.name);
+  if (s.species.empty()) names.emplace_back("species0");
+  return names;
+}
+
+SnapshotData snapshot_data(const Scenario& s, const System& sys, const ContactSummary& c, std::vector<double> stress) {
   const Particles& p = sys.particles();
   io::PointArray contacts{"contacts", 1, {}}, pressure{"pressure", 1, analysis::particle_pressure(p, c.elastic_sum)};
   io::PointArray force{"force", 3, {}};  // the total force of the last step [N]
@@ -250,18 +257,42 @@ void write_snapshot(const fs::path& path, const Scenario& s, const System& sys, 
     contacts.values.push_back(c.contacts[i]);
     force.values.insert(force.values.end(), {p.fx[i], p.fy[i], p.fz[i]});
   }
-  std::vector<io::PointArray> arrays{std::move(contacts), std::move(pressure), std::move(force)};
+  SnapshotData data;
+  data.arrays = {std::move(contacts), std::move(pressure), std::move(force)};
   if (sys.rotation()) {  // omega [rad/s] of a rotating run
     io::PointArray spin{"angular_velocity", 3, {}};
     spin.values.reserve(3 * p.size());
     for (std::size_t i = 0; i < p.size(); ++i) spin.values.insert(spin.values.end(), {p.wx[i], p.wy[i], p.wz[i]});
-    arrays.push_back(std::move(spin));
+    data.arrays.push_back(std::move(spin));
   }
-  if (!stress.empty()) arrays.push_back({"stress", 9, std::move(stress)});
-  io::FieldData field{sys.time(), {{"species_names", {}}}};
-  for (const Species& sp : s.species) field.strings[0].second.push_back(sp.name);
-  if (s.species.empty()) field.strings[0].second.emplace_back("species0");
-  io::write_vtp(path, p, arrays, field);
+  if (!stress.empty()) data.arrays.push_back({"stress", 9, std::move(stress)});
+  data.field = io::FieldData{sys.time(), {{"species_names", species_names(s)}}};
+  return data;
+}
+
+io::hdf5::Meta snapshot_array_meta(const std::string& name) {
+  static const std::vector<std::pair<std::string, io::hdf5::Meta>> table = {
+      {"contacts", {"1", "contacts of the particle (pairs and planes)"}},
+      {"pressure", {"Pa", "the paper's particle pressure p_i (sum of the elastic normal forces / 4 pi r^2)"}},
+      {"force", {"N", "total force on the particle in the last step"}},
+      {"angular_velocity", {"rad/s", "angular velocity omega"}},
+      {"stress", {"Pa", "Love-Weber stress tensor of the particle, row-major, compression positive"}},
+  };
+  for (const auto& [key, meta] : table)
+    if (key == name) return meta;
+  throw RuntimeError(fmt::format("snapshot array \"{}\" has no unit in snapshot_array_meta", name));
+}
+
+void write_snapshot(const fs::path& path, const Scenario& s, const System& sys, const ContactSummary& c,
+                    std::vector<double> stress) {
+  const SnapshotData data = snapshot_data(s, sys, c, std::move(stress));
+  io::write_vtp(path, sys.particles(), data.arrays, data.field);
+}
+
+void write_h5part_snapshot(const fs::path& path, std::int64_t step, const System& sys, const SnapshotData& data) {
+  std::vector<io::StepArray> extra;
+  for (const io::PointArray& a : data.arrays) extra.push_back({&a, snapshot_array_meta(a.name)});
+  io::write_h5part_step(path, step, sys.time(), sys.particles(), extra);
 }
 
 double write_summary(const fs::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,

@@ -12,6 +12,8 @@
 #include "analysis/diagnostics.hpp"
 #include "core/particles.hpp"
 #include "integrate/system.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/vtk.hpp"
 #include "scenario/scenario.hpp"
 
 namespace sedem::app {
@@ -72,10 +74,28 @@ std::string track_row(double t, const Particles& p, std::size_t slot);
 // particles_final.csv: id, species, radius, position, velocity, contacts and the paper's pressure p_i.
 void write_particles_csv(const std::filesystem::path& path, const System& sys, const ContactSummary& c);
 
-// A VTP snapshot of the particles with their contacts, pressure p_i and force, the time and the species names as
-// field data, and, when `stress` is not empty, the Love-Weber stress tensor of each particle (9 per particle, Pa).
+// The name of each species index ("species0" for a scenario without [[species]]).
+std::vector<std::string> species_names(const Scenario& s);
+
+// What a snapshot holds besides the particle arrays that write_vtp takes from Particles (radius, species, id,
+// velocity): contacts, pressure p_i, force, angular_velocity (rotating runs) and, when `stress` is not empty, the
+// Love-Weber stress tensor of each particle (9 per particle, Pa); the time and the species names as field data.
+struct SnapshotData {
+  std::vector<io::PointArray> arrays;
+  io::FieldData field;
+};
+SnapshotData snapshot_data(const Scenario& s, const System& sys, const ContactSummary& c, std::vector<double> stress);
+
+// The unit and meaning of each array of snapshot_data (the attributes of its H5Part datasets).
+io::hdf5::Meta snapshot_array_meta(const std::string& name);
+
+// A VTP snapshot of snapshot_data.
 void write_snapshot(const std::filesystem::path& path, const Scenario& s, const System& sys, const ContactSummary& c,
                     std::vector<double> stress);
+
+// The same snapshot as H5Part step `step` in its own file (io::write_h5part_step).
+void write_h5part_snapshot(const std::filesystem::path& path, std::int64_t step, const System& sys,
+                           const SnapshotData& data);
 
 // What summary.json reports of the run besides the system's state.
 struct RunTimes {

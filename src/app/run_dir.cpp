@@ -24,7 +24,7 @@ namespace {
 bool is_run_file(std::string name) {
   for (std::string_view suffix : {".tmp", ".part"})
     if (name.ends_with(suffix)) name.resize(name.size() - suffix.size());
-  static constexpr std::array<std::string_view, 14> known = {"scenario.resolved.toml",
+  static constexpr std::array<std::string_view, 16> known = {"scenario.resolved.toml",
                                                              "scenario.resolved.toml.edited",
                                                              "checkpoint.h5",
                                                              "timeseries.csv",
@@ -34,6 +34,8 @@ bool is_run_file(std::string name) {
                                                              "summary.json",
                                                              "snapshots.pvd",
                                                              "contacts.pvd",
+                                                             "snapshots.h5part",
+                                                             "view.html",
                                                              "snapshots",
                                                              "profiles",
                                                              "figures",

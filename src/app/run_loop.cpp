@@ -25,6 +25,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
+#include "io/h5part.hpp"
 #include "io/vtk.hpp"
 #include "parallel/team.hpp"
 #include "scenario/build_system.hpp"
@@ -123,6 +124,7 @@ class RunLoop {
         pvd_.add(progress_.pvd_times[k], progress_.pvd_files[k]);
       pvd_.write();
       resume_contacts_pvd();
+      if (s_.h5part) resume_h5part();
     } else {
       timeseries_.write(series_.header());
       tracks_.write(tracks_header());
@@ -231,22 +233,52 @@ class RunLoop {
   void snapshot(const ContactSummary& c) {
     const std::int64_t index = progress_.snapshot_index++;
     const std::string name = fmt::format("snapshots/snapshot_{:06d}.vtp", index);
-    if (s_.contact_network) {
-      ContactNetwork net = contact_network(sys_, s_.height);
-      write_snapshot(dir_ / name, s_, sys_, c, std::move(net.stress));
+    std::optional<ContactNetwork> net;
+    if (s_.contact_network) net = contact_network(sys_, s_.height);
+    const SnapshotData data = snapshot_data(s_, sys_, c, net ? std::move(net->stress) : std::vector<double>{});
+    io::write_vtp(dir_ / name, sys_.particles(), data.arrays, data.field);
+    if (s_.h5part) write_h5part_snapshot(dir_ / h5part_step_file(index), index, sys_, data);
+    if (net) {
       const io::FieldData field{sys_.time(), {{"wall_names", wall_names()}}};
-      io::write_vtp(dir_ / contacts_file(index), net.contacts, field);
-      io::write_vtp(dir_ / walls_file(index), net.walls, field);
+      io::write_vtp(dir_ / contacts_file(index), net->contacts, field);
+      io::write_vtp(dir_ / walls_file(index), net->walls, field);
       contacts_pvd_.add(sys_.time(), contacts_file(index), 0);
       contacts_pvd_.add(sys_.time(), walls_file(index), 1);
       contacts_pvd_.write();
-    } else {
-      write_snapshot(dir_ / name, s_, sys_, c, {});
     }
     pvd_.add(sys_.time(), name);
     progress_.pvd_times.push_back(sys_.time());
     progress_.pvd_files.push_back(name);
     pvd_.write();
+  }
+
+  static std::string h5part_step_file(std::int64_t index) { return fmt::format("snapshots/step_{:06d}.h5part", index); }
+
+  // snapshots.h5part (with [output] h5part): each snapshot is written as a step file of its own, atomically; at the
+  // end of the run they are copied into the series, written atomically too, and removed. So the series is never
+  // half-written, and a resumed run rewrites the steps after its checkpoint as it rewrites their .vtp files (never
+  // listing a step twice). A resumed run whose step files were already gathered (`resume --until` of a finished
+  // run) takes the steps before its checkpoint back out of snapshots.h5part first.
+  void resume_h5part() const {
+    for (std::int64_t k = 0; k < progress_.snapshot_index; ++k) {
+      const fs::path step = dir_ / h5part_step_file(k);
+      if (fs::exists(step) || io::extract_h5part_step(dir_ / "snapshots.h5part", k, step)) continue;
+      throw RuntimeError(fmt::format(
+          "cannot continue the H5Part series: snapshot {} is neither in {} nor in {} (was [output] h5part off when "
+          "it was written?)",
+          k, step.string(), (dir_ / "snapshots.h5part").string()));
+    }
+  }
+
+  void write_h5part_series() const {
+    std::vector<fs::path> steps;
+    for (std::int64_t k = 0; k < progress_.snapshot_index; ++k) steps.push_back(dir_ / h5part_step_file(k));
+    io::write_h5part_series(dir_ / "snapshots.h5part", steps, species_names(s_));
+    std::error_code ec;
+    for (const fs::path& step : steps) fs::remove(step, ec);
+    // Steps of an earlier session beyond this run's end (a resume with a shorter --until) are no longer part of it.
+    for (std::int64_t k = progress_.snapshot_index; fs::remove(dir_ / h5part_step_file(k), ec); ++k) {
+    }
   }
 
   static std::string contacts_file(std::int64_t index) { return fmt::format("snapshots/contacts_{:06d}.vtp", index); }
@@ -349,6 +381,7 @@ class RunLoop {
   // wall: of the whole run, resumed sessions included; the throughput is that of this session.
   void finish(double wall, std::int64_t session_steps, double session_wall) {
     emit(true);
+    if (s_.h5part) write_h5part_series();
     const ContactSummary final_contacts = sys_.contact_summary();
     write_particles_csv(dir_ / "particles_final.csv", sys_, final_contacts);
     timeseries_.commit();

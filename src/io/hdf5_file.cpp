@@ -12,7 +12,7 @@ namespace sedem::io::hdf5 {
 namespace {
 
 [[noreturn]] void cannot_write(const std::string& name) {
-  throw RuntimeError(fmt::format("checkpoint: cannot write dataset {}", name));
+  throw RuntimeError(fmt::format("HDF5: cannot write {}", name));
 }
 
 // A fixed-length, NUL-padded C string type of `size` bytes (at least 1).
@@ -62,6 +62,20 @@ void Writer::write(const std::string& name, hid_t type, std::size_t n, const voi
   if (n > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) cannot_write(name);
   string_attribute(set, "unit", meta.unit, name);
   string_attribute(set, "description", meta.description, name);
+}
+
+void Writer::attribute(const std::string& object, const char* key, const std::string& text) {
+  Handle o(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!o.ok()) cannot_write(object);
+  string_attribute(o, key, text.c_str(), object);
+}
+
+void Writer::attribute(const std::string& object, const char* key, double value) {
+  Handle o(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (!o.ok() || !space.ok()) cannot_write(object);
+  Handle attr(H5Acreate2(o, key, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr, H5T_NATIVE_DOUBLE, &value) < 0) cannot_write(object + " (attribute " + key + ")");
 }
 
 void Writer::text(const std::string& name, const std::string& s, Meta meta) {

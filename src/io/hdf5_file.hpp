@@ -72,6 +72,9 @@ class Writer {
   void text(const std::string& name, const std::string& s, Meta meta);
   // A dataset of fixed-length strings, one per entry.
   void texts(const std::string& name, const std::vector<std::string>& s, Meta meta);
+  // An attribute of an existing group or dataset ("/" is the file's root group): a string, or one double.
+  void attribute(const std::string& object, const char* key, const std::string& text);
+  void attribute(const std::string& object, const char* key, double value);
   // Data without attributes: the layout of formats 2 and 3 (tests write such files).
   void bare(const std::string& name, hid_t type, std::size_t n, const void* data);
 

@@ -152,6 +152,7 @@ struct Scenario {
   std::vector<double> profile_times;   // [s] times of profiles/profile_<t>.csv (one is also written at the end)
   std::int64_t profile_bins = 50;      // slabs of a profile over the height of the packing
   bool contact_network = true;         // at each snapshot: contacts_<k>.vtp, walls_<k>.vtp, contacts.pvd, stress
+  bool h5part = false;                 // the snapshot series also as one H5Part file, snapshots.h5part
 
   // [piston] (PHYSICS.md §8): a plane at z_p with normal -z, driven by P_press through the cake and the filter
   std::string piston_mode = "none";   // "none" | "darcy" (massless, quasi-static) | "massive"

@@ -225,7 +225,11 @@ Schema make_schema() {
          field("contact_network", &S::contact_network,
                "at each snapshot also the contact network (snapshots/contacts_<k>.vtp: a line per contact with i, j, "
                "forces, overlap, state), the planes and the piston (snapshots/walls_<k>.vtp), both listed in "
-               "contacts.pvd, and the Love-Weber stress of each particle in the snapshot")}}},
+               "contacts.pvd, and the Love-Weber stress of each particle in the snapshot"),
+         field("h5part", &S::h5part,
+               "the snapshot series also as one HDF5 file in the H5Part layout (snapshots.h5part: /Step#<k> with "
+               "TimeValue [s], x, y, z and every point array of the snapshots), which ParaView's H5Part reader opens; "
+               "written at the end of the run from snapshots/step_<k>.h5part")}}},
       {"piston",
        {{choice("mode", &S::piston_mode, {"none", "darcy", "massive"},
                 "piston at constant pressure (PHYSICS §8): none, massless Darcy law, or with mass"),

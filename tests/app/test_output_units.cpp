@@ -1,7 +1,7 @@
 // Every output of a piston run describes itself: each CSV header cell is name[unit], each number of summary.json
 // has its unit in summary.json's "units", each HDF5 dataset of the checkpoint has a unit and a description, the
-// checkpoint's strings are HDF5 strings, and every .vtp has TIME field data. A new column, key or dataset without a
-// unit fails here.
+// checkpoint's strings are HDF5 strings, every dataset of snapshots.h5part has its unit too, and every .vtp has TIME
+// field data. A new column, key or dataset without a unit fails here.
 #include <gtest/gtest.h>
 
 #include <hdf5.h>
@@ -80,10 +80,11 @@ herr_t visit_object(hid_t object, const char* name, const H5O_info_t* info, void
 TEST_F(OutputUnits, EveryFieldOfAPistonRunHasAUnit) {
   const fs::path out = dir_ / "run";
   const int status = sedem::test::wait_status_for(
-      sedem::test::start({"run", (fs::path(SEDEM_SOURCE_DIR) / "examples" / "piston-fast.toml").string(), "--output",
-                          out.string(), "--quiet", "--threads", "1", "--set", "run.duration=0.01", "--set",
-                          "output.snapshot_interval=0.005", "--set", "output.profile_times=[0.005]"},
-                         log_),
+      sedem::test::start(
+          {"run", (fs::path(SEDEM_SOURCE_DIR) / "examples" / "piston-fast.toml").string(), "--output", out.string(),
+           "--quiet", "--threads", "1", "--set", "run.duration=0.01", "--set", "output.snapshot_interval=0.005",
+           "--set", "output.profile_times=[0.005]", "--set", "output.h5part=true"},
+          log_),
       300);
   ASSERT_EQ(status, 0) << read(log_);
 
@@ -132,6 +133,17 @@ TEST_F(OutputUnits, EveryFieldOfAPistonRunHasAUnit) {
   H5Tclose(steps_type);
   H5Dclose(steps);
   H5Fclose(file);
+
+  // snapshots.h5part: the same for every dataset of every step.
+  const hid_t series = H5Fopen((out / "snapshots.h5part").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(series, 0);
+  DatasetReport steps_report;
+  ASSERT_GE(H5Ovisit2(series, H5_INDEX_NAME, H5_ITER_INC, visit_object, &steps_report, H5O_INFO_BASIC), 0);
+  EXPECT_GT(steps_report.datasets, 3u * 23);  // t = 0, 0.005, 0.01: x, y, z and 20 point array components each
+  for (const auto& d : steps_report.without_unit) ADD_FAILURE() << "snapshots.h5part: " << d << " has no unit";
+  for (const auto& d : steps_report.without_description)
+    ADD_FAILURE() << "snapshots.h5part: " << d << " has no description";
+  H5Fclose(series);
 
   // Every .vtp has its time; the contact network series is there.
   std::size_t vtp_files = 0;

@@ -125,6 +125,28 @@ TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {
   EXPECT_GT(j["neighbor_builds"].get<int>(), 20);         // and rebuilt (history carried by id) while loaded
 }
 
+// [output] h5part: rank 0 writes the H5Part series from its gathered copy, the serial run's numbers (h5dump at full
+// precision prints every group, dataset and attribute; the files differ only in HDF5's object timestamps).
+TEST_F(Mpi, H5PartSeriesMatchesSerial) {
+  const fs::path file = kSource / "examples/sedimentation-fast.toml";
+  const std::vector<std::string> sets = {"run.duration=0.02", "output.timeseries_interval=2e-3",
+                                         "output.snapshot_interval=0.01", "output.h5part=true"};
+  const fs::path serial = run("serial", 0, file, sets), two = run("two", 2, file, sets);
+  expect_same(serial, two);
+  auto dump = [&](const fs::path& out) {
+    const fs::path text = dir_ / (out.filename().string() + ".h5dump");
+    const std::string command =
+        "h5dump -m %.17g '" + (out / "snapshots.h5part").string() + "' > '" + text.string() + "'";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string all = sedem::test::read(text);
+    return all.substr(all.find('\n') + 1);  // after the first line, which names the file
+  };
+  const std::string a = dump(serial), b = dump(two);
+  EXPECT_NE(a.find("GROUP \"Step#2\""), std::string::npos) << a.substr(0, 2000);
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "snapshots.h5part of 2 ranks differs from the serial run's";
+}
+
 TEST_F(Mpi, RotatingBedMatchesSerialAndResumes) {
   // The bed with rotating spheres and rolling and twisting resistance: omega rides with the ghosts, the torques'
   // other side with the pair slots, the rolling springs with the pair and plane history. 2 ranks with 2 threads
