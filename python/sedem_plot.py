@@ -3,6 +3,9 @@
 
 Usage: sedem_plot.py DIR [--formats png,svg] [--no-member-figures]
 
+The tables are read by the package beside this script (sedem/files.py: pandas), then handed to the figures as
+{column: float array}.
+
 Run directory figures (stem: what it shows <- what it reads):
   packing_side          final packing, side view x-z to scale            <- particles_final.csv
   energy_coordination   kinetic energy and mean coordination vs time     <- timeseries.csv
@@ -30,15 +33,12 @@ printed on stdout, one a line. Header cells carry their unit as name[unit] (time
 selected by the name without it, so files written before units (bare names) read the same.
 """
 import argparse
-import base64
 import csv
-import io
 import math
 import os
 import re
 import sys
 import tomllib
-import warnings
 import xml.etree.ElementTree as ET
 
 import matplotlib
@@ -50,6 +50,11 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import BoundaryNorm  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
+import pandas as pd  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the package sedem beside this script
+from sedem import files  # noqa: E402  (the readers: pandas DataFrames, numpy arrays)
+from sedem.files import split_unit  # noqa: E402
 
 KNOWN_FORMATS = ("png", "svg", "pdf")
 DEFAULT_FORMATS = "png,svg"
@@ -86,58 +91,41 @@ class Unavailable(Exception):
 # ---------------------------------------------------------------------------------------------------------------
 # Readers
 
-UNIT_SUFFIX = re.compile(r"^(.*)\[([^\[\]]*)\]$")
-
-
-def split_unit(cell):
-    """A header cell "name[unit]" as (name, unit); a bare name as (name, None)."""
-    m = UNIT_SUFFIX.match(cell.strip())
-    return (m.group(1), m.group(2)) if m else (cell.strip(), None)
-
-
 def read_csv(path, wanted=None, required=(), growing=False):
-    """Reads a CSV with a header line into {column name: float array}: the columns in wanted (all if None) that the
-    header has; other columns may hold text. Lines starting with '#' are skipped. growing: the file is still being
-    written (a .part stream), so an unfinished last line is dropped.
-    Unavailable if the file is absent or has no data rows; InputProblem if a required column is absent or a value is
-    not a number."""
+    """Reads a CSV with a header line (sedem.files.read_csv: pandas, numbers read back exactly) into {column name:
+    float array}: the columns in wanted (all if None) that the header has; other columns may hold text. Lines
+    starting with '#' are skipped. growing: the file is still being written (a .part stream), so an unfinished last
+    line is dropped. Unavailable if the file is absent or has no data rows; InputProblem if a required column is
+    absent, a value is not a number or a row is ragged."""
     if not os.path.isfile(path):
         raise Unavailable(f"{path}: file not found")
     try:
-        return _read_csv(path, wanted, required, growing)
+        frame, _ = files.read_csv(path, growing=growing)
     except UnicodeDecodeError as e:
         raise InputProblem(f"{path}: not a text CSV file (byte {e.start} is not UTF-8)") from None
     except OSError as e:
         raise InputProblem(f"{path}: cannot read it: {e.strerror or e}") from None
-
-
-def _read_csv(path, wanted, required, growing):
-    with open(path, newline="") as f:
-        if growing:
-            text = f.read()
-            f = io.StringIO(text[:text.rfind("\n") + 1])
-        line_number, line = 0, ""
-        for line_number, line in enumerate(f, start=1):
-            if line.strip() and not line.lstrip().startswith("#"):
-                break
-        else:
-            raise Unavailable(f"{path}: empty file")
-        header = [split_unit(name)[0] for name in line.strip().split(",")]
-        missing = [name for name in required if name not in header]
-        if missing:
-            raise InputProblem(f"{path}:{line_number}: missing column(s) {', '.join(missing)}: header is "
-                               f"{','.join(header)}")
-        names = [name for name in dict.fromkeys(header) if name and (wanted is None or name in wanted)]
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "input contained no data" is reported below
-                rows = np.loadtxt(f, delimiter=",", ndmin=2, comments="#",
-                                  usecols=[header.index(name) for name in names] or [0], dtype=float)
-        except (ValueError, IndexError) as e:
-            raise InputProblem(f"{path}: {e}") from None
-    if rows.shape[0] == 0:
+    except pd.errors.EmptyDataError:
+        raise Unavailable(f"{path}: empty file") from None
+    except (pd.errors.ParserError, ValueError) as e:
+        text = str(e)
+        raise InputProblem(text if text.startswith(str(path)) else f"{path}: {text}") from None
+    header = [str(name) for name in frame.columns]
+    missing = [name for name in required if name not in header]
+    if missing:
+        with open(path, newline="") as f:
+            line = files.header_line(f.read())
+        raise InputProblem(f"{path}:{line}: missing column(s) {', '.join(missing)}: header is {','.join(header)}")
+    names = [name for name in header if not name.startswith("Unnamed: ") and (wanted is None or name in wanted)]
+    if frame.empty:
         raise Unavailable(f"{path}: no data rows after the header")
-    return {name: rows[:, i] for i, name in enumerate(names)}
+    table = {}
+    for name in names:
+        try:
+            table[name] = pd.to_numeric(frame[name], errors="raise").to_numpy(dtype=float)
+        except (TypeError, ValueError) as e:
+            raise InputProblem(f"{path}: column {name}: {e}") from None
+    return table
 
 
 def read_text_csv(path):
@@ -180,100 +168,37 @@ def has(table, column):
     return column in table and bool(np.isfinite(table[column]).any())
 
 
-VTK_TYPES = {"Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2", "Int32": "i4", "UInt32": "u4",
-             "Int64": "i8", "UInt64": "u8", "Float32": "f4", "Float64": "f8"}
-
-
 def read_vtp(path):
-    """Reads a VTK XML PolyData file: returns (points n x 3, {point data name: array}). Handles the appended raw
-    encoding that src/io/vtk.cpp writes (a header_type byte count before each array), and ascii or base64 inline
-    arrays; not compressed files."""
+    """Reads a VTK XML PolyData file (sedem.files.read_vtp): returns (points n x 3, {point data name: array});
+    InputProblem naming the file when it is unreadable, truncated or malformed."""
     try:
-        with open(path, "rb") as f:
-            data = f.read()
+        vtp = files.read_vtp(path)
     except OSError as e:
-        raise InputProblem(f"{path}: {e.strerror}") from None
-    appended = None
-    start = data.find(b"<AppendedData")
-    if start >= 0:
-        underscore = data.find(b"_", data.find(b">", start) + 1)
-        if underscore < 0:
-            raise InputProblem(f"{path}: no '_' opens the appended data")
-        appended = memoryview(data)[underscore + 1:]
-        data = data[:start] + b"</VTKFile>"
-    try:
-        root = ET.fromstring(data)
+        raise InputProblem(f"{path}: {e.strerror or e}") from None
     except ET.ParseError as e:
         raise InputProblem(f"{path}: not a VTK XML file: {e}") from None
-    if root.tag != "VTKFile" or root.get("compressor"):
-        raise InputProblem(f"{path}: not an uncompressed VTK XML file")
-    order = ">" if root.get("byte_order") == "BigEndian" else "<"
-    size_type = np.dtype(order + VTK_TYPES.get(root.get("header_type", "UInt32"), "u4"))
-    piece = root.find("./*/Piece")
-    if piece is None:
-        raise InputProblem(f"{path}: no <Piece>")
-    try:
-        n = int(piece.get("NumberOfPoints"))
-    except (TypeError, ValueError):
-        raise InputProblem(f"{path}: <Piece> has no NumberOfPoints") from None
-
-    def values(element):
-        name = element.get("Name", "?")
-        kind = VTK_TYPES.get(element.get("type"))
-        if kind is None:
-            raise InputProblem(f"{path}: array {name}: unknown type {element.get('type')}")
-        dtype = np.dtype(order + kind)
-        components = int(element.get("NumberOfComponents", "1"))
-        encoding = element.get("format")
-        try:
-            if encoding == "appended" and appended is not None:
-                offset = int(element.get("offset"))
-                if offset < 0 or offset + size_type.itemsize > len(appended):
-                    raise ValueError(f"offset {offset} is beyond the end of the appended data ({len(appended)} "
-                                     "bytes): truncated file?")
-                nbytes = int(np.frombuffer(appended, size_type, 1, offset)[0])
-                if offset + size_type.itemsize + nbytes > len(appended):
-                    raise ValueError(f"its {nbytes} bytes at offset {offset} run past the end of the appended data "
-                                     f"({len(appended)} bytes): truncated file?")
-                array = np.frombuffer(appended, dtype, nbytes // dtype.itemsize, offset + size_type.itemsize)
-            elif encoding == "ascii":
-                array = np.array((element.text or "").split(), dtype=float)
-            elif encoding == "binary":
-                raw = base64.b64decode("".join((element.text or "").split()))
-                nbytes = int(np.frombuffer(raw, size_type, 1)[0])
-                array = np.frombuffer(raw, dtype, nbytes // dtype.itemsize, size_type.itemsize)
-            else:
-                raise ValueError(f"unsupported format {encoding}")
-        except (TypeError, ValueError) as e:
-            raise InputProblem(f"{path}: array {name}: {e}") from None
-        if array.size != n * components:
-            raise InputProblem(f"{path}: array {name} has {array.size} values for {n} points x {components}")
-        return array.reshape(n, components) if components > 1 else array
-
-    points = piece.find("./Points/DataArray")
-    if points is None:
-        raise InputProblem(f"{path}: no <Points>")
-    xyz = values(points)
-    if n > 0 and xyz.ndim == 1:
-        raise InputProblem(f"{path}: Points do not have 3 components")
-    point_data = {e.get("Name"): e for e in piece.findall("./PointData/DataArray")}
-    return xyz.reshape(n, 3), {name: values(e) for name, e in point_data.items()}
+    except (TypeError, ValueError, KeyError, AttributeError) as e:
+        text = str(e)
+        raise InputProblem(text if text.startswith(str(path)) else f"{path}: {text}") from None
+    xyz = vtp["points"]
+    for name, values in vtp["point_data"].items():
+        if len(values) != len(xyz):
+            raise InputProblem(f"{path}: array {name} has {len(values)} values for {len(xyz)} points")
+    return xyz, vtp["point_data"]
 
 
 def read_pvd(path):
-    """[(time, absolute .vtp path)] of a .pvd collection, by time; of several files at one time, the last."""
+    """[(time, absolute .vtp path)] of a .pvd collection (sedem.files.read_pvd), by time; of several files at one
+    time, the last."""
     if not os.path.isfile(path):
         raise Unavailable(f"{path}: file not found")
     try:
-        root = ET.parse(path).getroot()
-        by_time = {}
-        for e in root.iter("DataSet"):
-            by_time[float(e.get("timestep"))] = os.path.join(os.path.dirname(path), e.get("file"))
+        entries = files.read_pvd(path)
     except (ET.ParseError, TypeError, ValueError) as e:
         raise InputProblem(f"{path}: not a valid .pvd collection: {e}") from None
-    if not by_time:
+    if not entries:
         raise Unavailable(f"{path}: lists no snapshot")
-    return sorted(by_time.items())
+    return entries
 
 
 class RunInputs:

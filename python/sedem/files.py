@@ -1,5 +1,6 @@
 """Readers of sedem's output files and the run and sweep directories built on them (numpy, pandas)."""
 import base64
+import csv
 import io
 import json
 import os
@@ -31,6 +32,7 @@ def read_csv(path, growing=None):
         text = f.read()
     if growing:
         text = text[:text.rfind("\n") + 1]
+    _check_fields(path, text)
     frame = pd.read_csv(io.StringIO(text), comment="#", skipinitialspace=True, float_precision="round_trip")
     units = {}
     renamed = {}
@@ -40,6 +42,30 @@ def read_csv(path, growing=None):
         if unit is not None:
             units[name] = unit
     return frame.rename(columns=renamed), units
+
+
+def header_line(text):
+    """The number (from 1) of the header line of a CSV text: its first line neither blank nor a '#' comment."""
+    for number, line in enumerate(text.splitlines(), start=1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            return number
+    return 0
+
+
+def _check_fields(path, text):
+    """ValueError naming the line of a NUL byte or of a row whose field count is not the header's (pandas would read
+    a short row as missing values)."""
+    if "\0" in text:
+        line = text.count("\n", 0, text.index("\0")) + 1
+        raise ValueError(f"{path}:{line}: a NUL byte: not a text CSV file")
+    width = None
+    for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
+        if not row or (len(row) == 1 and not row[0].strip()) or row[0].lstrip().startswith("#"):
+            continue
+        if width is None:
+            width = len(row)
+        elif len(row) != width:
+            raise ValueError(f"{path}:{number}: {len(row)} fields, the header has {width}")
 
 
 _VTK_TYPES = {"Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2", "Int32": "i4", "UInt32": "u4",
