@@ -1,7 +1,11 @@
 #!/usr/bin/python3
 """Figures of a sedem run directory or sweep directory (the seed paper's Figs. 4-11), written to DIR/figures/.
 
-Usage: sedem_plot.py DIR [--formats png,svg] [--no-member-figures]
+Usage: sedem_plot.py DIR [--formats png,svg] [--no-member-figures] [--render [--color C] [--slab F]]
+
+--render (a run directory) also draws the snapshots as shaded spheres in a slab, figures/render_final.png and
+render_<k>.png, and the series as figures/movie.mp4 (python/sedem/render.py; ffmpeg), coloured by --color contacts,
+pressure, stress or species.
 
 The tables are read by the package beside this script (sedem/files.py: pandas), then handed to the figures as
 {column: float array}.
@@ -1178,6 +1182,20 @@ def parse_formats(text):
     return formats
 
 
+def render(args, report):
+    """--render: the sphere renders and the movie of a run directory (sedem.render)."""
+    if os.path.isfile(os.path.join(args.run_dir, "sweep.csv")):
+        report.error(f"{args.run_dir}: --render draws a run directory, not a sweep (render a member's directory)")
+        return
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the package beside this script
+    import sedem.render
+    try:
+        for path in sedem.render.render_run(args.run_dir, args.color, args.slab, note=report.note):
+            report.file(path)
+    except (OSError, KeyError, ValueError, RuntimeError) as e:
+        report.error(f"--render: {e.args[0] if isinstance(e, KeyError) and e.args else e}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description="Plot the figures of a sedem run or sweep directory.")
     parser.add_argument("run_dir", help="run directory (timeseries.csv, snapshots.pvd, ...) or sweep directory "
@@ -1186,12 +1204,22 @@ def main(argv=None):
                         help=f"comma-separated output formats (png, svg, pdf; default {DEFAULT_FORMATS})")
     parser.add_argument("--no-member-figures", action="store_true",
                         help="for a sweep directory, skip the run figures of its first member")
+    parser.add_argument("--render", action="store_true",
+                        help="also render the snapshots as shaded spheres in a slab (figures/render_*.png) and the "
+                             "series as figures/movie.mp4 (ffmpeg)")
+    parser.add_argument("--color", default="contacts", choices=("contacts", "pressure", "stress", "species"),
+                        help="what colours the rendered spheres (default contacts)")
+    parser.add_argument("--slab", type=float, default=0.25,
+                        help="thickness of the rendered slab around y = W/2, as a fraction of the width W "
+                             "(default 0.25)")
     args = parser.parse_args(argv)
     report = Report()
     try:
         make_figures(args.run_dir, parse_formats(args.formats), report, not args.no_member_figures)
     except InputProblem as e:
         report.error(str(e))
+    if args.render:
+        render(args, report)
     if report.errors:
         return 2
     if not report.written:

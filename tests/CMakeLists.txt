@@ -35,7 +35,14 @@ endforeach()
 add_test(NAME Python.PackageAndQuickstart COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(Python.PackageAndQuickstart PROPERTIES LABELS app ENVIRONMENT
   "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg;SEDEM_CORE_BUILT=$<IF:$<BOOL:${SEDEM_PYTHON}>,1,0>")
-# snapshots.h5part in ParaView's H5Part reader (pvpython, label app); skipped, saying so, without pvpython.
+# The sphere renders and the movie (`sedem plot --render`; without ffmpeg the movie's check is skipped, saying so),
+# and the H5Part series in ParaView's reader (pvpython): label app.
+foreach(name render)
+  add_test(NAME Python.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}_test
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(Python.${name} PROPERTIES LABELS app ENVIRONMENT
+    "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
+endforeach()
 add_test(NAME App.H5PartInParaView COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/h5part_paraview.py)
 set_tests_properties(App.H5PartInParaView PROPERTIES LABELS app SKIP_RETURN_CODE 77 ENVIRONMENT
   "SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,5 @@
-// sedem command line: run, resume, sweep, check, soften, validate, plot, help. Exit status: 0 done, 1 a fault during
-// the run, 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
+// sedem command line: run, resume, sweep, check, soften, validate, plot, help. Exit status: 0 done, 1 a fault
+// during the run, 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,14 +33,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The plotting script is copied beside the binary at build time (build/python/sedem_plot.py).
-fs::path plot_script() {
+// The Python scripts (sedem_plot.py) are copied beside the binary at build time (build/python/).
+fs::path python_script(const char* name) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   for (const fs::path& candidate :
-       {exe.parent_path() / "python" / "sedem_plot.py", exe.parent_path().parent_path() / "python" / "sedem_plot.py"})
+       {exe.parent_path() / "python" / name, exe.parent_path().parent_path() / "python" / name})
     if (fs::exists(candidate)) return candidate;
   return {};
+}
+
+// Runs /usr/bin/python3 SCRIPT ARGS... (each argument single-quoted for the shell); its exit status.
+int run_python(const char* command, const char* name, const std::vector<std::string>& args) {
+  const fs::path script = python_script(name);
+  if (script.empty()) {
+    fmt::print(stderr, "sedem: {}: cannot find python/{} beside the sedem binary\n", command, name);
+    return 1;
+  }
+  std::string cmd = "/usr/bin/python3 '" + script.string() + "'";
+  for (const std::string& a : args) {
+    std::string quoted;
+    for (char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    cmd += " '" + quoted + "'";
+  }
+  const int rc = std::system(cmd.c_str());
+  return rc == 0 ? 0 : (WIFEXITED(rc) ? WEXITSTATUS(rc) : 1);
 }
 
 constexpr int kMaxThreads = 1024;  // --threads beyond this is a typo, not a machine
@@ -176,6 +193,16 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "draw the figures of a run directory (matplotlib)");
   plot->add_option("dir", plot_dir, "run directory")->required();
+  bool render = false;
+  plot->add_flag("--render", render,
+                 "also render the snapshots as shaded spheres in a slab (figures/render_*.png) and the series as "
+                 "figures/movie.mp4 (ffmpeg)");
+  std::string colour = "contacts";
+  plot->add_option("--color", colour, "what colours the rendered spheres: contacts, pressure, stress or species")
+      ->check(CLI::IsMember({"contacts", "pressure", "stress", "species"}));
+  std::string slab = "0.25";
+  plot->add_option("--slab", slab, "thickness of the rendered slab around y = W/2, a fraction of the width (0.25)");
+
 
   bool scenario_reference = false;
   auto* help = app.add_subcommand("help", "print this help");
@@ -236,14 +263,9 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
     }
     if (*validate) return sedem::app::run_validation(threads, std::cout) ? 0 : 1;
     if (*plot) {
-      const fs::path script = plot_script();
-      if (script.empty()) {
-        fmt::print(stderr, "sedem: plot: cannot find python/sedem_plot.py beside the sedem binary\n");
-        return 1;
-      }
-      const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), plot_dir);
-      const int rc = std::system(cmd.c_str());
-      return rc == 0 ? 0 : (WIFEXITED(rc) ? WEXITSTATUS(rc) : 1);
+      std::vector<std::string> args = {plot_dir};
+      if (render) args.insert(args.end(), {"--render", "--color", colour, "--slab", slab});
+      return run_python("plot", "sedem_plot.py", args);
     }
   } catch (const sedem::InputError& e) {
     if (rank == 0)  // every rank reads the same input: one report
