@@ -128,10 +128,49 @@ if(SEDEM_BENCH)
   add_subdirectory(bench)
 endif()
 
-# `sedem plot` runs the script copied beside the binary, with the Python package (python/sedem) beside it.
+# `sedem plot` and `sedem view` run the scripts copied beside the binary, with the Python package (python/sedem)
+# beside them.
 configure_file(python/sedem_plot.py ${CMAKE_BINARY_DIR}/python/sedem_plot.py COPYONLY)
-file(GLOB SEDEM_PYTHON_PACKAGE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/sedem/*.py)
+configure_file(python/sedem_view.py ${CMAKE_BINARY_DIR}/python/sedem_view.py COPYONLY)
+file(GLOB SEDEM_PYTHON_PACKAGE CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/sedem/*.py
+     ${PROJECT_SOURCE_DIR}/python/sedem/*.html)
 foreach(file ${SEDEM_PYTHON_PACKAGE})
   get_filename_component(name ${file} NAME)
   configure_file(${file} ${CMAKE_BINARY_DIR}/python/sedem/${name} COPYONLY)
 endforeach()
+
+# `sedem view` embeds three.js in the page it writes: npm installs the pinned version into the build tree once (at
+# configure time: build/npm), and its three.module.min.js and licence are copied into build/python/sedem/vendor/.
+# Without npm, or without a registry and with no copy in npm's cache, the build goes on and `sedem view` says what is
+# missing. SEDEM_THREE_JS names a three.module.min.js to take instead.
+set(SEDEM_THREE_VERSION 0.170.0 CACHE STRING "three.js version that `sedem view` embeds (from npm)")
+set(SEDEM_THREE_JS "" CACHE FILEPATH "a three.module.min.js for `sedem view` instead of npm's")
+set(SEDEM_THREE_PACKAGE ${CMAKE_BINARY_DIR}/npm/node_modules/three)
+if(SEDEM_THREE_JS)
+  set(SEDEM_THREE_MODULE ${SEDEM_THREE_JS})
+else()
+  set(SEDEM_THREE_MODULE ${SEDEM_THREE_PACKAGE}/build/three.module.min.js)
+  if(NOT EXISTS ${SEDEM_THREE_MODULE})
+    find_program(SEDEM_NPM npm)
+    if(SEDEM_NPM)
+      message(STATUS "sedem view: npm install three@${SEDEM_THREE_VERSION} into ${CMAKE_BINARY_DIR}/npm")
+      execute_process(COMMAND ${SEDEM_NPM} install --prefix ${CMAKE_BINARY_DIR}/npm --no-save --no-audit --no-fund
+                              --prefer-offline three@${SEDEM_THREE_VERSION}
+                      RESULT_VARIABLE SEDEM_NPM_STATUS OUTPUT_QUIET ERROR_VARIABLE SEDEM_NPM_ERROR TIMEOUT 300)
+      if(NOT SEDEM_NPM_STATUS EQUAL 0)
+        string(STRIP "${SEDEM_NPM_ERROR}" SEDEM_NPM_ERROR)
+        message(WARNING "sedem view: npm could not install three@${SEDEM_THREE_VERSION} (no registry, nor a copy in "
+                        "its cache?): `sedem view` will say so. npm: ${SEDEM_NPM_ERROR}")
+      endif()
+    else()
+      message(WARNING "sedem view: npm not found (Debian: apt-get install npm): `sedem view` will need "
+                      "--three FILE or -DSEDEM_THREE_JS=FILE")
+    endif()
+  endif()
+endif()
+if(EXISTS ${SEDEM_THREE_MODULE})
+  configure_file(${SEDEM_THREE_MODULE} ${CMAKE_BINARY_DIR}/python/sedem/vendor/three.module.min.js COPYONLY)
+  if(EXISTS ${SEDEM_THREE_PACKAGE}/LICENSE)
+    configure_file(${SEDEM_THREE_PACKAGE}/LICENSE ${CMAKE_BINARY_DIR}/python/sedem/vendor/three.LICENSE COPYONLY)
+  endif()
+endif()

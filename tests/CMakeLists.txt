@@ -35,14 +35,16 @@ endforeach()
 add_test(NAME Python.PackageAndQuickstart COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(Python.PackageAndQuickstart PROPERTIES LABELS app ENVIRONMENT
   "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg;SEDEM_CORE_BUILT=$<IF:$<BOOL:${SEDEM_PYTHON}>,1,0>")
-# The sphere renders and the movie (`sedem plot --render`; without ffmpeg the movie's check is skipped, saying so),
-# and the H5Part series in ParaView's reader (pvpython): label app.
-foreach(name render)
+# The sphere renders and the movie (`sedem plot --render`), the browser viewer (`sedem view`, headless Chromium) and
+# the H5Part series in ParaView's reader (pvpython): label app. Each says SKIPPED, and ctest counts it skipped, where
+# its tool is not installed (ffmpeg only skips the movie's check).
+foreach(name render view)
   add_test(NAME Python.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}_test
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
   set_tests_properties(Python.${name} PROPERTIES LABELS app ENVIRONMENT
     "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg")
 endforeach()
+set_tests_properties(Python.view PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: chromium not found;SKIPPED: three.js not vendored")
 add_test(NAME App.H5PartInParaView COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/h5part_paraview.py)
 set_tests_properties(App.H5PartInParaView PROPERTIES LABELS app SKIP_RETURN_CODE 77 ENVIRONMENT
   "SEDEM_BINARY=$<TARGET_FILE:sedem>;SEDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -1,4 +1,4 @@
-// sedem command line: run, resume, sweep, check, soften, validate, plot, help. Exit status: 0 done, 1 a fault
+// sedem command line: run, resume, sweep, check, soften, validate, plot, view, help. Exit status: 0 done, 1 a fault
 // during the run, 2 bad input (nothing written), 3 stopped by SIGINT/SIGTERM/SIGHUP after writing a checkpoint.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -33,7 +33,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The Python scripts (sedem_plot.py) are copied beside the binary at build time (build/python/).
+// The Python scripts (sedem_plot.py, sedem_view.py) are copied beside the binary at build time (build/python/).
 fs::path python_script(const char* name) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -203,6 +203,12 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   std::string slab = "0.25";
   plot->add_option("--slab", slab, "thickness of the rendered slab around y = W/2, a fraction of the width (0.25)");
 
+  std::string view_dir, max_frames = "100";
+  auto* view = app.add_subcommand("view", "write DIR/view.html: the snapshots in a browser (three.js, one file)");
+  view->add_option("dir", view_dir, "run directory")->required();
+  view->add_option("--max-frames", max_frames, "at most this many snapshots, evenly spread (default 100)");
+  std::string three;
+  view->add_option("--three", three, "three.module.min.js to embed (default: the one the build vendored from npm)");
 
   bool scenario_reference = false;
   auto* help = app.add_subcommand("help", "print this help");
@@ -266,6 +272,11 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
       std::vector<std::string> args = {plot_dir};
       if (render) args.insert(args.end(), {"--render", "--color", colour, "--slab", slab});
       return run_python("plot", "sedem_plot.py", args);
+    }
+    if (*view) {
+      std::vector<std::string> args = {view_dir, "--max-frames", max_frames};
+      if (!three.empty()) args.insert(args.end(), {"--three", three});
+      return run_python("view", "sedem_view.py", args);
     }
   } catch (const sedem::InputError& e) {
     if (rank == 0)  // every rank reads the same input: one report

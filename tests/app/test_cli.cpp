@@ -184,7 +184,7 @@ TEST_F(Cli, MistypedCommandsAndAbsurdOptionsExitTwo) {
 TEST_F(Cli, HelpListsTheCommandsAndSetSuggestsTheDottedIndex) {
   const auto help = sedem("help");
   ASSERT_EQ(help.status, 0) << help.output;
-  for (const char* command : {"run", "resume", "sweep", "check", "soften", "validate", "plot"})
+  for (const char* command : {"run", "resume", "sweep", "check", "soften", "validate", "plot", "view"})
     EXPECT_NE(help.output.find(fmt::format("\n  {} ", command)), std::string::npos) << command << "\n" << help.output;
   const auto set = sedem("check " + scenario_.string() + " --set 'species[0].radius=1e-5'");
   EXPECT_EQ(set.status, 2) << set.output;
