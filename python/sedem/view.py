@@ -30,6 +30,9 @@ UNITS = {"radius": "m", "species": "1", "id": "1", "velocity": "m/s", "contacts"
 def three_js(path=None):
     """The text of three.module.min.js: `path`, else $SEDEM_THREE_JS, else the build's vendored copy.
     FileNotFoundError saying how to get it when there is none."""
+    for given, what in ((path, "--three"), (os.environ.get("SEDEM_THREE_JS"), "SEDEM_THREE_JS")):
+        if given and not os.path.isfile(given):
+            raise FileNotFoundError(f"{what} {given}: no such file (expected three.module.min.js)")
     for candidate in (path, os.environ.get("SEDEM_THREE_JS"), VENDORED):
         if candidate and os.path.isfile(candidate):
             with open(candidate, encoding="utf-8") as f:
