@@ -5,6 +5,15 @@ PYTHON ?= /usr/bin/python3
 DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev libbenchmark-dev \
                 nlohmann-json3-dev libhdf5-dev libhwy-dev libboost-dev hdf5-tools python3-matplotlib python3-numpy \
                 python3-scipy python3-pandas python3-pip python3-setuptools
+# `sedem plot --render` (ffmpeg: the movie), `sedem view` (npm: three.js, installed into the build tree when CMake
+# configures it) and their tests (headless Chromium draws view.html; xvfb-run gives pvpython a display).
+DEB_PACKAGES += ffmpeg chromium xvfb npm
+# PARAVIEW=ON also installs ParaView (large: Qt and VTK) for the test that opens snapshots.h5part in its H5Part reader
+# (App.H5PartInParaView); without pvpython that test is skipped, saying so.
+PARAVIEW ?= OFF
+ifeq ($(PARAVIEW),ON)
+DEB_PACKAGES += paraview
+endif
 # Distributed runs (`mpirun -np N sedem run ...`) and the tests of label mpi: Open MPI. MPI=OFF builds the serial
 # program only (CMake's default) and installs neither.
 MPI ?= ON
