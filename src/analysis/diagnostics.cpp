@@ -196,22 +196,14 @@ Profile concentration_profile(const Particles& p, double width, double bin, std:
   profile.concentration.assign(bins, 0.0);
   profile.by_species.assign(static_cast<std::size_t>(std::max(species_count, 0)), std::vector<double>(bins, 0.0));
   if (bins == 0) return profile;
-  const double top = static_cast<double>(bins) * bin;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double zc = p.z[i], r = p.radius[i];
-    const double lo = zc - r, hi = zc + r;
-    if (!(hi > 0 && lo < top)) continue;
-    // Only the slabs within z +- r; the parts below 0 and above the top slab are not counted.
-    const std::size_t first = lo > 0 ? static_cast<std::size_t>(lo / bin) : 0;
-    const std::size_t last = hi < top ? std::min(bins - 1, static_cast<std::size_t>(hi / bin)) : bins - 1;
     const int s = i < p.species.size() ? p.species[i] : -1;
     std::vector<double>* species =
         s >= 0 && s < species_count ? &profile.by_species[static_cast<std::size_t>(s)] : nullptr;
-    for (std::size_t k = first; k <= last; ++k) {
-      const double v = sphere_slab_volume(zc, r, static_cast<double>(k) * bin, static_cast<double>(k + 1) * bin);
+    for_each_slab_part(p.z[i], p.radius[i], bin, bins, [&](std::size_t k, double v) {
       profile.concentration[k] += v;
       if (species) (*species)[k] += v;
-    }
+    });
   }
   const double slab_volume = width * width * bin;
   for (double& c : profile.concentration) c /= slab_volume;

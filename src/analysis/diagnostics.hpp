@@ -3,6 +3,7 @@
 // contact graph above the sediment), segregation, and the paper's per-particle pressure.
 // Pure functions of positions, radii, species and contacts, so they are tested on hand-built configurations.
 #pragma once
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -20,6 +21,20 @@ struct Region {
 
 // Exact volume of the part of a sphere (centre height zc, radius r) between the planes z0 <= z1 (spherical caps).
 double sphere_slab_volume(double zc, double r, double z0, double z1);
+
+// Calls part(k, v) for each slab [k b, (k+1) b), k < bins, that the sphere (centre height zc, radius r) meets, in
+// increasing k, with v its exact volume there (sphere_slab_volume); parts below 0 and above the top slab are not
+// counted. The one slab walk of C(z) and of the fluid column (integrate/fluid_column.cpp).
+template <class Part>
+void for_each_slab_part(double zc, double r, double bin, std::size_t bins, Part&& part) {
+  const double top = static_cast<double>(bins) * bin;
+  const double lo = zc - r, hi = zc + r;
+  if (bins == 0 || !(hi > 0 && lo < top)) return;
+  const std::size_t first = lo > 0 ? static_cast<std::size_t>(lo / bin) : 0;
+  const std::size_t last = hi < top ? std::min(bins - 1, static_cast<std::size_t>(hi / bin)) : bins - 1;
+  for (std::size_t k = first; k <= last; ++k)
+    part(k, sphere_slab_volume(zc, r, static_cast<double>(k) * bin, static_cast<double>(k + 1) * bin));
+}
 
 // Volume of the part of a sphere inside a box, in closed form: the volume of the ball beyond three orthogonal
 // planes, combined by inclusion–exclusion over the box's corners (faces outside the sphere dropped; a box cut along
