@@ -14,7 +14,7 @@
 namespace sedem {
 
 PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& loads, Domain* domain, double dt,
-                              const HalfKick* kick) {
+                              const HalfKick* kick, const FluidColumn* column) {
   using physics::ContactBatch;
   Particles& p = st.particles;
   const neighbor::PairList& pairs = st.pairs;
@@ -149,7 +149,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const int plane_count = m.planes.active_count;
   const bool has_external = !loads.empty();
   const double gx = m.gx, gy = m.gy, gz = m.gz, fluid_vz = m.fluid.velocity_z();
-  const double drag_mu = m.exact_drag ? 0.0 : m.fluid.viscosity();
+  // Under the column coupling the fluid's whole force comes from the column (drag and pressure), none from mu(C).
+  const double drag_mu = m.exact_drag || column ? 0.0 : m.fluid.viscosity();
+  const double* const column_fx_all = column ? column->force_x().data() : nullptr;
+  const double* const column_fy_all = column ? column->force_y().data() : nullptr;
+  const double* const column_fz_all = column ? column->force_z().data() : nullptr;
   const std::uint8_t* const ghost_all = st.ghost.empty() ? nullptr : st.ghost.data();
   std::uint8_t* const plane_contact_all = plane_contact_.data();
   auto& walls = st.walls;
@@ -281,6 +285,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               fx += loads.fx[i];
               fy += loads.fy[i];
               fz += loads.fz[i];
+            }
+            if (column_fx_all) {
+              fx += column_fx_all[i];
+              fy += column_fy_all[i];
+              fz += column_fz_all[i];
             }
             double stiffness = 0;
             // The lower entries: the pair was evaluated from the other side, this side takes the negative.

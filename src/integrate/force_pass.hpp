@@ -10,6 +10,7 @@
 
 #include "core/contact_record.hpp"
 #include "integrate/domain.hpp"
+#include "integrate/fluid_column.hpp"
 #include "integrate/model.hpp"
 #include "integrate/state.hpp"
 #include "physics/body/drag.hpp"
@@ -114,8 +115,9 @@ class ForcePass {
   // Forces on every owned particle at the current positions and (half-step) velocities, advancing the contact
   // history over dt (0: no slip increment), then the half-kick (if given). Sets the piston's F_part, k_p and
   // contacts.
+  // column: the fluid's force on each particle under the column coupling (null: the paper's Stokes drag).
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
-                     const HalfKick* kick = nullptr);
+                     const HalfKick* kick = nullptr, const FluidColumn* column = nullptr);
   // compute() advances the history of each pair at its upper entry (j > i) only. This sets every lower entry to
   // the mirror of its pair's upper one (xi odd, state equal), for whatever reads the whole list.
   static void mirror_history(State& state);

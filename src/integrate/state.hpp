@@ -25,6 +25,9 @@ struct State {
   // Whether the particles rotate (contact.rotation): the layout of the arrays, fixed by the System at setup. Rotating
   // runs hold omega and the torques (Particles::kRotation) and the rolling and twisting springs; others hold none.
   bool rotation = false;
+  // Whether the fluid is the column coupling's (fluid.coupling = "column"): a checkpoint then also holds the piston's
+  // column_resistance and column_pressure. Fixed by the System at setup.
+  bool fluid_column = false;
   // Distributed runs: 1 for a ghost (a copy of a particle another process owns); empty when every particle is
   // owned. Not part of a checkpoint (a checkpoint holds the serial state).
   std::vector<std::uint8_t> ghost;

@@ -68,6 +68,13 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   }
   model_.fluid = physics::Fluid(c.fluid, concentration, solid_volume, tau_factor_min);
   model_.exact_drag = c.exact_drag;
+  if (model_.fluid.column_coupling()) {  // the scenario checks say so with the keys' locations; this guards the engine
+    if (c.rotation || c.exact_drag || !c.material.buoyancy || !(c.fluid.column.slab_height > 0))
+      throw InputError("[fluid] coupling = \"column\": needs rotation off, exact_drag off, buoyancy on and a slab "
+                       "height > 0");
+    column_ = FluidColumn(c.fluid.column);
+    st_.fluid_column = true;
+  }
   model_.gx = c.g * std::sin(c.tilt);
   model_.gz = -c.g * std::cos(c.tilt);
 
@@ -160,7 +167,17 @@ void System::rebuild(bool count) {
 
 void System::compute_forces(double dt, const HalfKick* kick) {
   const auto t0 = std::chrono::steady_clock::now();
-  maxima_ = forces_.compute(st_, model_, loads_, domain_, dt, kick);
+  const FluidColumn* column = nullptr;
+  if (model_.fluid.column_coupling()) {  // the column at the positions and (half-step) velocities the pass uses
+    if (domain_) throw RuntimeError("[fluid] coupling = \"column\" in a distributed run (the run refuses it)");
+    column_.update(st_.particles, model_.box.width * model_.box.width, model_.fluid.velocity_z());
+    column = &column_;
+    walls::PistonState& ps = st_.piston;
+    ps.column_resistance = column_.resistance();
+    ps.column_pressure = column_.pressure_offset();
+    if (model_.piston.present()) ps.resistance = model_.piston.filter_resistance() + ps.column_resistance;
+  }
+  maxima_ = forces_.compute(st_, model_, loads_, domain_, dt, kick, column);
   history_synced_ = false;
   // Over all processes it is reduced with the motion bounds (one reduction per step).
   if (!domain_) st_.step_ratio_min = maxima_.stiffness > 0 ? 1.0 / maxima_.stiffness : kInf;
@@ -175,6 +192,9 @@ void System::update_cake() {
   } else {
     model_.piston.update_cake(st_.piston, st_.particles, model_.max_radius, model_.tables.species_count(), st_.steps);
   }
+  // The column coupling's R_tot is the filter's and the column's (from the particles' drag), not Kozeny–Carman's.
+  if (model_.fluid.column_coupling())
+    st_.piston.resistance = model_.piston.filter_resistance() + st_.piston.column_resistance;
 }
 
 walls::PistonLoad System::piston_load() const {
@@ -303,7 +323,8 @@ void System::update_motion_bounds() {
 }
 
 DtCriteria System::dt_criteria() const {
-  return dt_control_.criteria(st_, model_.fluid.tau_min(), model_.skin, model_.piston);
+  const double tau_min = model_.fluid.column_coupling() ? column_.tau_min() : model_.fluid.tau_min();
+  return dt_control_.criteria(st_, tau_min, model_.skin, model_.piston);
 }
 
 void System::choose_dt() { st_.dt = dt_control_.next(dt_criteria(), st_.dt); }

@@ -102,6 +102,9 @@ class System {
   double reference_settling_velocity() const { return model_.v_settle; }  // v_t of the largest particle [m/s]
   double skin() const { return model_.skin; }
   double max_radius() const { return model_.max_radius; }
+  // The column coupling (fluid.coupling = "column"): the fluid column of the last force evaluation; null under the
+  // paper's model.
+  const FluidColumn* fluid_column() const { return model_.fluid.column_coupling() ? &column_ : nullptr; }
 
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   DtCriteria dt_criteria() const;
@@ -163,6 +166,7 @@ class System {
   SystemConfig config_;  // as built, or as the last stage set it
   State st_;
   ForcePass forces_;
+  FluidColumn column_;  // the column coupling's slabs and per-particle fluid forces (unused otherwise)
   DtController dt_control_;
   neighbor::PairListBuilder builder_;
   physics::ContactHistory carried_;  // scratch of the history carry-over at a list build

@@ -46,7 +46,11 @@ void System::reconfigure(const SystemConfig& c) {
 
   // The piston: its new law (its ramp as configured); the state kept while it stays.
   model_.piston = walls::Piston(c.piston, c.box, model_.piston.sauter_radius(), model_.tables.min_restitution());
-  if (!piston || !had_piston) st_.piston = model_.piston.initial_state();
+  if (!piston || !had_piston) {
+    st_.piston = model_.piston.initial_state();
+    st_.piston.column_resistance = column_.resistance();  // the column of the last force evaluation (0: paper model)
+    st_.piston.column_pressure = column_.pressure_offset();
+  }
 
   // The fluid: the same solids; C below the piston, or the domain's (or the fixed one) without it.
   const double domain_concentration =

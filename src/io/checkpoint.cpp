@@ -120,6 +120,12 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     w.scalar("system/piston/resistance", ps.resistance, {"1/m", "total resistance R_tot"});
     w.scalar("system/piston/contacts", ps.contacts, {"1", "particles touching the piston"});
     w.scalar("system/piston/cake_step", ps.cake_step, {"1", "step of the last cake update"});
+    if (s.fluid_column) {  // the column coupling's share of the piston's law (MODEL.md §17)
+      w.scalar("system/piston/column_resistance", ps.column_resistance,
+               {"1/m", "the fluid column's resistance R_col in R_tot = R_m + R_col"});
+      w.scalar("system/piston/column_pressure", ps.column_pressure,
+               {"Pa", "the fluid column's pressure difference at zero net flux, A"});
+    }
     if (H5Fclose(file.release()) < 0) throw RuntimeError(fmt::format("checkpoint: cannot write {}", tmp.string()));
   });
 }
@@ -198,6 +204,11 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   ps.resistance = r.scalar<double>("system/piston/resistance");
   ps.contacts = r.scalar<std::int64_t>("system/piston/contacts");
   ps.cake_step = r.scalar<std::int64_t>("system/piston/cake_step");
+  s.fluid_column = r.exists("system/piston/column_resistance");  // written by column-coupled runs only
+  if (s.fluid_column) {
+    ps.column_resistance = r.scalar<double>("system/piston/column_resistance");
+    ps.column_pressure = r.scalar<double>("system/piston/column_pressure");
+  }
   finish_particles(c, path.string());
   return c;
 }

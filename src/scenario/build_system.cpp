@@ -31,6 +31,15 @@ SystemConfig system_config(const Scenario& s) {
   c.fluid.domain_concentration = !s.fixed_concentration;
   c.fluid.velocity_z = s.fluid_velocity_z;
   c.fixed_concentration = s.fixed_concentration;
+  if (s.fluid_coupling == "column") {  // mu0 in the correlation; mu(C) of the paper's model plays no part
+    c.fluid.coupling = physics::FluidCoupling::kColumn;
+    c.fluid.krieger = false;
+    c.fluid.column = {.correlation = s.drag_correlation == "di-felice" ? physics::DragCorrelation::kDiFelice
+                                                                        : physics::DragCorrelation::kBeetstra,
+                      .slab_height = s.slab_height,
+                      .viscosity = s.viscosity,
+                      .fluid_density = s.fluid_density};
+  }
 
   c.piston.mode = s.piston_mode == "darcy"     ? walls::PistonMode::kDarcy
                   : s.piston_mode == "massive" ? walls::PistonMode::kMassive

@@ -213,6 +213,37 @@ void check_feed(const toml::table& root, Scenario& s, double r_min, double r_max
 }
 
 // Checks that span keys and tables, then the load-time defaults (gap, skin, output, floor friction/adhesion).
+// fluid.coupling = "column" (MODEL.md §17): the slab height, and what the column does not model.
+void check_column(const toml::table& root, Scenario& s, double r_max, Issues& is) {
+  if (s.fluid_coupling != "column") return;
+  const toml::node* coupling = root.at_path("fluid.coupling").node();
+  if (s.slab_height < 0) {
+    s.slab_height = 3 * 2 * r_max;
+  } else if (s.slab_height < 2 * r_max) {
+    is.error(root.at_path("fluid.slab_height").node(),
+             fmt::format("[fluid] slab_height = {:g}: a slab thinner than a particle gives a solid fraction that jumps "
+                         "as particles cross it; expected at least 2 r_max = {:g} m",
+                         s.slab_height, 2 * r_max));
+  }
+  if (!(s.viscosity > 0))
+    is.error(root.at_path("fluid.viscosity").node() ? root.at_path("fluid.viscosity").node() : coupling,
+             fmt::format("[fluid] viscosity = {:g}: the column's drag correlation needs mu0 > 0 (Pa s) with coupling "
+                         "= \"column\"",
+                         s.viscosity));
+  if (!s.buoyancy)
+    is.error(root.at_path("gravity.buoyancy").node(),
+             "[gravity] buoyancy = false: the column coupling takes the hydrostatic buoyancy into the weight and "
+             "computes only the excess pressure; expected buoyancy = true with [fluid] coupling = \"column\"");
+  if (s.rotation)
+    is.error(root.at_path("contact.rotation").node(),
+             "[contact] rotation = true: the column coupling has no rotational drag yet; expected rotation = false "
+             "with [fluid] coupling = \"column\"");
+  if (s.exact_drag)
+    is.error(root.at_path("time_step.exact_drag").node(),
+             "[time_step] exact_drag = true: the split Stokes decay is the paper's drag; expected exact_drag = false "
+             "with [fluid] coupling = \"column\" (its drag is in the force)");
+}
+
 void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
   const bool dense = s.insertion_mode == "dense", column = s.insertion_mode == "column";
   const bool random = s.insertion_mode == "random" || dense;  // sizes drawn, positions found by the program
@@ -330,6 +361,7 @@ void check_and_resolve(const toml::table& root, Scenario& s, Issues& is) {
                                    table, key, value));
       }
   }
+  check_column(root, s, r_max, is);
   if (s.bottom_friction < 0) s.bottom_friction = s.material.friction;
   if (s.bottom_adhesion < 0) s.bottom_adhesion = s.material.adhesion;
   if (s.piston_mode != "none") {

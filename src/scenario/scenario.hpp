@@ -92,7 +92,10 @@ struct Scenario {
   std::string viscosity_model = "krieger-dougherty";  // | "constant"
   std::optional<double> fixed_concentration;          // C_KD; empty = "domain" average
   double concentration_cap = 0.55;                    // [1]
-  double fluid_velocity_z = 0;                        // v_l [m/s] (0 in sedimentation)
+  double fluid_velocity_z = 0;                        // v_l [m/s] (0 in sedimentation); column: net flux J
+  std::string fluid_coupling = "paper";               // | "column" (MODEL.md §17)
+  double slab_height = -1;                            // column: slab height h [m]; resolved to 3 d_max if < 0
+  std::string drag_correlation = "beetstra";          // column: | "di-felice"
 
   // [gravity]
   double g = 9.81;  // [m/s^2]

@@ -98,6 +98,8 @@ Schema make_schema() {
   const std::string_view on_text = "mode = \"darcy\" or \"massive\"";
   const auto feed_on = [](const S& s) { return s.feed_rate > 0 || s.feed_filtration; };
   const auto rotation_on = [](const S& s) { return s.rotation; };
+  const auto column_on = [](const S& s) { return s.fluid_coupling == "column"; };
+  const std::string_view column_text = "coupling = \"column\"";
   Schema sc;
   sc.tables = {
       {"run",
@@ -116,7 +118,22 @@ Schema make_schema() {
          choice("viscosity_model", &S::viscosity_model, {"krieger-dougherty", "constant"}, "mu(C) (PHYSICS §7)"),
          concentration_field(),
          field("concentration_cap", &S::concentration_cap, "1", in(0, 0.6, "()"), "upper bound on C in mu(C)"),
-         field("velocity_z", &S::fluid_velocity_z, "m/s", any_value, "vertical fluid velocity v_l")}}},
+         field("velocity_z", &S::fluid_velocity_z, "m/s", any_value,
+               "vertical fluid velocity v_l; with coupling = \"column\" the net superficial flux J through a "
+               "permeable floor (up > 0; 0: a closed column; the piston's speed under a piston)"),
+         choice("coupling", &S::fluid_coupling, {"paper", "column"},
+                "how the fluid acts: the paper's Stokes drag with mu(C) of the domain average (PHYSICS §7), or a 1D "
+                "two-phase column on slabs: continuity, a dense drag correlation, the pressure gradient's buoyancy "
+                "and seepage force (MODEL.md §17)")
+             .written_if(column_on),
+         field("slab_height", &S::slab_height, "m", positive,
+               "height of the column's slabs (phi, fluxes, pressure); at least 2 r_max")
+             .when(column_on, column_text)
+             .default_note("auto: 3 d_max"),
+         choice("drag_correlation", &S::drag_correlation, {"beetstra", "di-felice"},
+                "dense drag of the column: Beetstra, van der Hoef & Kuipers (2007), exact Stokes when dilute, "
+                "Carman-Kozeny when packed; or Di Felice (1994), Richardson-Zaki's hindered settling")
+             .when(column_on, column_text)}}},
       {"gravity",
        {{field("g", &S::g, "m/s^2", non_negative, "gravitational acceleration"),
          field("buoyancy", &S::buoyancy, "weight reduced by the displaced fluid (erratum E2)"),

@@ -65,7 +65,8 @@ void Piston::move(PistonState& ps, double dt, double time, double mu0, const Pis
   const double damping = mu0 * ps.resistance * area;  // liquid drag on the piston [N s/m]
   if (config_.mode == PistonMode::kMassive) {
     // M dv/dt = -S (P_press - P0) + F_part - mu0 R_tot S v, damping implicit.
-    const double drive = -area * (pressure(time) - config_.outlet_pressure) + ps.particle_force;
+    // The column coupling adds its pressure difference A + B v_p: B v_p is in R_tot, A here (0 under the paper's model).
+    const double drive = -area * (pressure(time) - config_.outlet_pressure - ps.column_pressure) + ps.particle_force;
     ps.velocity = (ps.velocity + dt * drive / config_.mass) / (1 + dt * damping / config_.mass);
     ps.position += dt * ps.velocity;
   } else {
@@ -75,7 +76,7 @@ void Piston::move(PistonState& ps, double dt, double time, double mu0, const Pis
     // piston against the top particles.
     ps.particle_force = drifted_load.force;
     ps.stiffness = drifted_load.stiffness;
-    const double dp = pressure(time) - config_.outlet_pressure - ps.particle_force / area;
+    const double dp = pressure(time) - config_.outlet_pressure - ps.particle_force / area - ps.column_pressure;
     const double dz = -dt * area * dp / (damping + dt * ps.stiffness);
     ps.position += dz;
     ps.velocity = dz / dt;

@@ -37,6 +37,10 @@ struct PistonState {
   double cake_porosity = 0;     // phi_L = 1 - V_s,cake / (S h_L) [1]; 0 without a cake
   double resistance = 0;        // R_tot = h_L / k_D(phi_L) + R_m [1/m] (cake term omitted while h_L < 2 r_max)
   std::int64_t cake_step = -1;  // step of the last cake update
+  // The column coupling (MODEL.md §17), from the last force evaluation: R_col, the column's share of R_tot, and the
+  // part A of the column's pressure difference that does not scale with v_p; both 0 under the paper's model.
+  double column_resistance = 0;  // [1/m]
+  double column_pressure = 0;    // [Pa]
 };
 
 // What one particle at overlap delta adds to the piston's load: f_el - F_ad and dF/d delta of Hertz on its branch.

@@ -256,3 +256,19 @@ TEST_F(Mpi, AFeedIsRefusedAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(out));
 }
 }  // namespace
+
+namespace {
+TEST_F(Mpi, TheColumnCouplingIsRefusedAndNothingIsWritten) {
+  // The column coupling's slab sums are serial: a distributed run refuses it before anything is written.
+  const fs::path log = dir_ / "column.log", out = dir_ / "column";
+  EXPECT_EQ(sedem(2,
+                  {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set",
+                   "fluid.coupling=\"column\""},
+                  log),
+            2);
+  EXPECT_NE(sedem::test::read(log).find("[fluid] coupling = \"column\": the column's slab sums are serial"),
+            std::string::npos)
+      << sedem::test::read(log);
+  EXPECT_FALSE(fs::exists(out));
+}
+}  // namespace

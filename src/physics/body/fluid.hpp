@@ -5,15 +5,22 @@
 #include <limits>
 
 #include "physics/body/drag.hpp"
+#include "physics/body/dense_drag.hpp"
 
 namespace sedem::physics {
+
+// How the fluid acts on the particles: the paper's Stokes drag with mu(C) against a uniform v_l (§7), or the column
+// coupling of integrate/fluid_column.hpp (MODEL.md §17).
+enum class FluidCoupling { kPaper, kColumn };
 
 struct FluidConfig {
   double viscosity = 0;              // mu0 [Pa s]
   double concentration_cap = 0.55;   // C is capped here in mu(C) [1]
   bool krieger = true;               // mu(C) = Krieger–Dougherty; false: mu = mu0
   bool domain_concentration = true;  // C follows the solids below the piston; false: fixed
-  double velocity_z = 0;             // v_l without a piston [m/s]
+  double velocity_z = 0;             // v_l without a piston [m/s]; column: the net superficial flux J
+  FluidCoupling coupling = FluidCoupling::kPaper;
+  ColumnConfig column;  // the slabs and the drag correlation (coupling = kColumn)
 };
 
 class Fluid {
@@ -37,7 +44,9 @@ class Fluid {
   double concentration() const { return concentration_; }      // C used in mu(C) [1]
   double viscosity() const { return viscosity_; }              // mu(C) [Pa s]
   double base_viscosity() const { return config_.viscosity; }  // mu0 [Pa s]
-  double velocity_z() const { return velocity_z_; }            // v_l [m/s]
+  double velocity_z() const { return velocity_z_; }            // v_l [m/s]; column: J [m/s]
+  bool column_coupling() const { return config_.coupling == FluidCoupling::kColumn; }
+  const ColumnConfig& column_config() const { return config_.column; }
   double tau_min() const { return tau_min_; }                  // [s]; infinite without viscosity
 
   // Under a piston at z_p moving at v_p over the section S: C from the solids below it, mu(C), tau_min; v_l = v_p
