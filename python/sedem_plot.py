@@ -11,6 +11,8 @@ Run directory figures (stem: what it shows <- what it reads):
   height                H/L0, suspension interface/L0 vs t/t0 (Fig. 5)   <- timeseries.csv
   fractions             concentration per species vs height (Fig. 7)     <- the last profiles/profile_<t>.csv
   profiles              concentration and p_i vs height (Fig. 11)        <- profiles/profile_<t>.csv
+  fluid                 fluid pressure p' and flux j_f vs height         <- profiles/profile_<t>.csv fluid columns
+                        (fluid.coupling = "column")
   trajectories          z(t) and x(t) of the tracked particles (Fig. 8)  <- tracks.csv
   piston                piston, cake, P_part, contacts, dP (Fig. 10)     <- timeseries.csv piston columns
 scenario.resolved.toml gives the domain size and the species names. Of an unfinished run, timeseries.csv.part and
@@ -62,7 +64,8 @@ TIMESERIES_COLUMNS = (
     "suspension_interface", "porosity_bulk", "porosity_full", "clusters", "mean_cluster_size", "largest_cluster",
     "segregation_index", "time_over_t0", "height_over_L0", "piston_position", "piston_velocity", "piston_contacts",
     "piston_particle_pressure", "pressure_drop", "cake_height", "cake_porosity", "filtrate_volume",
-    "stage", "piston_pressure", "total_resistance", "specific_cake_resistance", "particles", "fed_volume")
+    "stage", "piston_pressure", "total_resistance", "specific_cake_resistance", "particles", "fed_volume",
+    "column_pressure_drop", "cake_pressure_drop", "filter_pressure_drop", "fluid_force_z")
 TRACK_COLUMNS = ("time", "id", "x", "y", "z", "vx", "vy", "vz")
 PROFILE_NAME = re.compile(r"^profile_(.+)\.csv$")
 MEMBER_COLUMNS = ("dir", "member", "directory")  # the column of sweep.csv naming each member's run directory
@@ -695,6 +698,37 @@ def plot_profiles(run, note):
     return fig
 
 
+def plot_fluid(run, note):
+    """The column coupling's fluid against height at every profile time: the pressure p' in excess of the hydrostatic
+    one (below a piston relative to the outlet, else to the open top) and the fluid's superficial velocity j_f."""
+    profiles = [(t, path, p) for t, path, p in run.profiles() if has(p, "fluid_pressure")]
+    if not profiles:
+        raise Unavailable(f"{run.file('profiles')}: no fluid_pressure column (written by fluid.coupling = \"column\")")
+    fig, (ax_p, ax_u) = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
+    colours, mappable = time_colours([t for t, _, _ in profiles])
+    for colour, (t, path, p) in zip(colours, profiles):
+        z = p["z"] * MM_PER_M
+        ax_p.plot(z, p["fluid_pressure"], color=colour, label=f"t = {t:g} s")
+        if has(p, "fluid_flux"):
+            ax_u.plot(z, p["fluid_flux"] * MM_PER_M, color=colour, label=f"t = {t:g} s")
+        else:
+            note(f"{path} has no fluid_flux column")
+    top = height_extent(profiles)
+    for ax in (ax_p, ax_u):
+        ax.set_xlim(0, top)
+        ax.set_xlabel("height z [mm]")
+        ax.grid(True, alpha=0.3)
+    ax_p.set_ylabel("fluid pressure p' (excess over hydrostatic) [Pa]")
+    ax_p.set_title("(a) fluid pressure")
+    ax_u.set_ylabel("fluid superficial velocity j_f [mm/s]")
+    ax_u.set_title("(b) fluid flux (up > 0)")
+    if mappable is None:
+        ax_p.legend()
+    else:
+        fig.colorbar(mappable, ax=[ax_p, ax_u], label="time [s]")
+    return fig
+
+
 def plot_trajectories(run, note):
     """z(t) and x(t) of the tracked particles (Fig. 8)."""
     tracks = run.tracks()
@@ -888,6 +922,7 @@ RUN_FIGURES = (
     ("height", plot_height),
     ("fractions", plot_fractions),
     ("profiles", plot_profiles),
+    ("fluid", plot_fluid),
     ("trajectories", plot_trajectories),
     ("piston", plot_piston),
     ("compression", plot_compression),

@@ -70,6 +70,20 @@ double specific_cake_resistance(const System& sys) {
   return cake > 0 && solids > 0 ? cake / solids : std::nan("");
 }
 
+// The column coupling's excess pressure p' at the floor (MODEL.md §17) [Pa]: below a piston the outlet's P0 plus the
+// filter's mu0 R_m q (q = -J the filtrate flux); without one the open top's p' = 0 minus the column's difference.
+double column_floor_pressure(const Scenario& s, const System& sys) {
+  const FluidColumn& c = *sys.fluid_column();
+  if (sys.has_piston()) return s.outlet_pressure - s.viscosity * sys.model().piston.filter_resistance() * c.net_flux();
+  return -c.pressure_difference();
+}
+
+// The column coupling's p'(h_c) - p'(0) across the cake [Pa]: h_c the piston's cake height, or H_sed without a piston.
+double cake_pressure_drop(const SeriesSample& x) {
+  const double h = x.system.has_piston() ? x.system.piston().cake_height : x.diagnostics.sediment_height;
+  return x.system.fluid_column()->pressure_at(h);
+}
+
 // The piston's particle pressure P_part = F_part / S [Pa].
 double particle_pressure_on_piston(const System& sys) { return sys.piston().particle_force / sys.piston_area(); }
 
@@ -98,7 +112,7 @@ std::string format_duration(double seconds) {
 const std::vector<SeriesColumn>& series_table() {
   using X = const SeriesSample&;
   constexpr auto kA = SeriesColumn::kAlways, kP = SeriesColumn::kPiston, kS = SeriesColumn::kStaged,
-                 kF = SeriesColumn::kFed;
+                 kF = SeriesColumn::kFed, kC = SeriesColumn::kColumn;
   static const std::vector<SeriesColumn> table = {
       {"time", "s", kA, [](X x) { return x.system.time(); }},
       {"dt", "s", kA, [](X x) { return x.system.dt(); }},
@@ -150,6 +164,15 @@ const std::vector<SeriesColumn>& series_table() {
       // a feed ([feed])
       {"particles", "1", kF, [](X x) { return static_cast<double>(x.system.particles().size()); }},
       {"fed_volume", "m^3", kF, [](X x) { return x.fed_volume; }},
+      // the column coupling (MODEL.md §17): p' the fluid's pressure in excess of the hydrostatic one
+      {"column_pressure_drop", "Pa", kC, [](X x) { return x.system.fluid_column()->pressure_difference(); }},
+      {"cake_pressure_drop", "Pa", kC, [](X x) { return cake_pressure_drop(x); }},
+      {"filter_pressure_drop", "Pa", kC,
+       [](X x) {
+         return x.system.has_piston() ? column_floor_pressure(x.scenario, x.system) - x.scenario.outlet_pressure
+                                      : std::nan("");
+       }},
+      {"fluid_force_z", "N", kC, [](X x) { return x.system.fluid_column()->total_force_z(); }},
   };
   return table;
 }
@@ -160,7 +183,8 @@ TimeSeriesColumns::TimeSeriesColumns(const Scenario& s, const Particles& p) : t0
   for (const SeriesColumn& column : series_table())
     if (column.when == SeriesColumn::kAlways || (column.when == SeriesColumn::kPiston && piston) ||
         (column.when == SeriesColumn::kStaged && !s.stages.empty()) ||
-        (column.when == SeriesColumn::kFed && (s.feed_rate > 0 || s.feed_filtration)))
+        (column.when == SeriesColumn::kFed && (s.feed_rate > 0 || s.feed_filtration)) ||
+        (column.when == SeriesColumn::kColumn && s.fluid_coupling == "column"))
       columns_.push_back(&column);
 }
 
@@ -204,12 +228,19 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
     header.push_back(
         io::csv_column("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name), "1"));
   header.insert(header.end(), {io::csv_column("pressure", "Pa"), io::csv_column("sigma_zz", "Pa")});
+  const FluidColumn* column = sys.fluid_column();
+  if (column) header.insert(header.end(), {io::csv_column("fluid_flux", "m/s"), io::csv_column("fluid_pressure", "Pa")});
+  const double floor_pressure = column ? column_floor_pressure(s, sys) : 0.0;
   std::string text = io::csv_header(header);
   for (std::size_t k = 0; k < bins; ++k) {
     std::vector<double> row = {profile.z[k], profile.concentration[k]};
     for (int a = 0; a < ns; ++a) row.push_back(profile.by_species[a][k]);
     row.push_back(members[k] > 0 ? pressure_sum[k] / members[k] : 0.0);
     row.push_back(k < sigma.size() ? sigma[k] : 0.0);
+    if (column) {
+      row.push_back(column->fluid_flux_at(profile.z[k]));
+      row.push_back(floor_pressure + column->pressure_at(profile.z[k]));
+    }
     text += io::csv_row(row);
   }
   std::error_code ec;

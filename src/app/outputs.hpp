@@ -37,8 +37,10 @@ struct SeriesSample {
 struct SeriesColumn {
   const char* name;
   const char* unit;
-  enum When { kAlways, kPiston, kStaged, kFed };
-  When when;  // in every run, in runs with a piston (in some stage), in staged runs, in runs with a feed
+  enum When { kAlways, kPiston, kStaged, kFed, kColumn };
+  // in every run, in runs with a piston (in some stage), in staged runs, in runs with a feed, in runs with the column
+  // coupling (fluid.coupling = "column")
+  When when;
   double (*value)(const SeriesSample&);
 };
 
@@ -62,7 +64,8 @@ class TimeSeriesColumns {
 };
 
 // profiles/profile_<t>.csv: per slab of the packing's height, the concentration (all and per species), the paper's
-// layer pressure averaged over the particles with centres in the slab, and the slab stress sigma_zz (§10).
+// layer pressure averaged over the particles with centres in the slab, and the slab stress sigma_zz (§10); with the
+// column coupling also the fluid's superficial velocity j_f and its excess pressure p' at the slab's centre.
 void write_profile(const std::filesystem::path& dir, const Scenario& s, const System& sys, const ContactSummary& c);
 
 // tracks.csv: its header, and the row of the particle in `slot` at time t.
