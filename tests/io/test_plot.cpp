@@ -32,7 +32,7 @@ const std::string script = std::string(SEDEM_SOURCE_DIR) + "/python/sedem_plot.p
 const std::vector<std::string> kRunFigures = {
     "packing_side", "energy_coordination", "chronogram_species", "chronogram_contacts",
     "height",       "fractions",           "profiles",           "trajectories",
-    "piston"};
+    "piston",       "fluid"};
 
 int run(const std::string& command) {
   const int status = std::system(command.c_str());
@@ -43,6 +43,7 @@ struct FakeRun {
   bool piston = true;       // piston columns in timeseries.csv
   bool new_columns = true;  // the §10 diagnostics columns (absent in older runs)
   bool profiles = true;     // profiles/profile_<t>.csv
+  bool column = true;       // the column coupling's fluid_flux and fluid_pressure in the profiles
   bool snapshots = true;    // snapshots.pvd + snapshots/*.vtp
   int particles = 40;
 };
@@ -142,12 +143,15 @@ void write_fake_run(const fs::path& dir, const FakeRun& o) {
     fs::create_directories(dir / "profiles");
     for (double t : {1.0, 2.0}) {
       std::ofstream profile(dir / "profiles" / fmt::format("profile_{:.6f}.csv", t));
-      profile << "z,concentration,concentration_coarse,concentration_fine,pressure,sigma_zz\n";
+      profile << "z,concentration,concentration_coarse,concentration_fine,pressure,sigma_zz"
+              << (o.column ? ",fluid_flux,fluid_pressure\n" : "\n");
       const double top = t < 1.5 ? 1.4e-3 : 1e-3;
       for (int k = 0; k < 20; ++k) {
         const double z = (k + 0.5) * 1e-4, coarse = z < top ? 0.35 * (1 - 0.5 * z / top) : 0,
                      fine = z < top ? 0.2 * (0.5 + z / top) : 0, pressure = z < top ? 500 * t * (1 - z / top) : 0;
-        profile << fmt::format("{},{},{},{},{},{}\n", z, coarse + fine, coarse, fine, pressure, -pressure);
+        profile << fmt::format("{},{},{},{},{},{}", z, coarse + fine, coarse, fine, pressure, -pressure);
+        if (o.column) profile << fmt::format(",{},{}", z < top ? 1e-3 * z / top : 1e-3, z < top ? 80 * z / top : 80);
+        profile << "\n";
       }
     }
   }
@@ -293,6 +297,16 @@ TEST_F(PlotTest, RunWithoutPistonGetsNoPistonFigure) {
   EXPECT_FALSE(fs::exists(run_dir / "figures" / "piston.png"));
   EXPECT_NE(err().find("skipped piston"), std::string::npos) << err();
   EXPECT_NE(err().find("piston_position"), std::string::npos) << err();
+}
+
+TEST_F(PlotTest, RunWithoutTheColumnCouplingGetsNoFluidFigure) {
+  const auto run_dir = dir_ / "paper_fluid";
+  write_fake_run(run_dir, {.column = false});
+  ASSERT_EQ(run(plot(run_dir.string() + " --formats png")), 0) << err();
+  EXPECT_FALSE(fs::exists(run_dir / "figures" / "fluid.png"));
+  expect_png(run_dir / "figures", "profiles");
+  EXPECT_NE(err().find("skipped fluid"), std::string::npos) << err();
+  EXPECT_NE(err().find("no fluid_pressure column"), std::string::npos) << err();
 }
 
 TEST_F(PlotTest, UnfinishedRunReadsThePartStreams) {
