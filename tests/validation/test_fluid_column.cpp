@@ -221,6 +221,33 @@ TEST(FluidColumn, PistonThroughAFixedBedFollowsDarcyWithTheColumnsResistance) {
   EXPECT_GT(bed, 0.5 * 50);  // the bed, not the filter, carries most of the drop here
 }
 
+TEST(FluidColumn, ASuspensionCarriedByTheFiltrateAddsNoResistance) {
+  // A neutrally buoyant block (phi = 0.2) under the piston, above the filter: once the particles move with the
+  // filtrate their drag vanishes, and the column's R_col (2 % of R_m here) is offset by A exactly, so the piston
+  // moves at the free speed -(P_press - P0) / (mu0 R_m) of V12, the particles with it (J = v_p, u_f = v), and the
+  // column carries no pressure difference. Within 1e-6 after 20 relaxation times.
+  const double a = spacing_for(0.2);
+  const int nx = 4, nz = 8;
+  Scenario s = column_scenario(1e-3, "beetstra", a);
+  s.width = nx * a;
+  s.fluid_density = s.material.density;
+  s.piston_mode = "darcy";
+  s.piston_pressure = 100;
+  s.outlet_pressure = 0;
+  s.filter_resistance = 1e8;
+  s.piston_start = (nz + 6) * a;
+  s.piston_friction = 0;
+  System sys = build_system(s, lattice(nx, nz, a, 3 * a));
+  const double tau = sys.fluid_column()->tau_min();
+  sys.set_fixed_dt(tau / 50);
+  while (sys.time() < 20 * tau) sys.step();
+  const double free = -100 / (s.viscosity * 1e8);
+  ASSERT_GT(sys.piston().column_resistance, 0.01 * 1e8);
+  EXPECT_NEAR(sys.piston().velocity / free, 1.0, 1e-6);
+  EXPECT_NEAR(middle_velocity(sys, nx, nz) / free, 1.0, 1e-6);
+  EXPECT_LT(std::abs(sys.fluid_column()->pressure_difference()), 1e-6 * 100);
+}
+
 // A random suspension of 300 particles in a small closed column (E softened to 1e7 Pa for a large time step), stirred
 // at up to 1 cm/s: collisions, the floor, slabs with partial particles.
 System random_suspension() {
