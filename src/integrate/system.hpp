@@ -118,6 +118,9 @@ class System {
   double reference_settling_velocity() const { return model_.v_settle; }  // v_t of the largest particle [m/s]
   double skin() const { return model_.skin; }
   double max_radius() const { return model_.max_radius; }
+  // The column coupling (fluid.coupling = "column"): the fluid column of the last force evaluation; null under the
+  // paper's model.
+  const FluidColumn* fluid_column() const { return model_.fluid.column_coupling() ? &column_ : nullptr; }
 
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   DtCriteria dt_criteria() const;
@@ -174,7 +177,7 @@ class System {
   // Whether a serial run keeps its particles in a spatial order (Morton order of the cells of the pair list, set at
   // every list build) while it steps: neighbours then sit close in memory and each thread's block of slots is a
   // region of space. Results are the same either way (rows and pair orientation go by id); the default is on from
-  // kSpatialOrderFrom particles, without a piston (whose sums run in slot order). A test hook.
+  // kSpatialOrderFrom particles, without a piston or the fluid column (whose sums run in slot order). A test hook.
   void set_spatial_order(bool on);
   static constexpr std::size_t kSpatialOrderFrom = 1024;
   bool spatially_ordered() const { return spatial_; }  // whether the arrays are in the spatial order now
@@ -213,6 +216,7 @@ class System {
   SystemConfig config_;  // as built, or as the last stage set it
   State st_;
   ForcePass forces_;
+  FluidColumn column_;  // the column coupling's slabs and per-particle fluid forces (unused otherwise)
   DtController dt_control_;
   neighbor::PairListBuilder builder_;
   physics::ContactHistory carried_;  // scratch of the history carry-over at a list build

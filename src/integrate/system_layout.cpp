@@ -15,7 +15,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 bool System::spatial_allowed() const {
-  if (domain_ || model_.piston.present() || spatial_setting_ == 0) return false;
+  // The piston's and the fluid column's sums run in slot order (and the column keeps per-slot forces): id order.
+  if (domain_ || model_.piston.present() || model_.fluid.column_coupling() || spatial_setting_ == 0) return false;
   return spatial_setting_ == 1 || st_.particles.size() >= kSpatialOrderFrom;
 }
 
