@@ -8,9 +8,10 @@ DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev l
 # `sedem plot --render` (ffmpeg: the movie), `sedem view` (npm: three.js, installed into the build tree when CMake
 # configures it) and their tests (headless Chromium draws view.html; xvfb-run gives pvpython a display).
 DEB_PACKAGES += ffmpeg chromium xvfb npm
-# PARAVIEW=ON also installs ParaView (large: Qt and VTK) for the test that opens snapshots.h5part in its H5Part reader
-# (App.H5PartInParaView); without pvpython that test is skipped, saying so.
-PARAVIEW ?= OFF
+# ParaView (large: Qt and VTK, ~0.5 GB) for the test that opens snapshots.h5part in its H5Part reader
+# (App.H5PartInParaView), so that `make test` on a fresh machine runs it; PARAVIEW=OFF skips the install, and the test
+# is then skipped, saying so.
+PARAVIEW ?= ON
 ifeq ($(PARAVIEW),ON)
 DEB_PACKAGES += paraview
 endif
