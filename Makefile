@@ -7,7 +7,10 @@ DEB_PACKAGES := cmake g++ make git libcli11-dev libtomlplusplus-dev libfmt-dev l
                 python3-scipy python3-pandas python3-pip python3-setuptools
 # `sedem plot --render` (ffmpeg: the movie), `sedem view` (npm: three.js, installed into the build tree when CMake
 # configures it) and their tests (headless Chromium draws view.html; xvfb-run gives pvpython a display).
-DEB_PACKAGES += ffmpeg chromium xvfb npm
+DEB_PACKAGES += ffmpeg chromium xvfb
+# npm: installed from Debian only where no `npm` program is on the PATH (a machine may have Node.js from elsewhere,
+# whose npm the Debian package would conflict with).
+DEB_PACKAGES += $(if $(shell command -v npm 2>/dev/null),,npm)
 # ParaView (large: Qt and VTK, ~0.5 GB) for the test that opens snapshots.h5part in its H5Part reader
 # (App.H5PartInParaView), so that `make test` on a fresh machine runs it; PARAVIEW=OFF skips the install, and the test
 # is then skipped, saying so.
