@@ -142,7 +142,9 @@ double oblique_energy_ratio(double rolling_friction, double offset, bool rotatio
   }
   EXPECT_GT(in_contact, 10);
   const Particles& q = sys.particles();
-  if (rotation) EXPECT_GT(std::abs(q.wz[0]), 1.0) << "the collision must spin the spheres";
+  if (rotation) {
+    EXPECT_GT(std::abs(q.wz[0]), 1.0) << "the collision must spin the spheres";
+  }
   return sys.energy().kinetic / e0;
 }
 
