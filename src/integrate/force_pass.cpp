@@ -374,24 +374,9 @@ void ForcePass::mirror_history(State& st) {
   const neighbor::PairList& pairs = st.pairs;
   physics::ContactHistory& h = st.history;
   const std::size_t n = pairs.offsets.empty() ? 0 : pairs.offsets.size() - 1;
+  // Every present field, by its parity (ContactHistory::for_each_field): springs negated, states equal.
   parallel::for_each(n, [&](std::size_t i) {
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) {
-      const std::uint32_t e = pairs.mirror[k];
-      h.xi_x[k] = -h.xi_x[e];
-      h.xi_y[k] = -h.xi_y[e];
-      h.xi_z[k] = -h.xi_z[e];
-      h.unloading[k] = h.unloading[e];
-    }
-  });
-  if (!st.rotation) return;
-  parallel::for_each(n, [&](std::size_t i) {  // the rolling spring is odd, the twisting spring even
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) {
-      const std::uint32_t e = pairs.mirror[k];
-      h.roll_x[k] = -h.roll_x[e];
-      h.roll_y[k] = -h.roll_y[e];
-      h.roll_z[k] = -h.roll_z[e];
-      h.twist[k] = h.twist[e];
-    }
+    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) h.mirror_entry(k, pairs.mirror[k]);
   });
 }
 

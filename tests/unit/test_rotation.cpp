@@ -115,6 +115,17 @@ TEST(RotationInvariants, FrictionalGasConservesAngularMomentumToRoundOff) {
   }
 }
 
+// Steps until the two spheres have met and parted again (at most 200000 steps); returns the number of samples (every
+// 50 steps) in contact.
+int collide(System& sys) {
+  int in_contact = 0;
+  for (int k = 0; k < 200000 && (in_contact == 0 || sys.contact_summary().pair_contacts > 0); ++k) {
+    sys.step();
+    if (k % 50 == 0 && sys.contact_summary().pair_contacts > 0) ++in_contact;
+  }
+  return in_contact;
+}
+
 // Kinetic energy (translation and spin) after an elastic (B = 1), undamped (zeta_t = 0) oblique collision of two
 // spheres whose friction never slides, measured against before.
 double oblique_energy_ratio(double rolling_friction, double offset, bool rotation = true) {
@@ -135,12 +146,7 @@ double oblique_energy_ratio(double rolling_friction, double offset, bool rotatio
   System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(2e-9);
   const double e0 = sys.energy().kinetic;
-  int in_contact = 0;
-  for (int k = 0; k < 200000 && (in_contact == 0 || sys.contact_summary().pair_contacts > 0); ++k) {
-    sys.step();
-    if (k % 50 == 0 && sys.contact_summary().pair_contacts > 0) ++in_contact;
-  }
-  EXPECT_GT(in_contact, 10);
+  EXPECT_GT(collide(sys), 10);
   const Particles& q = sys.particles();
   if (rotation) {
     EXPECT_GT(std::abs(q.wz[0]), 1.0) << "the collision must spin the spheres";
@@ -182,12 +188,7 @@ TEST(RotationInvariants, FrictionlessCollisionIsElasticAndLeavesTheSpins) {
   System sys = build_system(s, std::move(p));
   sys.set_fixed_dt(2e-9);
   const double e0 = sys.energy().kinetic;
-  int in_contact = 0;
-  for (int k = 0; k < 200000 && (in_contact == 0 || sys.contact_summary().pair_contacts > 0); ++k) {
-    sys.step();
-    if (k % 50 == 0 && sys.contact_summary().pair_contacts > 0) ++in_contact;
-  }
-  EXPECT_GT(in_contact, 10);
+  EXPECT_GT(collide(sys), 10);
   EXPECT_EQ(sys.particles().wz[0], 300.0);  // no tangential force, no rolling resistance: no torque
   EXPECT_NEAR(sys.energy().kinetic / e0, 1.0, 1e-9);
 }

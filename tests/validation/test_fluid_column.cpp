@@ -248,15 +248,21 @@ TEST(FluidColumn, ASuspensionCarriedByTheFiltrateAddsNoResistance) {
   EXPECT_LT(std::abs(sys.fluid_column()->pressure_difference()), 1e-6 * 100);
 }
 
-// A random suspension of 300 particles in a small closed column (E softened to 1e7 Pa for a large time step), stirred
-// at up to 1 cm/s: collisions, the floor, slabs with partial particles.
-System random_suspension() {
+// A small closed column (1 mm wide, 3 mm high) with E softened to 1e7 Pa for a large adaptive time step.
+Scenario small_column() {
   Scenario s = column_scenario(1e-3, "beetstra", 3e-4);
   s.width = 1e-3;
   s.height = 3e-3;
   s.material.youngs_modulus = 1e7;
   validation::sync_material(s);
   s.dt_mode = "adaptive";
+  return s;
+}
+
+// A random suspension of 300 particles in a small closed column (E softened to 1e7 Pa for a large time step), stirred
+// at up to 1 cm/s: collisions, the floor, slabs with partial particles.
+System random_suspension() {
+  Scenario s = small_column();
   std::vector<std::array<double, 3>> at;
   std::uint64_t state = 12345;
   auto uniform = [&] {
@@ -310,12 +316,7 @@ TEST(FluidColumn, SameResultsForEveryThreadCount) {
 TEST(FluidColumn, ResumesFromACheckpointBitForBit) {
   // Under a piston (the column's R_col and offset are part of its law): 600 steps straight, or 300, a checkpoint
   // written and read, a new System restored from it, and 300 more.
-  Scenario s = column_scenario(1e-3, "beetstra", 3e-4);
-  s.width = 1e-3;
-  s.height = 3e-3;
-  s.material.youngs_modulus = 1e7;
-  validation::sync_material(s);
-  s.dt_mode = "adaptive";
+  Scenario s = small_column();
   s.piston_mode = "darcy";
   s.piston_pressure = 20;
   s.filter_resistance = 1e8;
