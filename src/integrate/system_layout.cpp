@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -28,24 +27,11 @@ void System::set_spatial_order(bool on) {
 
 void System::permute(const std::vector<std::uint32_t>& from) {
   const std::size_t n = from.size();
-  // In place (the buffers stay where they are), through one scratch array per element type.
-  std::vector<double> real;
-  std::vector<std::int64_t> whole;
-  std::vector<std::int32_t> small;
-  std::vector<std::uint8_t> flags;
-  auto scratch = [&](auto& v) -> auto& {
-    using T = typename std::remove_reference_t<decltype(v)>::value_type;
-    if constexpr (std::is_same_v<T, double>) return real;
-    else if constexpr (std::is_same_v<T, std::int64_t>) return whole;
-    else if constexpr (std::is_same_v<T, std::int32_t>) return small;
-    else return flags;
-  };
-  auto move = [&](auto& v, const std::vector<std::uint32_t>& order) {
+  // In place: the buffers stay where they are (a reference or a view taken before still points at the array).
+  auto move = [](auto& v, const std::vector<std::uint32_t>& order) {
     if (v.size() != order.size() || order.empty()) return;
-    auto& tmp = scratch(v);
-    tmp.resize(order.size());
-    for (std::size_t r = 0; r < order.size(); ++r) tmp[r] = v[order[r]];
-    std::copy(tmp.begin(), tmp.end(), v.begin());
+    const auto old = v;
+    for (std::size_t r = 0; r < order.size(); ++r) v[r] = old[order[r]];
   };
   Particles& p = st_.particles;
   Particles::for_each_field([&](const char*, auto field, unsigned) { move(p.*field, from); });
@@ -89,14 +75,14 @@ void System::to_spatial_order() {
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
   // Serial ids are the slots 0..n-1 in id order; anything else keeps the id order.
-  std::vector<std::uint32_t> from(n, 0xffffffffu);
+  std::vector<bool> seen(n, false);
   for (std::size_t s = 0; s < n; ++s) {
     const std::int64_t id = p.id[s];
-    if (id < 0 || static_cast<std::size_t>(id) >= n || from[static_cast<std::size_t>(id)] != 0xffffffffu) {
+    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[static_cast<std::size_t>(id)]) {
       in_id_order();
       return;
     }
-    from[static_cast<std::size_t>(id)] = static_cast<std::uint32_t>(s);
+    seen[static_cast<std::size_t>(id)] = true;
   }
   // The cells of the pair list's grid (2 r_max + skin), numbered along a Morton curve; ties by id.
   const double cell = 2 * model_.max_radius + model_.skin;
