@@ -62,7 +62,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   std::uint8_t* const unloading_all = hist.unloading.data();
 
   // 1. Each pair once, from its lower index, in batches for the vectorized law (bitwise the scalar law of each pair;
-  // pairs apart give zeros and reset the history, written only if set: most entries are not). Only the entries of
+  // pairs apart skip it: they give zeros and reset the history, written only if set: most entries are not). Only the entries of
   // the rows in hand are written, so that no two threads write one cache line: the other side reads the force in
   // the gather below, and its history entry is left to mirror_history (the pass reads upper entries only).
   const physics::PairParams* uniform = m.tables.uniform_pair();
@@ -86,22 +86,16 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
     b.uniform = uniform;
     std::uint32_t entry[ContactBatch::kLanes];
-    bool was_set[ContactBatch::kLanes];
     std::size_t count = 0;
     auto flush = [&] {
       evaluate(b, count, true);
       for (std::size_t l = 0; l < count; ++l) {
         const std::uint32_t k = entry[l];
         pair_force[slot[k]] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-        if (b.d2[l] < b.reach[l] * b.reach[l]) {
-          xi_x[k] = b.xi_x[l];
-          xi_y[k] = b.xi_y[l];
-          xi_z[k] = b.xi_z[l];
-          unloading[k] = b.unloading[l] != 0;
-        } else if (was_set[l]) {
-          xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
-          unloading[k] = 0;
-        }
+        xi_x[k] = b.xi_x[l];
+        xi_y[k] = b.xi_y[l];
+        xi_z[k] = b.xi_z[l];
+        unloading[k] = b.unloading[l] != 0;
       }
       count = 0;
     };
@@ -111,21 +105,27 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       for (std::uint32_t k = upper[i]; k < offsets[i + 1]; ++k) {
         const std::uint32_t j = neighbors[k];
         const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
+        const double d2 = dx * dx + dy * dy + dz * dz, reach = ri + radius[j];
+        if (!(d2 < reach * reach)) {  // apart: what the law gives such a lane (+0, a reset history), without it
+          pair_force[slot[k]] = {0.0, 0.0, 0.0, 0.0};
+          if ((unloading[k] != 0) | (xi_x[k] != 0) | (xi_y[k] != 0) | (xi_z[k] != 0)) {
+            xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
+            unloading[k] = 0;
+          }
+          continue;
+        }
         b.dx[count] = dx;
         b.dy[count] = dy;
         b.dz[count] = dz;
-        b.d2[count] = dx * dx + dy * dy + dz * dz;
-        b.reach[count] = ri + radius[j];
+        b.d2[count] = d2;
+        b.reach[count] = reach;
         b.vx[count] = vxi - vx[j];
         b.vy[count] = vyi - vy[j];
         b.vz[count] = vzi - vz[j];
-        const double sx = xi_x[k], sy = xi_y[k], sz = xi_z[k];
-        const std::uint8_t state = unloading[k];
-        b.xi_x[count] = sx;
-        b.xi_y[count] = sy;
-        b.xi_z[count] = sz;
-        b.unloading[count] = state;
-        was_set[count] = (state != 0) | (sx != 0) | (sy != 0) | (sz != 0);
+        b.xi_x[count] = xi_x[k];
+        b.xi_y[count] = xi_y[k];
+        b.xi_z[count] = xi_z[k];
+        b.unloading[count] = unloading[k];
         if (!uniform) b.set_params(count, m.tables.pair(p, i, j));
         entry[count] = k;
         if (++count == ContactBatch::kLanes) flush();

@@ -19,9 +19,14 @@ namespace {
 
 constexpr double kR = 5e-5;  // [m]
 
+// Whether a and b hold the same bits; if not, says where they first differ.
 template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+::testing::AssertionResult same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return ::testing::AssertionFailure() << "sizes " << a.size() << " and " << b.size();
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (std::memcmp(&a[k], &b[k], sizeof(T)) != 0)
+      return ::testing::AssertionFailure() << "entry " << k << " of " << a.size() << ": " << +a[k] << " and " << +b[k];
+  return ::testing::AssertionSuccess();
 }
 
 struct Snapshot {
