@@ -100,8 +100,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       count = 0;
     };
     for (std::size_t i = begin; i < end; ++i) {
-      const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];
-      const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+      const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];  // its velocity only for touching pairs
       for (std::uint32_t k = upper[i]; k < offsets[i + 1]; ++k) {
         const std::uint32_t j = neighbors[k];
         const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
@@ -119,9 +118,9 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         b.dz[count] = dz;
         b.d2[count] = d2;
         b.reach[count] = reach;
-        b.vx[count] = vxi - vx[j];
-        b.vy[count] = vyi - vy[j];
-        b.vz[count] = vzi - vz[j];
+        b.vx[count] = vx[i] - vx[j];
+        b.vy[count] = vy[i] - vy[j];
+        b.vz[count] = vz[i] - vz[j];
         b.xi_x[count] = xi_x[k];
         b.xi_y[count] = xi_y[k];
         b.xi_z[count] = xi_z[k];
