@@ -4,6 +4,7 @@
 #include "integrate/force_pass.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <limits>
 
@@ -56,6 +57,13 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const std::uint32_t* const neighbors_all = pairs.neighbors.data();
   const std::uint32_t* const slot_all = pairs.slot.data();
   PairForce* const pair_force_all = pair_force_.data();
+  // Few pairs touching (a suspension): pass 1 marks which touch and stores only their forces, pass 2 reads only
+  // those. Many (a bed): every force is stored and read, no branch per entry (it would be mispredicted). The same
+  // bits either way; the choice follows the previous pass's share of touching pairs.
+  const bool sparse = touching_pairs_ * 4 < pairs.pair_count;
+  if (sparse) pair_touching_.resize(pairs.pair_count);
+  std::uint8_t* const pair_touching_all = pair_touching_.data();
+  std::atomic<std::size_t> touching_pairs{0};
   double* const xi_x_all = hist.xi_x.data();
   double* const xi_y_all = hist.xi_y.data();
   double* const xi_z_all = hist.xi_z.data();
@@ -79,6 +87,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const std::uint32_t* __restrict neighbors = neighbors_all;
     const std::uint32_t* __restrict slot = slot_all;
     PairForce* __restrict pair_force = pair_force_all;
+    std::uint8_t* __restrict pair_touching = pair_touching_all;
     double* __restrict xi_x = xi_x_all;
     double* __restrict xi_y = xi_y_all;
     double* __restrict xi_z = xi_z_all;
@@ -86,12 +95,14 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
     b.uniform = uniform;
     std::uint32_t entry[ContactBatch::kLanes];
-    std::size_t count = 0;
+    std::size_t count = 0, touching = 0;
     auto flush = [&] {
       evaluate(b, count, true);
+      touching += count;
       for (std::size_t l = 0; l < count; ++l) {
         const std::uint32_t k = entry[l];
         pair_force[slot[k]] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+        if (sparse) pair_touching[slot[k]] = 1;
         xi_x[k] = b.xi_x[l];
         xi_y[k] = b.xi_y[l];
         xi_z[k] = b.xi_z[l];
@@ -106,7 +117,10 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
         const double d2 = dx * dx + dy * dy + dz * dz, reach = ri + radius[j];
         if (!(d2 < reach * reach)) {  // apart: what the law gives such a lane (+0, a reset history), without it
-          pair_force[slot[k]] = {0.0, 0.0, 0.0, 0.0};
+          if (sparse)
+            pair_touching[slot[k]] = 0;
+          else
+            pair_force[slot[k]] = {0.0, 0.0, 0.0, 0.0};
           if ((unloading[k] != 0) | (xi_x[k] != 0) | (xi_y[k] != 0) | (xi_z[k] != 0)) {
             xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
             unloading[k] = 0;
@@ -131,7 +145,9 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       }
     }
     if (count > 0) flush();
+    touching_pairs.fetch_add(touching, std::memory_order_relaxed);
   });
+  touching_pairs_ = touching_pairs.load();
 
   // 2. Per block of particles: the plane contacts (batched for the vectorized law, the piston's by the scalar law
   // with its own dead band), then each particle's sum in a fixed order: body forces, its row's pair forces in row
@@ -173,7 +189,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         double* __restrict vy = vy_all;
         double* __restrict vz = vz_all;
         const std::uint32_t* __restrict offsets = offsets_all;
-        PairForce* __restrict pair_force = pair_force_all;
+        const PairForce* __restrict pair_force = pair_force_all;
+        const std::uint8_t* __restrict pair_touching = pair_touching_all;
         const std::uint32_t* __restrict upper = upper_all;
         const std::uint32_t* __restrict slot = slot_all;
         const double* __restrict mass = mass_all;
@@ -291,21 +308,36 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               fz += column_fz_all[i];
             }
             double stiffness = 0;
-            // The lower entries: the pair was evaluated from the other side, this side takes the negative.
+            // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
+            // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so
+            // the upper entries apart add one +0 after the row (the bits of adding theirs in place).
             const std::uint32_t split = upper[i], row_end = offsets[i + 1];
             for (std::uint32_t k = offsets[i]; k < split; ++k) {
-              const PairForce& f = pair_force[slot[k]];
+              const std::uint32_t s = slot[k];
+              if (sparse && !pair_touching[s]) continue;
+              const PairForce& f = pair_force[s];
               fx -= f.fx;
               fy -= f.fy;
               fz -= f.fz;
               stiffness += f.k;
             }
+            bool plus_zero = false;
             for (std::uint32_t k = split; k < row_end; ++k) {
-              const PairForce& f = pair_force[slot[k]];
+              const std::uint32_t s = slot[k];
+              if (sparse && !pair_touching[s]) {
+                plus_zero = true;
+                continue;
+              }
+              const PairForce& f = pair_force[s];
               fx += f.fx;
               fy += f.fy;
               fz += f.fz;
               stiffness += f.k;
+            }
+            if (plus_zero) {
+              fx += 0.0;
+              fy += 0.0;
+              fz += 0.0;
             }
             const unsigned touched = touching[i - b0];
             plane_contact[i] = static_cast<std::uint8_t>(touched);

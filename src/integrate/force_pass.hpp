@@ -145,6 +145,8 @@ class ForcePass {
   // The piston's F_part, k_p and contacts from the per-particle sums of the pass, in index (or global-id) order.
   void sum_piston(State& state, const Model& model, Domain* domain) const;
   std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
+  std::vector<std::uint8_t> pair_touching_;              // per pair: touching at this pass (sparse passes only)
+  std::size_t touching_pairs_ = 0;                       // pairs touching at the last pass
   std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
   // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
