@@ -108,7 +108,10 @@ int Engine::agreed(int flags) const {
 void Engine::sync(System& view) const {
 #if SEDEM_HAVE_MPI
   if (domain)
-    if (const SystemState* state = domain->gather(local->synced_state())) view.restore(*state);
+    if (const SystemState* state = domain->gather(local->synced_state())) {
+      view.restore(*state);
+      view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
+    }
 #else
   (void)view;
 #endif

@@ -122,11 +122,6 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
     throw InputError(fmt::format("{}: [feed]: a feed adds particles during the run, which a distributed (MPI) run "
                                  "cannot take yet; run it without mpirun (and use --threads)",
                                  location(scenario, scenario.feed_filtration ? "feed.filtration" : "feed.rate")));
-  if (distributed() && scenario.fluid_coupling == "column")
-    throw InputError(fmt::format("{}: [fluid] coupling = \"column\": the column's slab sums are serial (their "
-                                 "reduction over ranks is not written yet), which a distributed (MPI) run cannot "
-                                 "take; run it without mpirun (and use --threads)",
-                                 location(scenario, "fluid.coupling")));
   if (options.threads > 0) parallel::set_threads(options.threads);
   std::string dense_report;
   std::optional<io::Checkpoint> from;

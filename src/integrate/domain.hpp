@@ -11,6 +11,7 @@
 #include "core/box.hpp"
 #include "core/particles.hpp"
 #include "integrate/state.hpp"
+#include "parallel/fixed_sum.hpp"
 
 namespace sedem {
 
@@ -41,6 +42,9 @@ class Domain {
   // serial loop over particles (which adds zeros for the particles that do not contribute).
   using Contribution = std::pair<std::int64_t, std::array<double, 3>>;
   virtual std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) = 0;
+  // Replaces each fixed-point sum (parallel/fixed_sum.hpp; every process's own terms, at scales every process
+  // agrees on) by its sum over all processes: exact integers, so bitwise the serial sum whatever the split.
+  virtual void sum_fixed(std::vector<parallel::Fixed>& sums) = 0;
   // Positions, radii, ids and species of every owned particle of every process, in id order.
   virtual Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) = 0;
 };

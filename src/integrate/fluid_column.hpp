@@ -11,9 +11,12 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "parallel/fixed_sum.hpp"
 #include "physics/body/dense_drag.hpp"
 
 namespace sedem {
+
+class Domain;
 
 // The column at the last update. p' is the pressure in excess of the hydrostatic one (the buoyancy -rho_f V g is in
 // the particles' weight); z = 0 is the floor (or the filter), slab k is [k h, (k+1) h).
@@ -25,10 +28,17 @@ class FluidColumn {
   FluidColumn() = default;
   explicit FluidColumn(const physics::ColumnConfig& config) : config_(config) {}
 
-  // The column of the particles (every one owned; sums in index order, so the result does not depend on the thread
-  // count) at their current positions and velocities, under the net superficial flux J [m/s] (up > 0), over the
-  // section `area` [m^2]: the slabs up to the highest particle top, then each particle's fluid force (force_x/y/z).
-  void update(const Particles& p, double area, double net_flux);
+  // The column of the particles at their current positions and velocities, under the net superficial flux J [m/s]
+  // (up > 0), over the section `area` [m^2]: the slabs up to the highest particle top, then each owned particle's
+  // fluid force (force_x/y/z; 0 for ghosts). `ghost` marks the ghost slots (empty: all owned). In a distributed run
+  // (`domain`) the slab sums run over every process's owned particles. Every sum over particles is in fixed point
+  // (parallel/fixed_sum.hpp) at a scale from a bound that all processes agree on (an exact maximum): the result does
+  // not depend on the order of the particles, the thread count or the rank count, bit for bit.
+  void update(const Particles& p, const std::vector<std::uint8_t>& ghost, double area, double net_flux,
+              Domain* domain);
+  // The slab data of `other` (the same on every process), without its per-particle forces: rank 0's copy of a
+  // distributed run for the outputs.
+  void take_slabs(const FluidColumn& other);
 
   // The fluid's force on each particle by slot: drag plus -V dp'/dz [N].
   const std::vector<double>& force_x() const { return fx_; }
@@ -69,6 +79,8 @@ class FluidColumn {
   // Each particle's parts: slabs part_slab_[part_first_[i] .. part_first_[i+1]) with volumes part_volume_ [m^3].
   std::vector<std::uint32_t> part_first_, part_slab_;
   std::vector<double> part_volume_;
+  std::vector<double> part_drag_, coefficient_;  // each part's share of its particle's drag [N]; c_i g_i^2 [kg/s]
+  std::vector<parallel::Fixed> sums_;             // the slab sums in fixed point, reduced over the processes
   double net_flux_ = 0, resistance_ = 0, offset_ = 0, total_fz_ = 0, tau_min_ = 0;
 };
 

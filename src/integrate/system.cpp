@@ -176,8 +176,7 @@ void System::compute_forces(double dt, const HalfKick* kick) {
   const auto t0 = std::chrono::steady_clock::now();
   const FluidColumn* column = nullptr;
   if (model_.fluid.column_coupling()) {  // the column at the positions and (half-step) velocities the pass uses
-    if (domain_) throw RuntimeError("[fluid] coupling = \"column\" in a distributed run (the run refuses it)");
-    column_.update(st_.particles, model_.box.width * model_.box.width, model_.fluid.velocity_z());
+    column_.update(st_.particles, st_.ghost, model_.box.width * model_.box.width, model_.fluid.velocity_z(), domain_);
     column = &column_;
     walls::PistonState& ps = st_.piston;
     ps.column_resistance = column_.resistance();

@@ -121,6 +121,11 @@ class System {
   // The column coupling (fluid.coupling = "column"): the fluid column of the last force evaluation; null under the
   // paper's model.
   const FluidColumn* fluid_column() const { return model_.fluid.column_coupling() ? &column_ : nullptr; }
+  // The slabs of `local`'s column (the same on every process of a distributed run), without its per-particle forces:
+  // how rank 0's full copy for the outputs follows the distributed System after a gather.
+  void take_fluid_column(const System& local) {
+    if (model_.fluid.column_coupling()) column_.take_slabs(local.column_);
+  }
 
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   DtCriteria dt_criteria() const;

@@ -280,17 +280,60 @@ TEST_F(Mpi, AFeedIsRefusedAndNothingIsWritten) {
 }  // namespace
 
 namespace {
-TEST_F(Mpi, TheColumnCouplingIsRefusedAndNothingIsWritten) {
-  // The column coupling's slab sums are serial: a distributed run refuses it before anything is written.
-  const fs::path log = dir_ / "column.log", out = dir_ / "column";
-  EXPECT_EQ(sedem(2,
-                  {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set",
-                   "fluid.coupling=\"column\""},
-                  log),
-            2);
-  EXPECT_NE(sedem::test::read(log).find("[fluid] coupling = \"column\": the column's slab sums are serial"),
-            std::string::npos)
-      << sedem::test::read(log);
-  EXPECT_FALSE(fs::exists(out));
+// The column coupling (MODEL.md §17): its slab sums over particles are fixed-point integers reduced over the ranks,
+// so a distributed run is the serial run bit for bit, and the slabs' outputs (the column's series columns, the
+// profiles' fluid_flux and fluid_pressure) are rank 0's copy of the last step's column.
+TEST_F(Mpi, ColumnCouplingMatchesSerialOn2And3Ranks) {
+  // The fast S2 column settling under the column coupling: the return flow and the pressure gradient of every slab
+  // sum particles of several ranks. 2 ranks hybrid with 2 threads, re-cut as they like; 3 ranks on the first cuts
+  // (imbalance 100), which particles settle through (a suspension settling as one would move with re-cuts, none
+  // crossing).
+  const fs::path file = kSource / "examples/sedimentation-fast.toml";
+  const std::vector<std::string> sets = {"fluid.coupling=\"column\"", "run.duration=0.01",
+                                         "output.timeseries_interval=1e-3", "output.snapshot_interval=5e-3",
+                                         "output.profile_times=[5e-3]"};
+  const fs::path serial = run("serial", 0, file, sets);
+  const fs::path two = run("two", 2, file, sets, {"--threads", "2"});
+  const fs::path three = run("three", 3, file, sets, {"--imbalance", "100"});
+  expect_same(serial, two);
+  expect_same(serial, three);
+  const std::string series = sedem::test::read(serial / "timeseries.csv");
+  EXPECT_NE(series.find("column_pressure_drop[Pa]"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(serial / "profiles"))  // compared above
+    EXPECT_NE(sedem::test::read(e.path()).find("fluid_pressure[Pa]"), std::string::npos) << e.path();
+  EXPECT_GT(summary(three)["mpi"]["migrations"].get<std::int64_t>(), 0);
+  // The suspension's fluid carries its buoyant weight: the column's pressure difference is far from 0 (a column
+  // reduced on one rank only would give another value, and another run).
+  EXPECT_LT(summary(serial)["final"]["column_pressure_drop"].get<double>(), -1.0);
+}
+
+TEST_F(Mpi, ColumnFiltrationUnderThePistonMatchesSerialAndResumes) {
+  // examples/column-filtration.toml: the piston's Darcy law takes R_col from the drag coefficients of every rank's
+  // particles, and the filtrate drives the suspension down through the cuts. Straight on 1, 2 and 3 ranks; stopped
+  // at half time on 2 ranks and resumed on 1 and on 3: all the same, byte for byte.
+  const fs::path file = kSource / "examples/column-filtration.toml";
+  auto sets = [](const char* duration) {
+    return std::vector<std::string>{std::string("run.duration=") + duration, "output.timeseries_interval=2e-4",
+                                    "output.snapshot_interval=2e-3", "output.profile_times=[1e-3]"};
+  };
+  const fs::path serial = run("serial", 0, file, sets("0.004"));
+  expect_same(serial, run("two", 2, file, sets("0.004")));
+  const fs::path three = run("three", 3, file, sets("0.004"), {"--imbalance", "1"});  // re-cut at every list build
+  expect_same(serial, three);
+  EXPECT_GT(summary(three)["mpi"]["decompositions"].get<int>(), 10);
+  const auto j = summary(serial);
+  EXPECT_LT(j["final"]["piston_velocity"].get<double>(), -1e-3);  // the piston moves, the filtrate flows
+  // The suspension's drag: the column's pressure difference, from the particles of every rank, is part of P_press.
+  EXPECT_GT(j["final"]["column_pressure_drop"].get<double>(), 1.0);
+  const fs::path first = run("first", 2, file, sets("0.002"));
+  fs::copy(first, dir_ / "on1", fs::copy_options::recursive);
+  fs::copy(first, dir_ / "on3", fs::copy_options::recursive);
+  const fs::path log1 = dir_ / "on1.log", log3 = dir_ / "on3.log";
+  ASSERT_EQ(sedem(0, {"resume", (dir_ / "on1").string(), "--until", "0.004", "-q"}, log1), 0) << sedem::test::read(log1);
+  ASSERT_EQ(sedem(3, {"resume", (dir_ / "on3").string(), "--until", "0.004", "-q"}, log3), 0) << sedem::test::read(log3);
+  for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"}) {
+    EXPECT_EQ(sedem::test::read(serial / f), sedem::test::read(dir_ / "on1" / f)) << f;
+    EXPECT_EQ(sedem::test::read(serial / f), sedem::test::read(dir_ / "on3" / f)) << f;
+  }
 }
 }  // namespace

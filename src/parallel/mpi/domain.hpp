@@ -63,6 +63,7 @@ class MpiDomain final : public Domain {
     wall_layout_ = layout;
   }
   std::array<double, 3> sum_by_id(std::vector<Contribution>& contributions) override;
+  void sum_fixed(std::vector<parallel::Fixed>& sums) override;
   Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) override;
 
  private:
@@ -83,6 +84,7 @@ class MpiDomain final : public Domain {
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
   std::vector<MPI_Request> requests_;
+  std::vector<std::int64_t> limbs_;  // sum_fixed's four limbs per sum
   std::vector<std::size_t> send_at_, recv_at_;
   // Pair history carried through a migration, keyed by the global ids (a, b) of the row and its partner, sorted.
   std::vector<std::int64_t> carried_a_, carried_b_;

@@ -1,5 +1,6 @@
-// Reductions and gathers in global-id order: the piston sums, all particles for the cake height, the whole state on
-// rank 0 for outputs and checkpoints (each array through its field list), and the decomposition's statistics.
+// Reductions and gathers: the piston sums in global-id order, the fluid column's fixed-point sums (exact integers), all
+// particles for the cake height, the whole state on rank 0 for outputs and checkpoints (each array through its field
+// list), and the decomposition's statistics.
 #include <algorithm>
 #include <numeric>
 #include <type_traits>
@@ -48,6 +49,15 @@ std::array<double, 3> MpiDomain::sum_by_id(std::vector<Contribution>& contributi
   for (std::size_t u : order)
     for (int k = 0; k < 3; ++k) sums[k] += all[4 * u + 1 + k];
   return sums;
+}
+
+void MpiDomain::sum_fixed(std::vector<Fixed>& sums) {
+  limbs_.resize(4 * sums.size());
+  for (std::size_t k = 0; k < sums.size(); ++k) to_limbs(sums[k], limbs_.data() + 4 * k);
+  check(MPI_Allreduce(MPI_IN_PLACE, limbs_.data(), mpi_util::to_int(limbs_.size(), "a fixed-point sum"), MPI_INT64_T,
+                      MPI_SUM, comm_),
+        "MPI_Allreduce");
+  for (std::size_t k = 0; k < sums.size(); ++k) sums[k] = from_limbs(limbs_.data() + 4 * k);
 }
 
 Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::uint8_t>& ghost) {
