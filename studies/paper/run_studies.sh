@@ -31,5 +31,5 @@ single "$out/piston_paper" studies/paper/piston_paper.toml
 "$sedem" sweep studies/paper/v21_box.toml --set material.adhesion=0,0.01,0.03,0.1,0.3,2.4,9.6 --seeds 1 --jobs 1 \
   --threads-per-job 1 --output "$out/v21_box" || echo "run_studies: v21_box ended with status $?"
 # Run 4: the net-load cap in a 10 d bed.
-"$sedem" sweep studies/paper/bed_box.toml --set material.adhesion=0,1,10,100 --seeds 1 --jobs 1 \
+"$sedem" sweep studies/paper/bed_box.toml --set material.adhesion=0,1,10,100 --seeds 1 --jobs 2 \
   --threads-per-job 1 --output "$out/bed_box" || echo "run_studies: bed_box ended with status $?"
