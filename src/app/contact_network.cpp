@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/units.hpp"
 
@@ -33,11 +34,7 @@ ContactNetwork contact_network(const System& sys, double height) {
   const std::size_t n = p.size();
   ContactNetwork net;
   net.stress.assign(9 * n, 0.0);
-  io::DataArray i_id{"i", 1, {}, {}}, j_id{"j", 1, {}, {}}, wall{"wall", 1, {}, {}}, state{"state", 1, {}, {}};
-  io::DataArray force{"force", 3, {}, {}}, f_n{"F_n", 1, {}, {}}, f_t{"F_t", 3, {}, {}};
-  io::DataArray f_t_magnitude{"F_t_magnitude", 1, {}, {}}, overlap{"overlap", 1, {}, {}};
   double wall_force[kWallCount][3] = {};
-  io::PolyData& lines = net.contacts;
   auto add_stress = [&](std::size_t k, double sign, const ContactRecord& c, double arm) {
     const double f[3] = {sign * c.fx, sign * c.fy, sign * c.fz}, nv[3] = {sign * c.nx, sign * c.ny, sign * c.nz};
     const double volume = 4.0 / 3.0 * units::pi * p.radius[k] * p.radius[k] * p.radius[k];
@@ -45,22 +42,7 @@ ContactNetwork contact_network(const System& sys, double height) {
       for (int b = 0; b < 3; ++b) net.stress[9 * k + 3 * a + b] += f[a] * arm * nv[b] / volume;
   };
   sys.for_each_contact([&](const ContactRecord& c) {
-    const auto first = static_cast<std::int64_t>(lines.points.size() / 3);
-    lines.points.insert(lines.points.end(),
-                        {p.x[c.i], p.y[c.i], p.z[c.i], p.x[c.i] - c.lx, p.y[c.i] - c.ly, p.z[c.i] - c.lz});
-    lines.connectivity.insert(lines.connectivity.end(), {first, first + 1});
-    lines.offsets.push_back(first + 2);
-    i_id.integers.push_back(p.id[c.i]);
-    j_id.integers.push_back(c.j >= 0 ? p.id[static_cast<std::size_t>(c.j)] : -1);
-    wall.integers.push_back(c.wall);
-    state.integers.push_back(contact_state(sys, c));
-    const double fn = c.fx * c.nx + c.fy * c.ny + c.fz * c.nz;
-    const double t[3] = {c.fx - fn * c.nx, c.fy - fn * c.ny, c.fz - fn * c.nz};
-    force.values.insert(force.values.end(), {c.fx, c.fy, c.fz});
-    f_n.values.push_back(fn);
-    f_t.values.insert(f_t.values.end(), {t[0], t[1], t[2]});
-    f_t_magnitude.values.push_back(std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]));
-    overlap.values.push_back(c.overlap);
+    ++net.contacts;
     add_stress(c.i, 1.0, c, p.radius[c.i] - 0.5 * c.overlap);
     if (c.j >= 0) {
       const auto j = static_cast<std::size_t>(c.j);
@@ -71,7 +53,6 @@ ContactNetwork contact_network(const System& sys, double height) {
       wall_force[c.wall][2] -= c.fz;
     }
   });
-  lines.cell_data = {i_id, j_id, wall, force, f_n, f_t, f_t_magnitude, overlap, state};
 
   const double w = sys.box().width;
   double top = sys.has_piston() ? sys.piston().position : 0.0;
@@ -101,8 +82,64 @@ ContactNetwork contact_network(const System& sys, double height) {
     plane_force.values.insert(plane_force.values.end(), {wall_force[q][0], wall_force[q][1], wall_force[q][2]});
   }
   net.walls.polygons = true;
-  net.walls.cell_data = {wall_index, plane_force};
+  net.walls.cell_data.push_back(std::move(wall_index));
+  net.walls.cell_data.push_back(std::move(plane_force));
   return net;
+}
+
+void write_contacts(const std::filesystem::path& path, const System& sys, std::size_t contacts,
+                    const io::FieldData& field) {
+  const Particles& p = sys.particles();
+  using Put = io::StreamedArray::Put;
+  using PutInteger = io::StreamedArray::PutInteger;
+  // A Float64 array of `components` values per contact, and an Int64 one.
+  auto values = [&sys](std::string name, int components, auto value) {
+    io::StreamedArray a{std::move(name), components, false, {}, {}};
+    a.produce = [&sys, value](const Put& put) { sys.for_each_contact([&](const ContactRecord& c) { value(c, put); }); };
+    return a;
+  };
+  auto integers = [&sys](std::string name, auto value) {
+    io::StreamedArray a{std::move(name), 1, true, {}, {}};
+    a.produce_integers = [&sys, value](const PutInteger& put) {
+      sys.for_each_contact([&](const ContactRecord& c) { put(value(c)); });
+    };
+    return a;
+  };
+  auto normal_force = [](const ContactRecord& c) { return c.fx * c.nx + c.fy * c.ny + c.fz * c.nz; };
+  io::StreamedPolyData d;
+  d.points = 2 * contacts;
+  d.cells = contacts;
+  d.connections = 2 * contacts;
+  d.points_xyz = values("Points", 3, [&p](const ContactRecord& c, const Put& put) {
+    for (const double v : {p.x[c.i], p.y[c.i], p.z[c.i], p.x[c.i] - c.lx, p.y[c.i] - c.ly, p.z[c.i] - c.lz}) put(v);
+  });
+  d.connectivity = {"connectivity", 1, true, {}, [contacts](const PutInteger& put) {
+                      for (std::size_t k = 0; k < 2 * contacts; ++k) put(static_cast<std::int64_t>(k));
+                    }};
+  d.offsets = {"offsets", 1, true, {}, [contacts](const PutInteger& put) {
+                 for (std::size_t k = 1; k <= contacts; ++k) put(static_cast<std::int64_t>(2 * k));
+               }};
+  d.cell_data.push_back(integers("i", [&p](const ContactRecord& c) { return p.id[c.i]; }));
+  d.cell_data.push_back(integers("j", [&p](const ContactRecord& c) -> std::int64_t {
+    return c.j >= 0 ? p.id[static_cast<std::size_t>(c.j)] : -1;
+  }));
+  d.cell_data.push_back(integers("wall", [](const ContactRecord& c) -> std::int64_t { return c.wall; }));
+  d.cell_data.push_back(values("force", 3, [](const ContactRecord& c, const Put& put) {
+    put(c.fx), put(c.fy), put(c.fz);
+  }));
+  d.cell_data.push_back(values("F_n", 1, [normal_force](const ContactRecord& c, const Put& put) { put(normal_force(c)); }));
+  d.cell_data.push_back(values("F_t", 3, [normal_force](const ContactRecord& c, const Put& put) {
+    const double fn = normal_force(c);
+    put(c.fx - fn * c.nx), put(c.fy - fn * c.ny), put(c.fz - fn * c.nz);
+  }));
+  d.cell_data.push_back(values("F_t_magnitude", 1, [normal_force](const ContactRecord& c, const Put& put) {
+    const double fn = normal_force(c);
+    const double t[3] = {c.fx - fn * c.nx, c.fy - fn * c.ny, c.fz - fn * c.nz};
+    put(std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]));
+  }));
+  d.cell_data.push_back(values("overlap", 1, [](const ContactRecord& c, const Put& put) { put(c.overlap); }));
+  d.cell_data.push_back(integers("state", [&sys](const ContactRecord& c) { return contact_state(sys, c); }));
+  io::write_vtp(path, d, field);
 }
 
 }  // namespace sedem::app

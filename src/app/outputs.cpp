@@ -222,8 +222,9 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
     pressure_sum[k] += pressure[i];
     members[k] += 1;
   }
-  const std::vector<double> sigma =
-      analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), bin, top);
+  analysis::SlabStressZz slab_stress(sys.particles(), sys.box().width, bin, top);
+  sys.for_each_contact([&](const ContactRecord& contact) { slab_stress.add(contact); });
+  const std::vector<double> sigma = slab_stress.result();
   std::vector<std::string> header = {io::csv_column("z", "m"), io::csv_column("concentration", "1")};
   for (int k = 0; k < ns; ++k)
     header.push_back(

@@ -240,7 +240,7 @@ class RunLoop {
     if (s_.h5part) write_h5part_snapshot(dir_ / h5part_step_file(index), index, sys_, data);
     if (net) {
       const io::FieldData field{sys_.time(), {{"wall_names", wall_names()}}};
-      io::write_vtp(dir_ / contacts_file(index), net->contacts, field);
+      write_contacts(dir_ / contacts_file(index), sys_, net->contacts, field);
       io::write_vtp(dir_ / walls_file(index), net->walls, field);
       contacts_pvd_.add(sys_.time(), contacts_file(index), 0);
       contacts_pvd_.add(sys_.time(), walls_file(index), 1);

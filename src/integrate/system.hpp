@@ -154,11 +154,6 @@ class System {
     in_id_order();
     sedem::for_each_contact(st_, model_, visit);
   }
-  std::vector<ContactRecord> contacts() const {  // every contact of for_each_contact, in its order
-    std::vector<ContactRecord> out;
-    for_each_contact([&](const ContactRecord& c) { out.push_back(c); });
-    return out;
-  }
   EnergyBudget energy() const {
     in_id_order();
     return sedem::energy(st_, model_);

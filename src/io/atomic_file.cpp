@@ -128,10 +128,25 @@ std::uint64_t verify_stream(const std::filesystem::path& path, std::uint64_t byt
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  write_file_atomic_pieces(path, [content](const std::function<void(std::string_view)>& emit) { emit(content); });
+}
+
+void write_file_atomic_pieces(const std::filesystem::path& path,
+                              const std::function<void(const std::function<void(std::string_view)>& emit)>& produce) {
   const auto tmp = with_suffix(path, ".tmp");
   int fd = open_for_writing(tmp);
   const char* what = "write";
-  int err = write_all(fd, content);
+  int err = 0;
+  try {
+    produce([&](std::string_view piece) {
+      if (err == 0) err = write_all(fd, piece);
+    });
+  } catch (...) {
+    ::close(fd);
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
   if (err == 0 && ::fsync(fd) != 0) {
     what = "fsync";
     err = errno;

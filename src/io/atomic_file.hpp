@@ -14,6 +14,11 @@ namespace sedem::io {
 // throws RuntimeError naming the path and the system's reason.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
+// The same for content produced in pieces: produce(emit) calls emit(piece) for each piece in order, and each is
+// written as it comes, so that a large file never has to be held in memory whole.
+void write_file_atomic_pieces(const std::filesystem::path& path,
+                              const std::function<void(const std::function<void(std::string_view)>& emit)>& produce);
+
 // The same for a file that a library writes itself: write(tmp) creates and fills path + ".tmp" (a file of that
 // name, or a link, is removed first), then it is fsynced and renamed onto path. If write throws, the .tmp is
 // removed and the exception passes on.

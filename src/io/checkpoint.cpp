@@ -128,6 +128,9 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     }
     if (H5Fclose(file.release()) < 0) throw RuntimeError(fmt::format("checkpoint: cannot write {}", tmp.string()));
   });
+  // HDF5 keeps freed blocks on free lists of its own; handing them back keeps a run's memory at its state's while it
+  // steps (0.35 KB per particle of the settled bed otherwise).
+  H5garbage_collect();
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {

@@ -24,6 +24,7 @@ hid_t create_file(const fs::path& tmp) {
 
 void close_file(Handle& file, const fs::path& tmp) {
   if (H5Fclose(file.release()) < 0) throw RuntimeError(fmt::format("H5Part: cannot write {}", tmp.string()));
+  H5garbage_collect();  // HDF5's free lists back to the heap (see write_checkpoint)
 }
 
 // The components of an n-component array: `name` alone, or name_0 .. name_<n-1>.

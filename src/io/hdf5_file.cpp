@@ -42,12 +42,16 @@ void Writer::group(const std::string& name, const char* description) {
 hid_t Writer::create(const std::string& name, hid_t type, std::size_t count) {
   const hsize_t n = count;
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose), access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
   if (n > 0) {
-    const hsize_t chunk = std::min<hsize_t>(n, 1 << 16);
-    if (H5Pset_chunk(props, 1, &chunk) < 0 || H5Pset_fletcher32(props) < 0) cannot_write(name);
+    // Chunks of at most 64 KiB, written through (no chunk cache): the checksum filter copies one chunk at a time,
+    // so writing a checkpoint costs a fixed few hundred KiB of memory, not a copy of each array.
+    const hsize_t chunk = std::min<hsize_t>(n, std::max<hsize_t>(1, (hsize_t{1} << 16) / H5Tget_size(type)));
+    if (H5Pset_chunk(props, 1, &chunk) < 0 || H5Pset_fletcher32(props) < 0 ||
+        H5Pset_chunk_cache(access, H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0, H5D_CHUNK_CACHE_W0_DEFAULT) < 0)
+      cannot_write(name);
   }
-  const hid_t set = H5Dcreate2(file_, name.c_str(), type, space, H5P_DEFAULT, props, H5P_DEFAULT);
+  const hid_t set = H5Dcreate2(file_, name.c_str(), type, space, H5P_DEFAULT, props, access);
   if (set < 0) cannot_write(name);
   return set;
 }

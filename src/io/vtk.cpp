@@ -55,26 +55,36 @@ constexpr std::string_view vtk_type() {
   if constexpr (std::is_same_v<T, std::int64_t>) return "Int64";
 }
 
-// One appended array: its XML description, its size and how to copy its bytes into the output buffer. The output
-// is allocated once and filled in place, because touching fresh memory dominates the cost at 1e6 particles.
+// One appended array: its XML description, its size and its bytes: those of an array in memory, written from there
+// (`data`), or made tuple by tuple (`fill` writes tuples [first, first + count) of `tuple_bytes` each at dst) into a
+// small buffer that is written and reused, so that no copy of a whole array or file is ever held.
 struct Block {
   std::string_view type;
   std::string name;
   int components = 1;
   std::uint64_t bytes = 0;
-  std::function<void(char*)> fill;
+  const char* data = nullptr;
+  std::size_t tuple_bytes = 0;
+  std::function<void(char* dst, std::size_t first, std::size_t count)> fill;
+  const StreamedArray* streamed = nullptr;  // or made value by value by a StreamedArray
 };
+
+Block streamed(const StreamedArray& a, std::size_t tuples, std::string name) {
+  return {a.integers ? "Int64" : "Float64", std::move(name), a.components,
+          tuples * static_cast<std::size_t>(a.components) * 8, nullptr, 0, {}, &a};
+}
 
 template <class T>
 Block contiguous(std::string name, int components, std::span<const T> values) {
   return {vtk_type<T>(), std::move(name), components, values.size_bytes(),
-          [values](char* dst) { std::memcpy(dst, values.data(), values.size_bytes()); }};
+          reinterpret_cast<const char*>(values.data()), 0, {}};
 }
 
 Block interleaved(std::string name, const std::vector<double>& a, const std::vector<double>& b,
                   const std::vector<double>& c) {
-  return {"Float64", std::move(name), 3, 3 * sizeof(double) * a.size(), [&a, &b, &c](char* dst) {
-            for (std::size_t i = 0; i < a.size(); ++i, dst += 3 * sizeof(double)) {
+  return {"Float64", std::move(name), 3, 3 * sizeof(double) * a.size(), nullptr, 3 * sizeof(double),
+          [&a, &b, &c](char* dst, std::size_t first, std::size_t count) {
+            for (std::size_t i = first; i < first + count; ++i, dst += 3 * sizeof(double)) {
               const double xyz[3] = {a[i], b[i], c[i]};
               std::memcpy(dst, xyz, sizeof xyz);
             }
@@ -82,10 +92,11 @@ Block interleaved(std::string name, const std::vector<double>& a, const std::vec
 }
 
 // Int64 values first, first + 1, ..., first + n - 1.
-Block counting(std::string name, std::size_t n, std::int64_t first) {
-  return {"Int64", std::move(name), 1, n * sizeof(std::int64_t), [n, first](char* dst) {
-            for (std::size_t i = 0; i < n; ++i, dst += sizeof(std::int64_t)) {
-              const std::int64_t v = first + static_cast<std::int64_t>(i);
+Block counting(std::string name, std::size_t n, std::int64_t first_value) {
+  return {"Int64", std::move(name), 1, n * sizeof(std::int64_t), nullptr, sizeof(std::int64_t),
+          [first_value](char* dst, std::size_t first, std::size_t count) {
+            for (std::size_t i = first; i < first + count; ++i, dst += sizeof(std::int64_t)) {
+              const std::int64_t v = first_value + static_cast<std::int64_t>(i);
               std::memcpy(dst, &v, sizeof v);
             }
           }};
@@ -141,20 +152,54 @@ Layout layout(const std::vector<Block>& blocks) {
   return l;
 }
 
-// The head (everything up to the '_' of the appended data), then each block's byte count and bytes, then the tail.
-void write_appended(const std::filesystem::path& path, const std::string& head, const std::vector<Block>& blocks,
-                    std::uint64_t appended_bytes) {
+// The head (everything up to the '_' of the appended data), then each block's byte count and bytes, then the tail,
+// written piece by piece.
+void write_appended(const std::filesystem::path& path, const std::string& head, const std::vector<Block>& blocks) {
   constexpr std::string_view tail = "\n  </AppendedData>\n</VTKFile>\n";
-  const std::size_t size = head.size() + appended_bytes + tail.size();
-  const auto buffer = std::make_unique_for_overwrite<char[]>(size);
-  char* dst = std::copy(head.begin(), head.end(), buffer.get());
-  for (const auto& b : blocks) {
-    std::memcpy(dst, &b.bytes, sizeof b.bytes);
-    b.fill(dst + sizeof b.bytes);
-    dst += sizeof b.bytes + b.bytes;
-  }
-  std::copy(tail.begin(), tail.end(), dst);
-  write_file_atomic(path, std::string_view(buffer.get(), size));
+  constexpr std::size_t chunk_bytes = std::size_t{1} << 16;
+  std::vector<char> chunk;
+  write_file_atomic_pieces(path, [&](const std::function<void(std::string_view)>& emit) {
+    emit(head);
+    for (const auto& b : blocks) {
+      emit(std::string_view(reinterpret_cast<const char*>(&b.bytes), sizeof b.bytes));
+      if (b.streamed) {
+        std::uint64_t made = 0;
+        auto put_bytes = [&](const void* v) {
+          const std::size_t at = chunk.size();
+          chunk.resize(at + 8);
+          std::memcpy(chunk.data() + at, v, 8);
+          made += 8;
+          if (chunk.size() >= chunk_bytes) {
+            emit(std::string_view(chunk.data(), chunk.size()));
+            chunk.clear();
+          }
+        };
+        chunk.clear();
+        chunk.reserve(chunk_bytes + 8);
+        if (b.streamed->integers)
+          b.streamed->produce_integers([&](std::int64_t v) { put_bytes(&v); });
+        else
+          b.streamed->produce([&](double v) { put_bytes(&v); });
+        emit(std::string_view(chunk.data(), chunk.size()));
+        if (made != b.bytes)
+          throw RuntimeError(fmt::format("cannot write {}: array \"{}\" made {} bytes of its {}", path.string(),
+                                         b.name, made, b.bytes));
+        continue;
+      }
+      if (!b.fill) {  // an array in memory (possibly empty, with no data pointer)
+        emit(std::string_view(b.data, b.bytes));
+        continue;
+      }
+      const std::size_t tuples = b.bytes / b.tuple_bytes, per_chunk = std::max<std::size_t>(1, chunk_bytes / b.tuple_bytes);
+      chunk.resize(per_chunk * b.tuple_bytes);
+      for (std::size_t first = 0; first < tuples; first += per_chunk) {
+        const std::size_t count = std::min(per_chunk, tuples - first);
+        b.fill(chunk.data(), first, count);
+        emit(std::string_view(chunk.data(), count * b.tuple_bytes));
+      }
+    }
+    emit(tail);
+  });
 }
 
 constexpr std::string_view kFileHead =
@@ -197,8 +242,36 @@ void write_vtp(const std::filesystem::path& path, const Particles& p, const std:
       "  <AppendedData encoding=\"raw\">\n   _",
       n, fmt::join(point_data, "\n"), l.tags[point_data_count], l.tags[point_data_count + 1],
       l.tags[point_data_count + 2], kFileHead, field_data_xml(field));
-  write_appended(path, head, blocks, l.appended_bytes);
+  write_appended(path, head, blocks);
 }
+
+namespace {
+
+// The file of polylines or polygons: blocks hold the np point arrays, the nc cell arrays, then Points,
+// connectivity and offsets.
+void write_polydata(const std::filesystem::path& path, std::size_t points, std::size_t cells, bool polygons,
+                    const std::vector<Block>& blocks, std::size_t np, std::size_t nc, const FieldData& field) {
+  const Layout l = layout(blocks);
+  const auto point_data = std::span(l.tags).first(np), cell_data = std::span(l.tags).subspan(np, nc);
+  const char* cell_kind = polygons ? "Polys" : "Lines";
+  const std::string head = fmt::format(
+      "{0}{1}"
+      "    <Piece NumberOfPoints=\"{2}\" NumberOfVerts=\"0\" NumberOfLines=\"{3}\" NumberOfStrips=\"0\" "
+      "NumberOfPolys=\"{4}\">\n"
+      "      <PointData>\n{5}\n      </PointData>\n"
+      "      <CellData>\n{6}\n      </CellData>\n"
+      "      <Points>\n{7}\n      </Points>\n"
+      "      <{8}>\n{9}\n{10}\n      </{8}>\n"
+      "    </Piece>\n"
+      "  </PolyData>\n"
+      "  <AppendedData encoding=\"raw\">\n   _",
+      kFileHead, field_data_xml(field), points, polygons ? 0 : cells, polygons ? cells : 0,
+      fmt::join(point_data, "\n"), fmt::join(cell_data, "\n"), l.tags[np + nc], cell_kind, l.tags[np + nc + 1],
+      l.tags[np + nc + 2]);
+  write_appended(path, head, blocks);
+}
+
+}  // namespace
 
 void write_vtp(const std::filesystem::path& path, const PolyData& d, const FieldData& field) {
   const std::size_t points = d.points.size() / 3, cells = d.offsets.size();
@@ -229,26 +302,25 @@ void write_vtp(const std::filesystem::path& path, const PolyData& d, const Field
   blocks.push_back(contiguous<double>("Points", 3, d.points));
   blocks.push_back(contiguous<std::int64_t>("connectivity", 1, d.connectivity));
   blocks.push_back(contiguous<std::int64_t>("offsets", 1, d.offsets));
+  write_polydata(path, points, cells, d.polygons, blocks, d.point_data.size(), d.cell_data.size(), field);
+}
 
-  const Layout l = layout(blocks);
-  const std::size_t np = d.point_data.size(), nc = d.cell_data.size();
-  const auto point_data = std::span(l.tags).first(np), cell_data = std::span(l.tags).subspan(np, nc);
-  const char* cell_kind = d.polygons ? "Polys" : "Lines";
-  const std::string head = fmt::format(
-      "{0}{1}"
-      "    <Piece NumberOfPoints=\"{2}\" NumberOfVerts=\"0\" NumberOfLines=\"{3}\" NumberOfStrips=\"0\" "
-      "NumberOfPolys=\"{4}\">\n"
-      "      <PointData>\n{5}\n      </PointData>\n"
-      "      <CellData>\n{6}\n      </CellData>\n"
-      "      <Points>\n{7}\n      </Points>\n"
-      "      <{8}>\n{9}\n{10}\n      </{8}>\n"
-      "    </Piece>\n"
-      "  </PolyData>\n"
-      "  <AppendedData encoding=\"raw\">\n   _",
-      kFileHead, field_data_xml(field), points, d.polygons ? 0 : cells, d.polygons ? cells : 0,
-      fmt::join(point_data, "\n"), fmt::join(cell_data, "\n"), l.tags[np + nc], cell_kind, l.tags[np + nc + 1],
-      l.tags[np + nc + 2]);
-  write_appended(path, head, blocks, l.appended_bytes);
+void write_vtp(const std::filesystem::path& path, const StreamedPolyData& d, const FieldData& field) {
+  std::set<std::string> names;
+  for (const auto& a : d.cell_data)
+    if (a.name.empty() || a.components < 1 || !names.insert(a.name).second || !(a.integers ? !!a.produce_integers : !!a.produce))
+      throw RuntimeError(
+          fmt::format("cannot write {}: cell array \"{}\" has no name, one already used or no values", path.string(),
+                      a.name));
+  if (d.points_xyz.components != 3 || d.points_xyz.integers || d.connectivity.components != 1 ||
+      !d.connectivity.integers || d.offsets.components != 1 || !d.offsets.integers)
+    throw RuntimeError(fmt::format("cannot write {}: the points must be Float64 triples, the cells Int64", path.string()));
+  std::vector<Block> blocks;
+  for (const auto& a : d.cell_data) blocks.push_back(streamed(a, d.cells, a.name));
+  blocks.push_back(streamed(d.points_xyz, d.points, "Points"));
+  blocks.push_back(streamed(d.connectivity, d.connections, "connectivity"));
+  blocks.push_back(streamed(d.offsets, d.cells, "offsets"));
+  write_polydata(path, d.points, d.cells, d.polygons, blocks, 0, d.cell_data.size(), field);
 }
 
 void PvdSeries::write() const {

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +52,33 @@ struct PolyData {
 
 // Writes d with the field data, atomically; RuntimeError when an array does not match the points or cells.
 void write_vtp(const std::filesystem::path& path, const PolyData& d, const FieldData& field);
+
+// An array made while the file is written, for data too large to hold twice (the contact network): produce(put)
+// calls put(v) for every value in order, `tuples` x `components` of them (Int64 values when `integers`, else
+// Float64). The values pass through a small buffer, so the file is never held in memory.
+struct StreamedArray {
+  using Put = std::function<void(double)>;
+  using PutInteger = std::function<void(std::int64_t)>;
+  std::string name;
+  int components = 1;
+  bool integers = false;
+  std::function<void(const Put&)> produce;                 // Float64 arrays
+  std::function<void(const PutInteger&)> produce_integers;  // Int64 arrays
+};
+
+// Polylines or polygons made while written: `points` points, `cells` cells and `connections` entries of the
+// connectivity; `points_xyz` (3 components), `connectivity` and `offsets` (Int64) as in PolyData (their names are
+// not used).
+struct StreamedPolyData {
+  std::size_t points = 0, cells = 0, connections = 0;
+  bool polygons = false;
+  StreamedArray points_xyz, connectivity, offsets;
+  std::vector<StreamedArray> cell_data;
+};
+
+// Writes d with the field data, atomically. Throws RuntimeError (and leaves no file) when an array makes a number of
+// values other than its size.
+void write_vtp(const std::filesystem::path& path, const StreamedPolyData& d, const FieldData& field);
 
 // A .pvd collection; file names are relative to the .pvd file's directory. write() rewrites it atomically.
 class PvdSeries {

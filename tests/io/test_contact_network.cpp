@@ -83,7 +83,7 @@ class ContactNetworkTest : public ::testing::Test {
 TEST_F(ContactNetworkTest, PairForcesPerParticleMatchTheEngine) {
   const System sys = lattice(4);
   const app::ContactNetwork net = app::contact_network(sys, 1e-3);
-  io::write_vtp(dir_ / "contacts.vtp", net.contacts, {sys.time(), {}});
+  app::write_contacts(dir_ / "contacts.vtp", sys, net.contacts, {sys.time(), {}});
   const io::VtpReader r(read(dir_ / "contacts.vtp"));
   const auto i = r.decode<std::int64_t>("i"), j = r.decode<std::int64_t>("j"), wall = r.decode<std::int64_t>("wall");
   const auto force = r.decode<double>("force"), f_n = r.decode<double>("F_n"), f_t = r.decode<double>("F_t");
@@ -161,13 +161,14 @@ TEST_F(ContactNetworkTest, CompressionIsPositive) {
   const double c = 0.5 * s.width, gap = 2 * kR - 1e-7;  // overlap 1e-7 m
   System sys = build_system(s, validation::make_particles({{{c, c, 4 * kR}}, {{c, c, 4 * kR + gap}}}, kR));
   const app::ContactNetwork net = app::contact_network(sys, 1e-3);
-  const auto& f_n = net.contacts.cell_data[4];
-  ASSERT_EQ(f_n.name, "F_n");
-  ASSERT_EQ(f_n.values.size(), 1u);
-  EXPECT_GT(f_n.values[0], 0) << "repulsive";
+  ASSERT_EQ(net.contacts, 1u);
+  app::write_contacts(dir_ / "contacts.vtp", sys, net.contacts, {sys.time(), {}});
+  const std::vector<double> f_n = io::VtpReader(read(dir_ / "contacts.vtp")).decode<double>("F_n");
+  ASSERT_EQ(f_n.size(), 1u);
+  EXPECT_GT(f_n[0], 0) << "repulsive";
   const double volume = 4.0 / 3.0 * units::pi * kR * kR * kR, arm = kR - 0.5e-7;
   for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_NEAR(net.stress[9 * k + 8], f_n.values[0] * arm / volume, 1e-12 * f_n.values[0] * arm / volume);
+    EXPECT_NEAR(net.stress[9 * k + 8], f_n[0] * arm / volume, 1e-12 * f_n[0] * arm / volume);
     for (int a = 0; a < 8; ++a) EXPECT_NEAR(net.stress[9 * k + a], 0.0, 1e-9 * net.stress[9 * k + 8]) << a;
   }
 }

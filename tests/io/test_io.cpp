@@ -397,6 +397,52 @@ TEST_F(IoTest, PolyDataLinesAndPolygonsParseBack) {
   EXPECT_FALSE(fs::exists(dir_ / "bad.vtp"));
 }
 
+// The streamed form of PolyData (the contact network's) writes the very bytes of the in-memory form, also when an
+// array spans many of the writer's 64 KiB pieces; an array that makes the wrong number of values leaves no file.
+TEST_F(IoTest, StreamedPolyDataMatchesThePolyDataBytes) {
+  const std::size_t cells = 20000;  // 2 points per line: 960 KB of points, 15 pieces
+  PolyData lines;
+  for (std::size_t k = 0; k < 2 * cells; ++k) lines.points.insert(lines.points.end(), {0.5 * k, 1.0 / (k + 1), -1.0 * k});
+  for (std::size_t k = 0; k < 2 * cells; ++k) lines.connectivity.push_back(static_cast<std::int64_t>(k));
+  for (std::size_t k = 1; k <= cells; ++k) lines.offsets.push_back(static_cast<std::int64_t>(2 * k));
+  DataArray id{"i", 1, {}, {}}, force{"force", 3, {}, {}};
+  for (std::size_t k = 0; k < cells; ++k) {
+    id.integers.push_back(static_cast<std::int64_t>(3 * k) - 7);
+    force.values.insert(force.values.end(), {1.0 * k, -2.0 * k, 3e-9 * k});
+  }
+  lines.cell_data = {id, force};
+  write_vtp(dir_ / "memory.vtp", lines, {1.5, {{"wall_names", {"bottom"}}}});
+
+  auto doubles = [](std::string name, int components, const std::vector<double>& v) {
+    return StreamedArray{std::move(name), components, false,
+                         [&v](const StreamedArray::Put& put) {
+                           for (const double x : v) put(x);
+                         },
+                         {}};
+  };
+  auto integers = [](std::string name, const std::vector<std::int64_t>& v) {
+    return StreamedArray{std::move(name), 1, true, {}, [&v](const StreamedArray::PutInteger& put) {
+                           for (const std::int64_t x : v) put(x);
+                         }};
+  };
+  StreamedPolyData d;
+  d.points = 2 * cells;
+  d.cells = cells;
+  d.connections = 2 * cells;
+  d.points_xyz = doubles("", 3, lines.points);
+  d.connectivity = integers("", lines.connectivity);
+  d.offsets = integers("", lines.offsets);
+  d.cell_data = {integers("i", lines.cell_data[0].integers), doubles("force", 3, lines.cell_data[1].values)};
+  write_vtp(dir_ / "streamed.vtp", d, {1.5, {{"wall_names", {"bottom"}}}});
+  EXPECT_EQ(read(dir_ / "streamed.vtp"), read(dir_ / "memory.vtp"));
+
+  const std::vector<double> short_force(force.values.begin(), force.values.end() - 1);
+  d.cell_data[1] = doubles("force", 3, short_force);
+  EXPECT_THROW(write_vtp(dir_ / "bad.vtp", d, {}), RuntimeError);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.vtp"));
+  EXPECT_FALSE(fs::exists(dir_ / "bad.vtp.tmp"));
+}
+
 TEST_F(IoTest, PvdListsEntriesInOrderAndIsRewritten) {
   PvdSeries pvd(dir_ / "particles.pvd");
   pvd.add(0.0, "frames/frame_000000.vtp");

@@ -147,7 +147,9 @@ TEST(Static, V14SedimentForceBalanceAndSlabStress) {
 
   // Slabs of thickness d; those entirely below the top slab of the bed are compared.
   const double h = 2 * kR, area = s.width * s.width;
-  const auto sigma = analysis::slab_stress_zz(sys.particles(), sys.box().width, sys.contacts(), h, top);
+  analysis::SlabStressZz slab_stress(sys.particles(), sys.box().width, h, top);
+  sys.for_each_contact([&](const ContactRecord& c) { slab_stress.add(c); });
+  const auto sigma = slab_stress.result();
   const std::size_t inside = static_cast<std::size_t>(std::floor(top / h)) - 1;
   ASSERT_GE(inside, 4u) << "the bed must span several slabs";
   double worst = 0;
