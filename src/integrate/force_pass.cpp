@@ -60,7 +60,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // Few pairs touching (a suspension): pass 1 marks which touch and stores only their forces, pass 2 reads only
   // those. Many (a bed): every force is stored and read, no branch per entry (it would be mispredicted). The same
   // bits either way; the choice follows the previous pass's share of touching pairs.
-  const bool sparse = touching_pairs_ * 4 < pairs.pair_count;
+  const bool sparse = storage_ == PairStorage::kAuto ? touching_pairs_ * 4 < pairs.pair_count
+                                                     : storage_ == PairStorage::kSparse;
   if (sparse) pair_touching_.resize(pairs.pair_count);
   std::uint8_t* const pair_touching_all = pair_touching_.data();
   std::atomic<std::size_t> touching_pairs{0};

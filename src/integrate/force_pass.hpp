@@ -110,8 +110,13 @@ struct PassMaxima {
   double a2 = 0;         // largest |F/m|^2 [m^2/s^4] (+inf if not finite)
 };
 
+// How the pass stores the pair forces between its two sweeps: kAuto follows the previous pass's share of touching
+// pairs (sparse below a quarter); kDense and kSparse force one path (a test hook: both give the same bits).
+enum class PairStorage { kAuto, kDense, kSparse };
+
 class ForcePass {
  public:
+  void set_pair_storage(PairStorage storage) { storage_ = storage; }
   // Forces on every owned particle at the current positions and (half-step) velocities, advancing the contact
   // history over dt (0: no slip increment), then the half-kick (if given). Sets the piston's F_part, k_p and
   // contacts.
@@ -147,6 +152,7 @@ class ForcePass {
   std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
   std::vector<std::uint8_t> pair_touching_;              // per pair: touching at this pass (sparse passes only)
   std::size_t touching_pairs_ = 0;                       // pairs touching at the last pass
+  PairStorage storage_ = PairStorage::kAuto;
   std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
   // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart

@@ -119,6 +119,10 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   dt_control_ = DtController(c.dt, 0.5 * m_min, model_.tables.k_hertz_max(), paper);
 
   if (const char* spatial = std::getenv("SEDEM_SPATIAL_ORDER")) spatial_setting_ = std::string_view(spatial) == "0" ? 0 : 1;
+  if (const char* storage = std::getenv("SEDEM_PAIR_STORAGE"))
+    forces_.set_pair_storage(std::string_view(storage) == "dense"    ? PairStorage::kDense
+                             : std::string_view(storage) == "sparse" ? PairStorage::kSparse
+                                                                     : PairStorage::kAuto);
   rebuild();
   compute_forces(0.0);
   update_motion_bounds();

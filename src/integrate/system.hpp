@@ -181,6 +181,10 @@ class System {
   void set_spatial_order(bool on);
   static constexpr std::size_t kSpatialOrderFrom = 1024;
   bool spatially_ordered() const { return spatial_; }  // whether the arrays are in the spatial order now
+  // How the force pass stores pair forces between its sweeps (ForcePass's PairStorage): by default sparse when under
+  // a quarter of the pairs touch. Results are the same either way. A test hook; SEDEM_PAIR_STORAGE=dense|sparse sets
+  // it at construction.
+  void set_pair_storage(PairStorage storage) { forces_.set_pair_storage(storage); }
 
   // Distributed runs: hands this System's particles over to `domain` (which keeps this process's share) and runs on
   // it from then on. Null domain(): serial.

@@ -123,5 +123,26 @@ TEST(SpatialOrder, ChangesNoBitOfTheRun) {
     }
 }
 
+// The force pass's two ways of storing pair forces (System::set_pair_storage): dense (every pair's force stored and
+// read, the bed's path) and sparse (only the touching pairs', a suspension's) give every bit alike, on a system
+// where both would be chosen in turn (a settling suspension forming a bed) and with periodic sides.
+TEST(PairStorage, DenseAndSparseChangeNoBit) {
+  for (const bool periodic : {false, true}) {
+    const std::string what = periodic ? "periodic" : "walls";
+    const Scenario s = settling(periodic, false);
+    const Particles start = shaken(s);
+    std::vector<Snapshot> end;
+    for (const PairStorage storage : {PairStorage::kDense, PairStorage::kSparse, PairStorage::kAuto}) {
+      System sys = build_system(s, start);
+      sys.set_pair_storage(storage);
+      for (int k = 0; k < 600; ++k) sys.step();
+      end.push_back(take(sys));
+      EXPECT_GT(sys.contact_summary().pair_contacts, 20) << what << ": contacts must form";
+    }
+    expect_same(end[0], end[1], what + ": dense against sparse");
+    expect_same(end[0], end[2], what + ": dense against the default");
+  }
+}
+
 }  // namespace
 }  // namespace sedem
