@@ -214,10 +214,10 @@ void print_check(const Scenario& s) {
     fmt::print("  fixed dt = {:.4g} s ({:.1f} steps per pair contact time)\n", dt, e.tc > 0 ? e.tc / dt : 0.0);
   }
   const double steps = s.duration / dt;
-  // Throughput of one thread measured on the project's 2-core machine (README, Performance) with the vectorized
-  // law: a settling suspension (examples/demo.toml, first 0.1 s: 2.55e7, 1.6x the engine before it) and the settled
-  // bed of bench/scenarios/settled_bed.toml (1.25e7 in make bench).
-  constexpr double kBedRate = 1.25e7, kSuspensionRate = 2.55e7;
+  // Throughput of one thread measured on the project's 2-core machine (README, Performance) with this round's
+  // engine: a settling suspension (examples/demo.toml, first 0.1 s: 3.6e7) and the settled bed of
+  // bench/scenarios/settled_bed.toml (1.45e7 in make bench, 2.6x LIGGGHTS in the same run).
+  constexpr double kBedRate = 1.45e7, kSuspensionRate = 3.6e7;
   const double ps = steps * static_cast<double>(e.total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
   fmt::print(
