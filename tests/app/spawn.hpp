@@ -51,6 +51,17 @@ inline int wait_status(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Kills the run `pid` writing `dir` with SIGKILL and waits for it. Returns whether it has to be resumed: false when
+// it ended before the kill landed, or was killed after its last output (summary.json, written last) and before it
+// exited: a finished run, which `sedem resume` rightly refuses.
+inline bool kill_nine(pid_t pid, const std::filesystem::path& dir) {
+  ::kill(pid, SIGKILL);
+  const int status = wait_status(pid);
+  if (status == 0) return false;
+  EXPECT_EQ(status, 128 + SIGKILL);
+  return !std::filesystem::exists(dir / "summary.json");
+}
+
 // Exit status of pid as wait_status gives it, or -1 when it has not ended within `seconds` (it is then killed).
 inline int wait_status_for(pid_t pid, double seconds) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);

@@ -104,11 +104,13 @@ TEST_F(Feed, SurvivesKillNineAndResume) {
   for (int round = 0; round < 2; ++round) {
     while (!fs::exists(out / "checkpoint.h5")) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     std::this_thread::sleep_for(std::chrono::milliseconds(300 + 400 * round));
-    ::kill(pid, SIGKILL);
-    if (wait_status(pid) == 0) break;
+    if (!sedem::test::kill_nine(pid, out)) {
+      pid = -1;
+      break;
+    }
     pid = start({"resume", out.string(), "--quiet", "--threads", "1"}, log_, sedem::test::Log::kAppend);
   }
-  ASSERT_EQ(wait_status(pid), 0) << read(log_);
+  if (pid > 0) ASSERT_EQ(wait_status(pid), 0) << read(log_);
   for (const char* f : {"particles_final.csv", "timeseries.csv"})
     EXPECT_TRUE(read(reference / f) == read(out / f)) << f << " differs";
 }

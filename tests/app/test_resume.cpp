@@ -84,13 +84,13 @@ TEST_F(Resume, KillNineAtRandomPointsThenResumeIsBitwiseIdentical) {
     for (int kill_round = 0; kill_round < 2; ++kill_round) {
       while (!fs::exists(out / "checkpoint.h5")) std::this_thread::sleep_for(std::chrono::milliseconds(20));
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-      ::kill(pid, SIGKILL);
-      const int status = wait_status(pid);
-      if (status == 0) break;  // it finished before the kill landed
-      EXPECT_EQ(status, 128 + SIGKILL);
+      if (!sedem::test::kill_nine(pid, out)) {  // it finished before the kill landed
+        pid = -1;
+        break;
+      }
       pid = start({"resume", out.string(), "--quiet", "--threads", "1"}, log_);
     }
-    ASSERT_EQ(wait_status(pid), 0) << read(log_);
+    if (pid > 0) ASSERT_EQ(wait_status(pid), 0) << read(log_);
     expect_same_results(reference, out);
     for (const auto& e : fs::directory_iterator(out))
       EXPECT_FALSE(e.path().extension() == ".part" || e.path().extension() == ".tmp") << e.path();

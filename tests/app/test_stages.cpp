@@ -197,13 +197,13 @@ TEST_F(Stages, PlanSurvivesKillNineAndResume) {
     for (int round = 0; round < 3; ++round) {
       while (!fs::exists(out / "checkpoint.h5")) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-      ::kill(pid, SIGKILL);
-      const int status = wait_status(pid);
-      if (status == 0) break;
-      EXPECT_EQ(status, 128 + SIGKILL);
+      if (!sedem::test::kill_nine(pid, out)) {
+        pid = -1;
+        break;
+      }
       pid = start({"resume", out.string(), "--quiet", "--threads", "1"}, log_, sedem::test::Log::kAppend);
     }
-    ASSERT_EQ(wait_status(pid), 0) << read(log_);
+    if (pid > 0) ASSERT_EQ(wait_status(pid), 0) << read(log_);
     for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv", "snapshots.pvd"})
       EXPECT_TRUE(read(reference / f) == read(out / f)) << f << " differs in trial " << trial;
   }
