@@ -4,7 +4,7 @@
 # repository root:
 #   bash studies/paper/run_studies.sh [SEDEM_BINARY]      (default build/sedem)
 # Costs on one core of the team's VM (small boxes step at about 5e6 particle-steps/s): run 6 ~0.5 h, run 5 ~1.5 h,
-# run 2 ~0.8 h per K_ad (7), run 4 ~3.3 h per K_ad (4); split across sessions by re-running.
+# run 2 ~0.8 h per K_ad (7), run 4 0.8-1.7 h per K_ad (4, two at a time); split across sessions by re-running.
 set -u
 sedem=${1:-build/sedem}
 out=output/paper
