@@ -94,8 +94,8 @@ TARGETS = {
                              ("2 threads >= 1.8x of 1", "speedup", ">=", 1.8),
                              ("peak B/particle <= LIGGGHTS's", "bpp_vs_liggghts", "<=", 1.0),
                              ("<= 300 B/particle stepping", "bpp_stepping", "<=", 300)],
-    ("s2_start", 2): [("1 s simulated <= 300 s wall", "wall_per_sim_s", "<=", 300)],
-    ("s2_settled", 2): [("1 s simulated <= 300 s wall", "wall_per_sim_s", "<=", 300)],
+    ("s2_start", 2): [("1 s simulated <= 30 min wall", "wall_per_sim_s", "<=", 1800)],
+    ("s2_settled", 2): [("1 s simulated <= 30 min wall", "wall_per_sim_s", "<=", 1800)],
 }
 
 
@@ -445,7 +445,7 @@ def main():
         if a and b and a["wall_s_per_simulated_s"] and b["wall_s_per_simulated_s"]:
             blend = (1 - bed_share) * float(a["wall_s_per_simulated_s"]) + bed_share * float(b["wall_s_per_simulated_s"])
             print(f"S2, first simulated second ({t} threads), suspension/bed blended by the deposited fraction "
-                  f"(mean {bed_share:.3f}): {blend:.4g} s wall ({blend / 60:.3g} min; target <= 5 min on 2 threads)")
+                  f"(mean {bed_share:.3f}): {blend:.4g} s wall ({blend / 60:.3g} min; target (issue 13) <= 30 min on 2 threads)")
     # LIGGGHTS's time-to-solution at its fixed dt = 2e-8 s, from its medians of this run (2 procs).
     t_lig = max(thread_list)
     lig_rate = {c: float(by_case[(c, t_lig)]["liggghts_pss_median"]) for c in ("suspension_2k", "settled_bed")
