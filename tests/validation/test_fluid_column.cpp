@@ -17,6 +17,7 @@
 #include "physics/body/dense_drag.hpp"
 #include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
+#include "random_placement.hpp"
 
 namespace sedem {
 namespace {
@@ -263,26 +264,14 @@ Scenario small_column() {
 // at up to 1 cm/s: collisions, the floor, slabs with partial particles.
 System random_suspension() {
   Scenario s = small_column();
-  std::vector<std::array<double, 3>> at;
-  std::uint64_t state = 12345;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
-  while (at.size() < 300) {
-    const std::array<double, 3> q{kR + uniform() * (1e-3 - 2 * kR), kR + uniform() * (1e-3 - 2 * kR),
-                                  kR + uniform() * (1e-3 - 2 * kR)};
-    bool free = true;
-    for (const auto& o : at)
-      free = free && (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) + (q[2] - o[2]) * (q[2] - o[2]) >
-                         4.4 * kR * kR;
-    if (free) at.push_back(q);
-  }
+  test::Lcg rng{12345};
+  const double side = 1e-3 - 2 * kR;
+  const auto at = test::place_apart(rng, 300, {kR, kR, kR}, {side, side, side}, 4.4 * kR * kR);
   Particles p = validation::make_particles(at, kR);
   for (std::size_t i = 0; i < p.size(); ++i) {  // stirred: collisions from the first steps
-    p.vx[i] = 0.02 * (uniform() - 0.5);
-    p.vy[i] = 0.02 * (uniform() - 0.5);
-    p.vz[i] = 0.02 * (uniform() - 0.5);
+    p.vx[i] = 0.02 * (rng.uniform() - 0.5);
+    p.vy[i] = 0.02 * (rng.uniform() - 0.5);
+    p.vz[i] = 0.02 * (rng.uniform() - 0.5);
   }
   return build_system(s, std::move(p));
 }

@@ -14,6 +14,7 @@
 #include "integrate/system.hpp"
 #include "scenario/build_system.hpp"
 #include "validation/checks.hpp"
+#include "random_placement.hpp"
 
 namespace sedem {
 namespace {
@@ -41,23 +42,9 @@ Scenario bed_scenario(const std::string& coupling) {
 // paper's Stokes drag at mu0 (the last land by 0.27 s), then at rest: a bed 21 d high, with its contact history.
 State settled_bed() {
   Scenario s = bed_scenario("paper");
-  std::vector<std::array<double, 3>> at;
-  std::uint64_t state = 2024;
-  auto uniform = [&] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
-  while (at.size() < 600) {
-    const std::array<double, 3> q{uniform() * s.width, uniform() * s.width, kR + uniform() * (4.2e-3 - 2 * kR)};
-    bool free = true;
-    for (const auto& o : at) {
-      double dx = std::abs(q[0] - o[0]), dy = std::abs(q[1] - o[1]);
-      dx = std::min(dx, s.width - dx);
-      dy = std::min(dy, s.width - dy);
-      free = free && dx * dx + dy * dy + (q[2] - o[2]) * (q[2] - o[2]) > 4.4 * kR * kR;
-    }
-    if (free) at.push_back(q);
-  }
+  test::Lcg rng{2024};
+  const auto at = test::place_apart(rng, 600, {0.0, 0.0, kR}, {s.width, s.width, 4.2e-3 - 2 * kR}, 4.4 * kR * kR,
+                                    s.width);
   System sys = build_system(s, validation::make_particles(at, kR));
   while (sys.time() < 0.33) sys.step();
   return sys.state();
