@@ -64,6 +64,17 @@ class Mpi : public ::testing::Test {
     return out;
   }
 
+  // A copy of the stopped run `first`, as dir_/name, resumed on `ranks` (0: serial) until `until` [s]: its final
+  // particles, time series and tracks are those of the run `whole` that was never stopped, byte for byte.
+  void expect_resumes_as(const fs::path& first, const fs::path& whole, const std::string& name, int ranks,
+                         const char* until) {
+    const fs::path copy = dir_ / name, log = dir_ / (name + ".log");
+    fs::copy(first, copy, fs::copy_options::recursive);
+    ASSERT_EQ(sedem(ranks, {"resume", copy.string(), "--until", until, "-q"}, log), 0) << sedem::test::read(log);
+    for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"})
+      EXPECT_EQ(sedem::test::read(whole / f), sedem::test::read(copy / f)) << f;
+  }
+
   // The outputs of two runs are identical byte for byte (the first differing line is reported).
   static void expect_same(const fs::path& serial, const fs::path& parallel) {
     std::vector<std::string> files = {"timeseries.csv", "particles_final.csv", "tracks.csv"};
@@ -228,15 +239,8 @@ TEST_F(Mpi, CheckpointOf2RanksResumesOn1And4) {
   const fs::path whole = run("whole", 0, file, sets);
   const fs::path first =
       run("first", 2, file, {"run.duration=0.015", "output.timeseries_interval=2e-3", "output.snapshot_interval=0.01"});
-  fs::copy(first, dir_ / "on1", fs::copy_options::recursive);
-  fs::copy(first, dir_ / "on4", fs::copy_options::recursive);
-  const fs::path log1 = dir_ / "on1.log", log4 = dir_ / "on4.log";
-  ASSERT_EQ(sedem(0, {"resume", (dir_ / "on1").string(), "--until", "0.03", "-q"}, log1), 0) << sedem::test::read(log1);
-  ASSERT_EQ(sedem(4, {"resume", (dir_ / "on4").string(), "--until", "0.03", "-q"}, log4), 0) << sedem::test::read(log4);
-  for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"}) {
-    EXPECT_EQ(sedem::test::read(whole / f), sedem::test::read(dir_ / "on1" / f)) << f;
-    EXPECT_EQ(sedem::test::read(whole / f), sedem::test::read(dir_ / "on4" / f)) << f;
-  }
+  expect_resumes_as(first, whole, "on1", 0, "0.03");
+  expect_resumes_as(first, whole, "on4", 4, "0.03");
 }
 
 TEST_F(Mpi, OnlyRunAndResumeAreDistributed) {
@@ -326,14 +330,7 @@ TEST_F(Mpi, ColumnFiltrationUnderThePistonMatchesSerialAndResumes) {
   // The suspension's drag: the column's pressure difference, from the particles of every rank, is part of P_press.
   EXPECT_GT(j["final"]["column_pressure_drop"].get<double>(), 1.0);
   const fs::path first = run("first", 2, file, sets("0.002"));
-  fs::copy(first, dir_ / "on1", fs::copy_options::recursive);
-  fs::copy(first, dir_ / "on3", fs::copy_options::recursive);
-  const fs::path log1 = dir_ / "on1.log", log3 = dir_ / "on3.log";
-  ASSERT_EQ(sedem(0, {"resume", (dir_ / "on1").string(), "--until", "0.004", "-q"}, log1), 0) << sedem::test::read(log1);
-  ASSERT_EQ(sedem(3, {"resume", (dir_ / "on3").string(), "--until", "0.004", "-q"}, log3), 0) << sedem::test::read(log3);
-  for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv"}) {
-    EXPECT_EQ(sedem::test::read(serial / f), sedem::test::read(dir_ / "on1" / f)) << f;
-    EXPECT_EQ(sedem::test::read(serial / f), sedem::test::read(dir_ / "on3" / f)) << f;
-  }
+  expect_resumes_as(first, serial, "on1", 0, "0.004");
+  expect_resumes_as(first, serial, "on3", 3, "0.004");
 }
 }  // namespace
