@@ -24,7 +24,7 @@ void write_resolved_scenario(const Scenario& scenario, const fs::path& dir) {
 void write_checkpoint(const fs::path& dir, const Scenario& scenario, const io::RunProgress& progress,
                       const System& sys) {
   // From the live arrays: no copy of the state.
-  io::write_checkpoint(dir / "checkpoint.h5", resolved_toml(scenario, dir), progress, sys.synced_state());
+  io::write_checkpoint(dir / "checkpoint.h5", resolved_toml(scenario, dir), progress, sys.live_state());
 }
 
 Particles particles_of(const State& state) {

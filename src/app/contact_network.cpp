@@ -16,7 +16,7 @@ std::int64_t contact_state(const System& sys, const ContactRecord& c) {
   const auto& list = sys.pairs();
   const auto& history = sys.pair_history();
   for (std::uint32_t k = list.offsets[c.i]; k < list.offsets[c.i + 1]; ++k)
-    if (list.neighbors[k] == static_cast<std::uint32_t>(c.j)) return history.unloading[k];
+    if (list.neighbors[k] == static_cast<std::uint32_t>(c.j)) return history.unloading[list.slot[k]];
   return -1;  // not reached: every touching pair is in the list
 }
 

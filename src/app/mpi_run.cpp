@@ -47,7 +47,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const 
       local.step();
     check_step(local);
     const int flags = domain.control();
-    if (flags != 0) domain.gather(local.synced_state());
+    if (flags != 0) domain.gather(local.live_state());
     if (stage_step || (flags & kStageDue)) plan.begin_next(local, nullptr);
     if (flags & kStopDue) {
       status = kInterruptedStatus;
@@ -56,11 +56,11 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const 
   }
   release_stop_signals(previous);
   if (status != 0) return status;
-  domain.gather(local.synced_state());
+  domain.gather(local.live_state());
   if (local.time() < s.duration) {  // rank 0 checkpoints the state before it, then all take it
     local.step_to(s.duration);
     check_step(local);
-    domain.gather(local.synced_state());
+    domain.gather(local.live_state());
   }
   domain.stats(local.live_state(), local.phase_times());
   return 0;
@@ -108,7 +108,7 @@ int Engine::agreed(int flags) const {
 void Engine::sync(System& view) const {
 #if SEDEM_HAVE_MPI
   if (domain)
-    if (const SystemState* state = domain->gather(local->synced_state())) {
+    if (const SystemState* state = domain->gather(local->live_state())) {
       view.restore(*state);
       view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
     }

@@ -23,8 +23,11 @@ void for_each_contact(const State& st, const Model& m, const std::function<void(
       const PairGeometry g = pair_geometry(p.x[i], p.y[i], p.z[i], p.radius[i], p, j, m.box);
       if (!g.touching()) continue;
       const auto pp = m.tables.pair(p, i, j);
-      double xi_x = st.history.xi_x[k], xi_y = st.history.xi_y[k], xi_z = st.history.xi_z[k];
-      std::uint8_t unloading = st.history.unloading[k];
+      // The pair's history as particle i sees it (it is stored as the lower id sees it).
+      const std::uint32_t s = st.pairs.slot[k];
+      const double side = st.pairs.lower(i, k) ? -1.0 : 1.0;
+      double xi_x = side * st.history.xi_x[s], xi_y = side * st.history.xi_y[s], xi_z = side * st.history.xi_z[s];
+      std::uint8_t unloading = st.history.unloading[s];
       const double dist = std::sqrt(g.d2), inv = 1.0 / dist;
       // A rotating run's contact point moves with the spins too: v_i - v_j - (a_i omega_i + a_j omega_j) x n.
       const SpinVelocity spin = st.rotation ? spin_velocity(p, i, j, g.dx * inv, g.dy * inv, g.dz * inv, g.touch - dist)

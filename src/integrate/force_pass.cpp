@@ -1,6 +1,6 @@
 // The two parallel loops of the force pass (pairs from their lower index, batched for the vectorized law; then, per
 // block of particles, the plane contacts and each particle's sum of body, pair and plane forces, with its half-kick),
-// the piston's sums and the mirror of the pair history. The contact visitors are in contact_visitors.cpp.
+// and the piston's sums. The contact visitors are in contact_visitors.cpp.
 #include "integrate/force_pass.hpp"
 
 #include <algorithm>
@@ -71,9 +71,9 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   std::uint8_t* const unloading_all = hist.unloading.data();
 
   // 1. Each pair once, from its lower index, in batches for the vectorized law (bitwise the scalar law of each pair;
-  // pairs apart skip it: they give zeros and reset the history, written only if set: most entries are not). Only the entries of
-  // the rows in hand are written, so that no two threads write one cache line: the other side reads the force in
-  // the gather below, and its history entry is left to mirror_history (the pass reads upper entries only).
+  // pairs apart skip it: they give zeros and reset the history, written only if set: most pairs are not). The pairs
+  // of a row are numbered after those of the rows before it, so a thread writes the forces and histories of its own
+  // rows' pairs only, a contiguous range: the other side reads the force in the gather below.
   const physics::PairParams* uniform = m.tables.uniform_pair();
   parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
     const double* __restrict x = x_all;
@@ -95,36 +95,36 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     std::uint8_t* __restrict unloading = unloading_all;
     ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
     b.uniform = uniform;
-    std::uint32_t entry[ContactBatch::kLanes];
+    std::uint32_t entry[ContactBatch::kLanes];  // the pair of each lane
     std::size_t count = 0, touching = 0;
     auto flush = [&] {
       evaluate(b, count, true);
       touching += count;
       for (std::size_t l = 0; l < count; ++l) {
-        const std::uint32_t k = entry[l];
-        pair_force[slot[k]] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-        if (sparse) pair_touching[slot[k]] = 1;
-        xi_x[k] = b.xi_x[l];
-        xi_y[k] = b.xi_y[l];
-        xi_z[k] = b.xi_z[l];
-        unloading[k] = b.unloading[l] != 0;
+        const std::uint32_t s = entry[l];
+        pair_force[s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+        if (sparse) pair_touching[s] = 1;
+        xi_x[s] = b.xi_x[l];
+        xi_y[s] = b.xi_y[l];
+        xi_z[s] = b.xi_z[l];
+        unloading[s] = b.unloading[l] != 0;
       }
       count = 0;
     };
     for (std::size_t i = begin; i < end; ++i) {
       const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];  // its velocity only for touching pairs
       for (std::uint32_t k = upper[i]; k < offsets[i + 1]; ++k) {
-        const std::uint32_t j = neighbors[k];
+        const std::uint32_t j = neighbors[k], s = slot[k];
         const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
         const double d2 = dx * dx + dy * dy + dz * dz, reach = ri + radius[j];
         if (!(d2 < reach * reach)) {  // apart: what the law gives such a lane (+0, a reset history), without it
           if (sparse)
-            pair_touching[slot[k]] = 0;
+            pair_touching[s] = 0;
           else
-            pair_force[slot[k]] = {0.0, 0.0, 0.0, 0.0};
-          if ((unloading[k] != 0) | (xi_x[k] != 0) | (xi_y[k] != 0) | (xi_z[k] != 0)) {
-            xi_x[k] = xi_y[k] = xi_z[k] = 0.0;
-            unloading[k] = 0;
+            pair_force[s] = {0.0, 0.0, 0.0, 0.0};
+          if ((unloading[s] != 0) | (xi_x[s] != 0) | (xi_y[s] != 0) | (xi_z[s] != 0)) {
+            xi_x[s] = xi_y[s] = xi_z[s] = 0.0;
+            unloading[s] = 0;
           }
           continue;
         }
@@ -136,12 +136,12 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         b.vx[count] = vx[i] - vx[j];
         b.vy[count] = vy[i] - vy[j];
         b.vz[count] = vz[i] - vz[j];
-        b.xi_x[count] = xi_x[k];
-        b.xi_y[count] = xi_y[k];
-        b.xi_z[count] = xi_z[k];
-        b.unloading[count] = unloading[k];
+        b.xi_x[count] = xi_x[s];
+        b.xi_y[count] = xi_y[s];
+        b.xi_z[count] = xi_z[s];
+        b.unloading[count] = unloading[s];
         if (!uniform) b.set_params(count, m.tables.pair(p, i, j));
-        entry[count] = k;
+        entry[count] = s;
         if (++count == ContactBatch::kLanes) flush();
       }
     }
@@ -400,16 +400,6 @@ void ForcePass::sum_piston(State& st, const Model& m, Domain* domain) const {
       ps.contacts += piston_stiffness_[i] > 0;
     }
   }
-}
-
-void ForcePass::mirror_history(State& st) {
-  const neighbor::PairList& pairs = st.pairs;
-  physics::ContactHistory& h = st.history;
-  const std::size_t n = pairs.offsets.empty() ? 0 : pairs.offsets.size() - 1;
-  // Every present field, by its parity (ContactHistory::for_each_field): springs negated, states equal.
-  parallel::for_each(n, [&](std::size_t i) {
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.upper[i]; ++k) h.mirror_entry(k, pairs.mirror[k]);
-  });
 }
 
 }  // namespace sedem

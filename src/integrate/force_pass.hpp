@@ -123,9 +123,6 @@ class ForcePass {
   // column: the fluid's force on each particle under the column coupling (null: the paper's Stokes drag).
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
                      const HalfKick* kick = nullptr, const FluidColumn* column = nullptr);
-  // compute() advances the history of each pair at its upper entry (id j > id i) only. This sets every lower entry to
-  // the mirror of its pair's upper one (xi odd, state equal), for whatever reads the whole list.
-  static void mirror_history(State& state);
   // The particles were replaced or reordered (restore, a distributed rebuild): forget which touched a plane.
   void forget_plane_contacts() { plane_contact_.clear(); }
   // The particles moved to other slots (new slot r is old slot from[r]): the per-particle marks follow them.

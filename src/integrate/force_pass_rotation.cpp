@@ -34,7 +34,7 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
   pair_torque_.resize(pairs.pair_count);
   const physics::PairParams* uniform = m.tables.uniform_pair();
 
-  // 1. Each pair once, from its lower index; a thread writes only its rows' entries and their slots.
+  // 1. Each pair once, from its lower index; a thread writes only its rows' pairs (their forces and histories).
   parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const double ri = p.radius[i];
@@ -45,7 +45,7 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
         if (!g.touching()) {
           pair_force_[s] = {0.0, 0.0, 0.0, 0.0};
           pair_torque_[s] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-          if (hist.is_set(k)) hist.reset_entry(k);
+          if (hist.is_set(s)) hist.reset_entry(s);
           continue;
         }
         const double dist = std::sqrt(g.d2), inv = 1.0 / dist, delta = g.touch - dist;
@@ -54,8 +54,8 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
                               p.radius[j] - 0.5 * delta};
         const auto c = physics::rotating_contact_force(
             {g.dx * inv, g.dy * inv, g.dz * inv, delta}, {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]},
-            w, dt, pp, m.law, {hist.xi_x[k], hist.xi_y[k], hist.xi_z[k], hist.unloading[k]},
-            {hist.roll_x[k], hist.roll_y[k], hist.roll_z[k], hist.twist[k]});
+            w, dt, pp, m.law, {hist.xi_x[s], hist.xi_y[s], hist.xi_z[s], hist.unloading[s]},
+            {hist.roll_x[s], hist.roll_y[s], hist.roll_z[s], hist.twist[s]});
         pair_force_[s] = {c.force.fx, c.force.fy, c.force.fz,
                           rotating_stiffness(c, pp, delta, std::min(ri, p.radius[j]))};
         pair_torque_[s] = {c.ti_x, c.ti_y, c.ti_z, c.tj_x, c.tj_y, c.tj_z};

@@ -145,7 +145,6 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
 
 void System::rebuild(bool count) {
   const auto t0 = std::chrono::steady_clock::now();
-  sync_history();  // the carry-over and the migration read every entry
   Particles& p = st_.particles;
   if (domain_) {
     forces_.forget_plane_contacts();  // the local particles change
@@ -167,7 +166,7 @@ void System::rebuild(bool count) {
     builder_.build(p, model_.box, model_.skin, model_.max_radius, st_.pairs);
     // Each surviving pair keeps its history; new pairs start from the initial state.
     std::swap(carried_, st_.history);
-    st_.history.assign(st_.pairs.entries(), true, st_.rotation);
+    st_.history.assign(st_.pairs.pair_count, true, st_.rotation);
     st_.history.carry(carried_, builder_.carried(), neighbor::PairListBuilder::kNone);
     carried_ = physics::ContactHistory{};  // neither the old history nor the map stays between builds (memory)
     builder_.release_carried();
@@ -188,7 +187,6 @@ void System::compute_forces(double dt, const HalfKick* kick) {
     if (model_.piston.present()) ps.resistance = model_.piston.filter_resistance() + ps.column_resistance;
   }
   maxima_ = forces_.compute(st_, model_, loads_, domain_, dt, kick, column);
-  history_synced_ = false;
   // Over all processes it is reduced with the motion bounds (one reduction per step).
   if (!domain_) st_.step_ratio_min = maxima_.stiffness > 0 ? 1.0 / maxima_.stiffness : kInf;
   times_.forces += seconds_since(t0);
@@ -376,20 +374,12 @@ void System::distributed_list() {
   at.radius = p.radius;
   st_.pairs = neighbor::PairList{};  // no carry-over by slot: slots changed
   builder_.build(at, model_.box, model_.skin, model_.max_radius, st_.pairs);
-  st_.history.assign(st_.pairs.entries(), true, st_.rotation);
+  st_.history.assign(st_.pairs.pair_count, true, st_.rotation);
   domain_->fill_history(st_);
-}
-
-void System::sync_history() const {
-  if (history_synced_) return;
-  // The lower entries are derived from the upper ones: refreshing them does not change the logical state.
-  ForcePass::mirror_history(const_cast<State&>(st_));
-  history_synced_ = true;
 }
 
 State System::state() const {
   in_id_order();
-  sync_history();
   State s = st_;
   s.ghost.clear();
   return s;
@@ -402,7 +392,6 @@ void System::take_arrays(const State& s) {
   st_.pairs = s.pairs;
   neighbor::link_mirrors(st_.pairs);
   st_.history = s.history;
-  history_synced_ = false;
 }
 
 void System::restore(const State& s) {
@@ -412,8 +401,8 @@ void System::restore(const State& s) {
   const std::size_t entries = s.pairs.neighbors.size();
   physics::ContactHistory layout;  // the pair history of this System's layout (with or without rotation)
   layout.assign(1, true, st_.rotation);
-  const bool pairs_ok =
-      s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() && s.history.fits(layout, entries);
+  const bool pairs_ok = s.pairs.offsets.size() == n + 1 && entries == s.pairs.offsets.back() &&
+                        s.history.fits(layout, entries / 2);  // a full list: every pair in two rows
   bool walls_ok = true;
   for (int w = 0; w < kWallCount; ++w) walls_ok = walls_ok && s.walls[w].fits(st_.walls[w], n);
   bool particles_ok = s.particles.size() == n;

@@ -63,9 +63,9 @@ class System {
     in_id_order();
     return st_.pairs;
   }
+  // One entry per pair (PairList::slot), as the pair's lower-id particle sees it.
   const physics::ContactHistory& pair_history() const {
     in_id_order();
-    sync_history();
     return st_.history;
   }
   const physics::ContactHistory& wall_history(Wall w) const {
@@ -134,15 +134,9 @@ class System {
   // and particle count; throws RuntimeError otherwise.
   State state() const;
   void restore(const State& state);
-  // The state in place. Its pair history is complete at the upper entries (j > i), the ones the pass reads;
-  // synced_state() also brings every lower entry up to date (for a gather of the whole state).
+  // The state in place (for a checkpoint or a gather of the whole state).
   const State& live_state() const {
     in_id_order();
-    return st_;
-  }
-  const State& synced_state() const {
-    in_id_order();
-    sync_history();
     return st_;
   }
 
@@ -197,7 +191,6 @@ class System {
 
  private:
   void compute_forces(double dt, const HalfKick* kick = nullptr);
-  void sync_history() const;  // every lower entry of the pair history to the mirror of its upper entry
   // The spatial order: whether this run may use it; the particles (with their plane histories, marks, loads, pair
   // rows and pair history) moved so that new slot r is old slot from[r]; back to id order (const: the logical state
   // does not change, only where it is stored); the Morton order of the current positions, applied.
@@ -227,9 +220,8 @@ class System {
   ExternalLoads loads_;
   Domain* domain_ = nullptr;
   bool frozen_ = false;
-  mutable bool history_synced_ = false;  // whether the lower entries mirror the upper ones
-  int spatial_setting_ = -1;             // set_spatial_order: -1 default, 0 off, 1 on
-  bool spatial_ = false;                 // the arrays are in spatial_ids_'s order (else slot = id)
+  int spatial_setting_ = -1;  // set_spatial_order: -1 default, 0 off, 1 on
+  bool spatial_ = false;      // the arrays are in spatial_ids_'s order (else slot = id)
   std::vector<std::uint32_t> spatial_ids_;  // the id in each slot of the last spatial order
   std::int64_t steps_in_id_order_ = 0;       // steps since in_id_order() last moved the arrays back
   PassMaxima maxima_;                    // of this process's particles at the last force evaluation

@@ -1,5 +1,5 @@
 // The spatial order of a serial run's particles in memory (System::to_spatial_order, the Morton order of the pair
-// list's cells), the permutation of every per-particle and per-entry array it takes, and the way back to id order.
+// list's cells), the permutation of every per-particle and per-pair array it takes, and the way back to id order.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -42,9 +42,9 @@ void System::permute(const std::vector<std::uint32_t>& from) {
   move(loads_.fz, from);
   forces_.permute_particles(from);
   if (st_.pairs.offsets.size() != n + 1) return;  // no list yet (the first build follows)
-  std::vector<std::uint32_t> entry_from;
-  neighbor::permute_rows(st_.pairs, from, p.id.data(), entry_from);
-  physics::ContactHistory::for_each_field([&](const char*, auto field, auto) { move(st_.history.*field, entry_from); });
+  std::vector<std::uint32_t> pair_from;
+  neighbor::permute_rows(st_.pairs, from, p.id.data(), pair_from);
+  physics::ContactHistory::for_each_field([&](const char*, auto field, auto) { move(st_.history.*field, pair_from); });
 }
 
 void System::in_id_order() const {

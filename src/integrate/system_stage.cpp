@@ -18,7 +18,6 @@ namespace sedem {
 void System::reconfigure(const SystemConfig& c) {
   in_id_order();
   config_ = c;
-  sync_history();
   const Particles& p = st_.particles;
   const std::size_t n = p.size();
   const double time = st_.time;
@@ -78,7 +77,7 @@ void System::continue_from(const State& s) {
   physics::ContactHistory layout;  // this System's pair-history layout (with or without rotation)
   layout.assign(1, true, st_.rotation);
   if (s.particles.size() != n || s.pairs.offsets.size() != n + 1 || s.rotation != st_.rotation ||
-      !s.history.fits(layout, s.pairs.neighbors.size()))
+      !s.history.fits(layout, s.pairs.neighbors.size() / 2))  // a full list: every pair in two rows
     throw RuntimeError(fmt::format("continue_from: a state of {} particles{} for a System of {}", s.particles.size(),
                                    s.rotation != st_.rotation ? " (rotation differs)" : "", n));
   take_arrays(s);
@@ -96,7 +95,6 @@ void System::add_particles(const Particles& more) {
   in_id_order();
   if (domain_) throw RuntimeError("a feed adds particles during the run: not available in distributed (MPI) runs");
   if (more.size() == 0) return;
-  sync_history();
   Particles& p = st_.particles;
   const std::size_t n0 = p.size(), n = n0 + more.size();
   Particles::for_each_field([&](const char*, auto field, unsigned roles) {

@@ -1,4 +1,4 @@
-// HDF5 checkpoint writer and reader of format 5 (and 4, the same layout without rotation). Layout (`h5dump checkpoint.h5` prints it; every dataset has a
+// HDF5 checkpoint writer and reader of format 6 (and 5, the history per list entry; 4, also without rotation). Layout (`h5dump checkpoint.h5` prints it; every dataset has a
 // `unit` and a `description` attribute, "1" when dimensionless, "text" for strings): /format_version, /scenario
 // (the resolved TOML, one string), /progress/<name>, /system/rotation, /system/<particle field>, /system/controller/<name>,
 // /system/counters/<name>, /system/pairs/*, /system/walls/<wall name>/*, /system/piston/<name>. Every dataset is
@@ -99,7 +99,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     w.group("system/counters", "step counters");
     w.scalar("system/counters/steps", s.steps, {"1", "steps taken"});
     w.scalar("system/counters/neighbor_builds", s.neighbor_builds, {"1", "pair-list builds so far"});
-    w.group("system/pairs", "the Verlet list (CSR) and the history of each of its entries");
+    w.group("system/pairs", "the Verlet list (CSR) and the history of each pair (its upper entries, in list order)");
     w.vector("system/pairs/offsets", s.pairs.offsets, {"1", "CSR row offsets, one per particle slot plus one"});
     w.vector("system/pairs/neighbors", s.pairs.neighbors, {"1", "CSR neighbor slots"});
     write_history(w, "system/pairs", s.history, s.rotation);
@@ -142,7 +142,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const hdf5::Reader r(file, path.string());
   const auto version = r.scalar<std::int64_t>("format_version");
   if (version == 2 || version == 3) return read_legacy_checkpoint(r, version);
-  if (version != 4 && version != kCheckpointFormat)
+  if (version < 4 || version > kCheckpointFormat)
     throw RuntimeError(fmt::format("checkpoint {}: format version {}, this sedem reads versions 2 to {}", path.string(),
                                    version, kCheckpointFormat));
   Checkpoint c;
@@ -195,6 +195,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   s.pairs.offsets = r.vector<std::uint32_t>("system/pairs/offsets");
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
   read_history(r, "system/pairs", s.history, s.rotation);
+  if (version < 6) history_by_pair(s, path.string());
   for (int k = 0; k < kWallCount; ++k)
     read_history(r, std::string("system/walls/") + wall_name(k), s.walls[k], s.rotation);
   walls::PistonState& ps = s.piston;

@@ -13,8 +13,9 @@ namespace sedem::io {
 
 // 2: piston plane (walls/5) and /system/piston; 3: /progress/checksums; 4: named datasets with unit and description
 // attributes, the scenario as a string, walls by name; 5: /system/rotation and, in rotating runs, omega, the torques
-// and the rolling and twisting springs. Formats 2 (without checksums), 3 and 4 are still read.
-inline constexpr std::int64_t kCheckpointFormat = 5;
+// and the rolling and twisting springs; 6: the pair history per pair (as the pair's lower-id particle sees it), not
+// per list entry. Formats 2 (without checksums) to 5 are still read.
+inline constexpr std::int64_t kCheckpointFormat = 6;
 
 // Where the run loop stands: next output times, what the streamed files held, the snapshot series.
 struct RunProgress {

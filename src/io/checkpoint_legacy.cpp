@@ -1,6 +1,7 @@
 // Checkpoint formats 2 and 3: /scenario as uint8, /progress/times[6], /progress/counts[3], /progress/checksums[2]
 // (format 3), /system/controller[5], /system/counters[2], /system/walls/<0..5>/*, /system/piston[7],
-// /system/piston_counters[2]. Read only: sedem writes format 4 (io/checkpoint.cpp).
+// /system/piston_counters[2]. Read only: sedem writes format 6 (io/checkpoint.cpp). And the per-entry pair history of
+// formats 2 to 5, taken per pair.
 #include "io/checkpoint_legacy.hpp"
 
 #include <type_traits>
@@ -20,6 +21,31 @@ void finish_particles(Checkpoint& c, const std::string& path) {
     if ((roles & Particles::kSaved) && Particles::present(roles, c.system.rotation) && (p.*field).size() != n)
       throw RuntimeError(
           fmt::format("checkpoint {}: system/{} has {} values for {} particles", path, name, (p.*field).size(), n));
+  });
+}
+
+void history_by_pair(SystemState& s, const std::string& path) {
+  const std::vector<std::uint32_t>& offsets = s.pairs.offsets;
+  const std::vector<std::uint32_t>& neighbors = s.pairs.neighbors;
+  const std::size_t entries = neighbors.size();
+  std::vector<std::uint32_t> upper_entries;  // each pair's entry in its lower-id particle's row, in list order
+  upper_entries.reserve(entries / 2);
+  for (std::size_t i = 0; i + 1 < offsets.size(); ++i) {
+    if (offsets[i] > offsets[i + 1] || offsets[i + 1] > entries)
+      throw RuntimeError(fmt::format("checkpoint {}: system/pairs/offsets is not a CSR index of {} entries", path,
+                                     entries));
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
+      if (neighbors[k] > i) upper_entries.push_back(k);
+  }
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    auto& v = s.history.*field;
+    if (v.empty()) return;
+    if (v.size() != entries)
+      throw RuntimeError(fmt::format("checkpoint {}: system/pairs/{} has {} values for {} list entries", path, name,
+                                     v.size(), entries));
+    std::remove_reference_t<decltype(v)> by_pair(upper_entries.size());
+    for (std::size_t q = 0; q < upper_entries.size(); ++q) by_pair[q] = v[upper_entries[q]];
+    v = std::move(by_pair);
   });
 }
 
@@ -87,6 +113,7 @@ Checkpoint read_legacy_checkpoint(const hdf5::Reader& r, std::int64_t version) {
     throw RuntimeError(fmt::format("checkpoint {}: system/piston datasets have the wrong size", path));
   s.piston = {piston[0], piston[1], piston[2], piston[3],         piston_counters[0],
               piston[4], piston[5], piston[6], piston_counters[1]};
+  history_by_pair(s, path);
   finish_particles(c, path);
   return c;
 }

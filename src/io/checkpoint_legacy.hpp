@@ -16,4 +16,10 @@ Checkpoint read_legacy_checkpoint(const hdf5::Reader& r, std::int64_t version);
 // fields (mass, inverse mass) are sized, to be filled from the scenario.
 void finish_particles(Checkpoint& c, const std::string& path);
 
+// Formats 2 to 5 keep the pair history per list entry (a pair in both its rows, the lower one a mirror); from format
+// 6 it is kept per pair, as its lower-id particle sees it. This takes each pair's entry in its lower-id particle's
+// row (a checkpoint is in id order: slot = id), numbered as PairList::slot numbers the pairs; RuntimeError naming
+// the dataset when a field or the offsets do not fit the list.
+void history_by_pair(SystemState& s, const std::string& path);
+
 }  // namespace sedem::io

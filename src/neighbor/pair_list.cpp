@@ -1,4 +1,4 @@
-// Linked-cell construction of the full Verlet list, and the map from each new entry to the old entry of its pair.
+// Linked-cell construction of the full Verlet list, and the map from each new pair to its index in the old list.
 #include "neighbor/pair_list.hpp"
 
 #include <algorithm>
@@ -152,12 +152,21 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
     }
   });
   link_mirrors(list, id);
+  if (has_old) {  // per pair: the old index of each surviving pair (an upper entry continues an upper entry)
+    std::vector<std::uint32_t> pair_from(list.pair_count, kNone);
+    parallel::for_each(n, [&](std::size_t i) {
+      for (std::uint32_t k = list.upper[i]; k < list.offsets[i + 1]; ++k)
+        if (carried_[k] != kNone) pair_from[list.slot[k]] = old_.slot[carried_[k]];
+    });
+    carried_ = std::move(pair_from);
+  } else {
+    carried_.assign(list.pair_count, kNone);
+  }
   old_ = PairList{};  // the previous list is not kept between builds (memory)
 }
 
 void link_mirrors(PairList& list, const std::int64_t* id) {
   const std::size_t n = list.offsets.empty() ? 0 : list.offsets.size() - 1;
-  list.mirror.resize(list.entries());
   list.upper.resize(n);
   auto key = [id](std::uint32_t j) { return id ? id[j] : static_cast<std::int64_t>(j); };
   parallel::for_each(n, [&](std::size_t i) {
@@ -167,46 +176,48 @@ void link_mirrors(PairList& list, const std::int64_t* id) {
         std::partition_point(row + list.offsets[i], row + list.offsets[i + 1],
                              [&](std::uint32_t j) { return key(j) <= own; }) -
         row);
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const std::uint32_t j = list.neighbors[k];
-      const auto* first = list.neighbors.data() + list.offsets[j];
-      const auto* last = list.neighbors.data() + list.offsets[j + 1];
-      list.mirror[k] = static_cast<std::uint32_t>(
-          std::partition_point(first, last, [&](std::uint32_t m) { return key(m) < own; }) - list.neighbors.data());
-    }
   });
   // The pairs numbered in list order: row i's upper entries take the slots after those of rows < i; a lower entry
-  // takes the slot of its mirror.
+  // takes the slot of the same pair's entry in the other row (an upper entry there).
   list.slot.resize(list.entries());
   std::uint32_t next = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = list.upper[i]; k < list.offsets[i + 1]; ++k) list.slot[k] = next++;
   list.pair_count = next;
   parallel::for_each(n, [&](std::size_t i) {
-    for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) list.slot[k] = list.slot[list.mirror[k]];
+    const std::int64_t own = key(static_cast<std::uint32_t>(i));
+    for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) {
+      const std::uint32_t j = list.neighbors[k];
+      const auto* first = list.neighbors.data() + list.offsets[j];
+      const auto* last = list.neighbors.data() + list.offsets[j + 1];
+      list.slot[k] =
+          list.slot[std::partition_point(first, last, [&](std::uint32_t m) { return key(m) < own; }) - list.neighbors.data()];
+    }
   });
 }
 
 void permute_rows(PairList& list, const std::vector<std::uint32_t>& from, const std::int64_t* id,
-                  std::vector<std::uint32_t>& entry_from) {
+                  std::vector<std::uint32_t>& pair_from) {
   const std::size_t n = from.size();
   std::vector<std::uint32_t> to(n);
   for (std::size_t r = 0; r < n; ++r) to[from[r]] = static_cast<std::uint32_t>(r);
   std::vector<std::uint32_t> offsets(n + 1, 0);
   for (std::size_t r = 0; r < n; ++r) offsets[r + 1] = offsets[r] + (list.offsets[from[r] + 1] - list.offsets[from[r]]);
   std::vector<std::uint32_t> neighbors(list.entries());
-  entry_from.resize(list.entries());
   for (std::size_t r = 0; r < n; ++r) {
     const std::uint32_t old_begin = list.offsets[from[r]];
-    for (std::uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
-      const std::uint32_t old_k = old_begin + (k - offsets[r]);
-      neighbors[k] = to[list.neighbors[old_k]];
-      entry_from[k] = old_k;
-    }
+    for (std::uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) neighbors[k] = to[list.neighbors[old_begin + (k - offsets[r])]];
   }
+  std::vector<std::uint32_t> old_slot = std::move(list.slot);
+  const std::vector<std::uint32_t> old_offsets = std::move(list.offsets);
   list.offsets = std::move(offsets);
   list.neighbors = std::move(neighbors);
   link_mirrors(list, id);
+  // A row keeps its entries in order, and an upper entry stays upper (the ids do not change).
+  pair_from.resize(list.pair_count);
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::uint32_t k = list.upper[r]; k < list.offsets[r + 1]; ++k)
+      pair_from[list.slot[k]] = old_slot[old_offsets[from[r]] + (k - list.offsets[r])];
 }
 
 }  // namespace sedem::neighbor

@@ -1,6 +1,6 @@
 // Writes a checkpoint in the layout of formats 2 and 3 (what sedem wrote before format 4: the scenario as uint8
-// bytes, unnamed vectors, walls as groups 0-5, no attributes), or of format 4 (format 5 of a translation-only run
-// without /system/rotation), so that the tests can resume such a file.
+// bytes, unnamed vectors, walls as groups 0-5, no attributes), or of format 4 or 5 (format 6 with the pair history
+// per list entry; format 4 also without /system/rotation), so that the tests can resume such a file.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -10,29 +10,54 @@
 
 #include "io/checkpoint.hpp"
 #include "io/hdf5_file.hpp"
+#include "neighbor/pair_list.hpp"
 
 namespace sedem::test {
 
-// The checkpoint `c` (of a run without rotation) rewritten at `path` in format 4: what format 5 writes for it, less
-// /system/rotation, with format_version 4.
-inline void write_format4_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c) {
+// The pair history of `s` per list entry, as formats 2 to 5 kept it: each pair in both of its rows, mirrored (odd
+// fields negated) in the row of its higher-id particle.
+inline physics::ContactHistory history_by_entry(const SystemState& s) {
+  neighbor::PairList list = s.pairs;
+  neighbor::link_mirrors(list);  // a checkpoint is in id order: slot = id
+  physics::ContactHistory h;
+  h.assign_like(s.history, list.entries());
+  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      h.copy_entry(k, s.history, list.slot[k], list.lower(i, k));
+  return h;
+}
+
+// The checkpoint `c` rewritten at `path` in format 5 (what format 6 writes, with the pair history per list entry),
+// or in format 4 (format 5 of a run without rotation, less /system/rotation).
+inline void write_format45_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c, int version) {
   namespace h = io::hdf5;
-  if (c.system.rotation) throw std::runtime_error("format 4 has no rotation");
+  if (version == 4 && c.system.rotation) throw std::runtime_error("format 4 has no rotation");
   std::filesystem::remove(path);
   io::write_checkpoint(path, c);
   h::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-  if (!file.ok() || H5Ldelete(file, "system/rotation", H5P_DEFAULT) < 0)
+  if (!file.ok() || (version == 4 && H5Ldelete(file, "system/rotation", H5P_DEFAULT) < 0))
     throw std::runtime_error("cannot rewrite " + path.string());
-  h::Handle version(H5Dopen2(file, "format_version", H5P_DEFAULT), H5Dclose);
-  const std::int64_t four = 4;
-  if (!version.ok() || H5Dwrite(version, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &four) < 0)
+  const physics::ContactHistory entries = history_by_entry(c.system);
+  h::Writer w(file);
+  physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
+    const auto& v = entries.*field;
+    const std::string dataset = std::string("system/pairs/") + name;
+    if (H5Lexists(file, dataset.c_str(), H5P_DEFAULT) <= 0) return;
+    if (H5Ldelete(file, dataset.c_str(), H5P_DEFAULT) < 0) throw std::runtime_error("cannot rewrite " + path.string());
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    w.bare(dataset, h::native_type<T>(), v.size(), v.data());
+  });
+  h::Handle format(H5Dopen2(file, "format_version", H5P_DEFAULT), H5Dclose);
+  const std::int64_t old = version;
+  if (!format.ok() || H5Dwrite(format, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &old) < 0)
     throw std::runtime_error("cannot rewrite " + path.string());
 }
 
-// The checkpoint `c` rewritten at `path` in format 3, or in format 2 (no /progress/checksums); format 4 as above.
+// The checkpoint `c` rewritten at `path` in format 3, or in format 2 (no /progress/checksums); formats 4 and 5 as
+// above.
 inline void write_legacy_checkpoint(const std::filesystem::path& path, const io::Checkpoint& c, int version) {
   namespace h = io::hdf5;
-  if (version == 4) return write_format4_checkpoint(path, c);
+  if (version == 4 || version == 5) return write_format45_checkpoint(path, c, version);
   std::filesystem::remove(path);
   h::Handle file(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw std::runtime_error("cannot create " + path.string());
@@ -67,8 +92,9 @@ inline void write_legacy_checkpoint(const std::filesystem::path& path, const io:
   w.group("system/pairs", nullptr);
   put("system/pairs/offsets", s.pairs.offsets);
   put("system/pairs/neighbors", s.pairs.neighbors);
+  const physics::ContactHistory entries = history_by_entry(s);
   physics::ContactHistory::for_each_field(
-      [&](const char* name, auto field, auto) { put(std::string("system/pairs/") + name, s.history.*field); });
+      [&](const char* name, auto field, auto) { put(std::string("system/pairs/") + name, entries.*field); });
   w.group("system/walls", nullptr);
   for (int k = 0; k < kWallCount; ++k) {
     const std::string g = fmt::format("system/walls/{}", k);

@@ -197,8 +197,8 @@ TEST_F(EndOfRun, PvdListsEachSnapshotOnce) {
   expect_distinct(6);
 }
 
-// Checkpoints of formats 2 (no checksums), 3 and 4, as sedem wrote them before format 5, still resume bit for bit:
-// the format-5 checkpoint of a terminated run is rewritten in the old layout, then resumed.
+// Checkpoints of formats 2 (no checksums), 3, 4 and 5 (the pair history per list entry), as sedem wrote them before
+// format 6, still resume bit for bit: the checkpoint of a terminated run is rewritten in the old layout, then resumed.
 class LegacyCheckpoint : public EndOfRun, public ::testing::WithParamInterface<int> {};
 
 TEST_P(LegacyCheckpoint, StillResumesBitwise) {
@@ -217,7 +217,7 @@ TEST_P(LegacyCheckpoint, StillResumesBitwise) {
   expect_same_results(reference, out);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, LegacyCheckpoint, ::testing::Values(2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(Formats, LegacyCheckpoint, ::testing::Values(2, 3, 4, 5));
 
 // Issue 19.14: the final time overshot the duration by up to one step. The last step now ends exactly at the
 // duration (adaptive and fixed steps), the checkpoint holds the state before it, and resume completes or extends

@@ -175,12 +175,11 @@ TEST(Invariants, ZeroForceAndNoHistoryWhenApart) {
       ASSERT_EQ(q.fz[i], 0.0);
     }
     if (touched) {
-      for (std::size_t k2 = 0; k2 < 2; ++k2) {
-        ASSERT_EQ(sys.pair_history().xi_x[k2], 0.0);
-        ASSERT_EQ(sys.pair_history().xi_y[k2], 0.0);
-        ASSERT_EQ(sys.pair_history().xi_z[k2], 0.0);
-        ASSERT_EQ(sys.pair_history().unloading[k2], 0);
-      }
+      ASSERT_EQ(sys.pair_history().size(), 1u);  // one pair
+      ASSERT_EQ(sys.pair_history().xi_x[0], 0.0);
+      ASSERT_EQ(sys.pair_history().xi_y[0], 0.0);
+      ASSERT_EQ(sys.pair_history().xi_z[0], 0.0);
+      ASSERT_EQ(sys.pair_history().unloading[0], 0);
     }
   }
   EXPECT_TRUE(touched);

@@ -114,7 +114,7 @@ TEST(Layering, HotPathsKeepTheirShape) {
   // Rule 4: no virtual call, std::function or container lookup in the force kernel, the law or the plane geometry.
   for (const Source& s : sources()) {
     std::string text = s.text;
-    if (s.path == "integrate/force_pass.cpp") {  // the pass and the history mirror (the visitors live elsewhere)
+    if (s.path == "integrate/force_pass.cpp") {  // the pass and the piston sums (the visitors live elsewhere)
       const auto begin = text.find("PassMaxima ForcePass::compute(");
       ASSERT_NE(begin, std::string::npos);
       text = text.substr(begin);

@@ -61,7 +61,24 @@ std::size_t expect_matches_brute_force(const Particles& p, const Box& box, doubl
   EXPECT_EQ(list.offsets.size(), n + 1);
   EXPECT_EQ(list.offsets.front(), 0u);
   EXPECT_EQ(list.entries(), list.offsets.back());
-  EXPECT_EQ(builder.carried().size(), list.entries());
+  EXPECT_EQ(list.pair_count * 2, list.entries());
+  EXPECT_EQ(builder.carried().size(), list.pair_count);
+  // The pairs numbered in list order at their lower-id row; the other row's entry has the same number.
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const std::uint32_t j = list.neighbors[k];
+      EXPECT_EQ(list.lower(i, k), j < i) << "row " << i << " entry " << k;
+      if (j > i) {
+        EXPECT_EQ(list.slot[k], next++) << "row " << i;
+      }
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) {
+      const std::uint32_t j = list.neighbors[k];
+      const auto* at = std::find(list.neighbors.data() + list.offsets[j], list.neighbors.data() + list.offsets[j + 1], i);
+      EXPECT_EQ(list.slot[k], list.slot[at - list.neighbors.data()]) << "pair " << j << "-" << i;
+    }
   std::size_t pairs = 0, crossing = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::vector<std::uint32_t> row(list.neighbors.begin() + list.offsets[i],
@@ -128,30 +145,29 @@ TEST(PairList, CarriesHistoryOfSurvivingPairsOnly) {
   PairListBuilder builder;
   PairList list;
   auto tag = [](std::uint32_t i, std::uint32_t j) { return 1e4 * i + j; };
-  auto entries = [](const PairList& l) {
+  auto entries = [](const PairList& l) {  // each pair (lower slot, higher slot) and its number
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> m;
     for (std::uint32_t i = 0; i + 1 < l.offsets.size(); ++i)
-      for (std::uint32_t k = l.offsets[i]; k < l.offsets[i + 1]; ++k) m[{i, l.neighbors[k]}] = k;
+      for (std::uint32_t k = l.upper[i]; k < l.offsets[i + 1]; ++k) m[{i, l.neighbors[k]}] = l.slot[k];
     return m;
   };
 
-  // The engine's carry-over at a build: the new history takes each surviving pair's entry of the old one.
+  // The engine's carry-over at a build: the new history takes each surviving pair's of the old one.
   physics::ContactHistory history;
   auto rebuild = [&](const Particles& at) {
     const physics::ContactHistory old = history;
     builder.build(at, box, skin, max_radius(at), list);
-    history.assign(list.entries());
+    history.assign(list.pair_count);
     history.carry(old, builder.carried(), PairListBuilder::kNone);
   };
   rebuild(a);
-  for (std::uint32_t i = 0; i + 1 < list.offsets.size(); ++i)
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-      const std::uint32_t j = list.neighbors[k];
-      history.xi_x[k] = tag(i, j);
-      history.xi_y[k] = -tag(i, j);
-      history.xi_z[k] = 0.5;
-      history.unloading[k] = static_cast<std::uint8_t>((i + j) % 2);
-    }
+  for (const auto& [ij, k] : entries(list)) {
+    const auto [i, j] = ij;
+    history.xi_x[k] = tag(i, j);
+    history.xi_y[k] = -tag(i, j);
+    history.xi_z[k] = 0.5;
+    history.unloading[k] = static_cast<std::uint8_t>((i + j) % 2);
+  }
   const auto in_a = entries(list);
 
   rebuild(b);

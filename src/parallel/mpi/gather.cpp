@@ -109,8 +109,12 @@ const State* MpiDomain::gather(const State& s) {
     m.lengths.push_back(end - begin);
     for (std::uint32_t k = begin; k < end; ++k) {
       m.partners.push_back(p.id[s.pairs.neighbors[k]]);
-      History::for_each_field([&](const char*, auto f, History::Parity) {
-        if (!(s.history.*f).empty()) (m.rows.*f).push_back((s.history.*f)[k]);
+      // Each entry as particle i sees its pair (rank 0 keeps the lower-id side's).
+      const bool mirrored = s.pairs.lower(i, k);
+      History::for_each_field([&](const char*, auto f, History::Parity parity) {
+        if ((s.history.*f).empty()) return;
+        const auto v = (s.history.*f)[s.pairs.slot[k]];
+        (m.rows.*f).push_back(mirrored && parity == History::kOdd ? static_cast<decltype(v)>(-v) : v);
       });
     }
   }
@@ -143,9 +147,9 @@ const State* MpiDomain::gather(const State& s) {
   std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
   const std::size_t entries = st.pairs.offsets[n];
   st.pairs.neighbors.resize(entries);
-  st.history.assign(entries, true, rotation_);
   st.rotation = rotation_;
-  std::size_t row = 0;  // the next row entry of the concatenation (each particle's rows follow in its order)
+  std::vector<std::size_t> row_of(n);  // where particle id k's row starts in the concatenation
+  std::size_t row = 0;                 // each particle's rows follow in its order
   for (std::size_t u = 0; u < n; ++u) {
     const auto k = static_cast<std::size_t>(g.ids[u]);
     const double* v = g.state.data() + per * u;
@@ -156,11 +160,16 @@ const State* MpiDomain::gather(const State& s) {
     q.id[k] = static_cast<std::int64_t>(k);
     for (int w = 0; w < kWallCount; ++w)
       if (wall_layout_[w].size() > 0) st.walls[w].copy_entry(k, g.walls[w], u);
-    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row) {
+    row_of[k] = row;
+    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row)
       st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
-      st.history.copy_entry(e, g.rows, row);
-    }
   }
+  // The pairs numbered as a serial list numbers them; each takes the entry of its lower-id particle's row.
+  neighbor::link_mirrors(st.pairs);
+  st.history.assign(st.pairs.pair_count, true, rotation_);
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::uint32_t e = st.pairs.upper[k]; e < st.pairs.offsets[k + 1]; ++e)
+      st.history.copy_entry(st.pairs.slot[e], g.rows, row_of[k] + (e - st.pairs.offsets[k]));
   st.copy_counters(s);
   st.piston = s.piston;
   return &st;

@@ -63,9 +63,10 @@ void push_walls(const Walls& layout, Walls& to, const Walls& from, std::size_t i
       if (!(layout[w].*f).empty()) (to[w].*f).push_back((from[w].*f)[i]);
     });
 }
-void push_entry(History& to, const History& from, std::size_t k) {  // the fields present in `from`
-  History::for_each_field([&](const char*, auto f, History::Parity) {
-    if (!(from.*f).empty()) (to.*f).push_back((from.*f)[k]);
+// Pair s of `from` as one of its particles sees it (`mirrored`: the higher-id one), the fields present in `from`.
+void push_entry(History& to, const History& from, std::size_t s, bool mirrored) {
+  History::for_each_field([&](const char*, auto f, History::Parity parity) {
+    if (!(from.*f).empty()) (to.*f).push_back(mirrored && parity == History::kOdd ? -(from.*f)[s] : (from.*f)[s]);
   });
 }
 
@@ -127,6 +128,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   carried_b_.clear();
   carried_.assign(0, true, rotation_);
   const std::vector<std::uint32_t>& offsets = s.pairs.offsets;
+  const std::vector<std::uint32_t>& slot = s.pairs.slot;
   std::vector<Packer> packers(size_);
   for (std::size_t i = 0; i < n; ++i) {
     if (dest[i] < 0) continue;
@@ -134,10 +136,10 @@ void MpiDomain::migrate(State& s, bool rebalance) {
       push_particle(mine, p, i, rotation_);
       push_walls(wall_layout_, mine_walls, s.walls, i);
       for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
-        if (s.history.is_set(k)) {
+        if (s.history.is_set(slot[k])) {
           carried_a_.push_back(p.id[i]);
           carried_b_.push_back(p.id[s.pairs.neighbors[k]]);
-          push_entry(carried_, s.history, k);
+          push_entry(carried_, s.history, slot[k], s.pairs.lower(i, k));
         }
       continue;
     }
@@ -145,13 +147,17 @@ void MpiDomain::migrate(State& s, bool rebalance) {
     put_particle(b, p, i, 0, rotation_);
     put_walls(b, wall_layout_, s.walls, i);
     std::uint32_t rows = 0;
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) rows += s.history.is_set(k);
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) rows += s.history.is_set(slot[k]);
     b.put(rows);
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-      if (!s.history.is_set(k)) continue;
+      if (!s.history.is_set(slot[k])) continue;
       b.put(p.id[s.pairs.neighbors[k]]);
-      History::for_each_field([&](const char* name, auto f, History::Parity) {
-        if (rotation_ || !History::rotation_field(name)) b.put((s.history.*f)[k]);
+      const bool mirrored = s.pairs.lower(i, k);  // each record: the pair as particle i sees it
+      History::for_each_field([&](const char* name, auto f, History::Parity parity) {
+        if (rotation_ || !History::rotation_field(name)) {
+          const auto v = (s.history.*f)[slot[k]];
+          b.put(mirrored && parity == History::kOdd ? static_cast<decltype(v)>(-v) : v);
+        }
       });
     }
     ++migrated_;
@@ -238,8 +244,8 @@ void MpiDomain::migrate(State& s, bool rebalance) {
 }
 
 void MpiDomain::fill_history(State& s) {
-  // Owned rows from the carried records, ghost rows (whose entries with an owned partner may be the ones evaluated)
-  // from their mirrors.
+  // Each pair with an owned particle from the carried records (as that particle saw the pair); a pair of two ghosts
+  // is never evaluated here.
   const neighbor::PairList& list = s.pairs;
   const Particles& lp = s.particles;
   const std::size_t m = lp.size();
@@ -253,13 +259,8 @@ void MpiDomain::fill_history(State& s) {
       const std::int64_t b = lp.id[list.neighbors[k]];
       while (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] < b) ++it;
       if (it != order.end() && carried_a_[*it] == lp.id[i] && carried_b_[*it] == b)
-        s.history.copy_entry(k, carried_, *it);
+        s.history.copy_entry(list.slot[k], carried_, *it, list.lower(i, k));
     }
-  }
-  for (std::size_t i = 0; i < m; ++i) {
-    if (!s.is_ghost(i)) continue;
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      if (!s.is_ghost(list.neighbors[k])) s.history.mirror_entry(k, list.mirror[k]);
   }
 }
 

@@ -1,6 +1,6 @@
-// The state a contact carries from step to step, stored as a structure of arrays (one entry per pair-list entry, or
-// per particle for a plane), and its one field list: the only place the history fields are named. Checkpoints, the
-// pair list's carry-over, restore and MPI migration all iterate `for_each_field`.
+// The state a contact carries from step to step, stored as a structure of arrays (one entry per pair of the pair list,
+// as its lower-id particle sees it, or per particle for a plane), and its one field list: the only place the history
+// fields are named. Checkpoints, the pair list's carry-over, restore and MPI migration all iterate `for_each_field`.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -53,20 +53,16 @@ struct ContactHistory {
   void assign_like(const ContactHistory& like, std::size_t n) {
     for_each_field([&](const char*, auto field, Parity) { (this->*field).assign((like.*field).empty() ? 0 : n, {}); });
   }
-  // Entry `to` takes entry `from` of `other` (present fields only).
-  void copy_entry(std::size_t to, const ContactHistory& other, std::size_t from) {
-    for_each_field([&](const char*, auto field, Parity) {
-      if (!(this->*field).empty()) (this->*field)[to] = (other.*field)[from];
-    });
-  }
-  // Entry `to` takes entry `from` as seen from the other particle of the pair.
-  void mirror_entry(std::size_t to, std::size_t from) {
+  // Entry `to` takes entry `from` of `other` (present fields only); `mirrored`: as seen from the other particle of
+  // the pair (odd fields negated), for a pair met from its higher-id side (PairList::lower).
+  void copy_entry(std::size_t to, const ContactHistory& other, std::size_t from, bool mirrored = false) {
     for_each_field([&](const char*, auto field, Parity parity) {
-      auto& v = this->*field;
-      if (!v.empty()) v[to] = parity == kOdd ? -v[from] : v[from];
+      if ((this->*field).empty()) return;
+      const auto v = (other.*field)[from];
+      (this->*field)[to] = mirrored && parity == kOdd ? -v : v;
     });
   }
-  // After a pair-list build: entry k takes entry from[k] of `old` (the history of the previous list), or keeps the
+  // After a pair-list build: pair k takes pair from[k] of `old` (the history of the previous list), or keeps the
   // initial state where from[k] == none (a new pair).
   void carry(const ContactHistory& old, const std::vector<std::uint32_t>& from, std::uint32_t none) {
     for_each_field([&](const char*, auto field, Parity) {
