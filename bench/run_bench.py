@@ -84,9 +84,12 @@ ANCHOR_BASELINE_N, ANCHOR_BASELINE_STEPS = 8, 100  # the anchors' memory baselin
 # `metrics` in main(): ratio_liggghts = sedem / LIGGGHTS (medians of one run), speedup = 2 threads / 1 thread,
 # bpp_vs_liggghts = sedem's peak bytes per particle / LIGGGHTS's, bpp (peak) and bpp_stepping in bytes per particle.
 TARGETS = {
-    ("settled_bed", 1): [(">= 3x LIGGGHTS", "ratio_liggghts", ">=", 3.0), ("<= 500 B/particle", "bpp", "<=", 500)],
+    ("settled_bed", 1): [(">= 3x LIGGGHTS", "ratio_liggghts", ">=", 3.0),
+                         ("peak B/particle <= LIGGGHTS's", "bpp_vs_liggghts", "<=", 1.0),
+                         ("<= 500 B/particle", "bpp", "<=", 500)],
     ("settled_bed", 2): [(">= 3x LIGGGHTS", "ratio_liggghts", ">=", 3.0),
-                         ("2 threads >= 1.8x of 1", "speedup", ">=", 1.8)],
+                         ("2 threads >= 1.8x of 1", "speedup", ">=", 1.8),
+                         ("peak B/particle <= LIGGGHTS's", "bpp_vs_liggghts", "<=", 1.0)],
     ("suspension_200k", 1): [(">= 1.5x LIGGGHTS", "ratio_liggghts", ">=", 1.5),
                              ("peak B/particle <= LIGGGHTS's", "bpp_vs_liggghts", "<=", 1.0),
                              ("<= 300 B/particle stepping", "bpp_stepping", "<=", 300)],
