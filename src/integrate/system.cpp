@@ -390,7 +390,7 @@ void System::take_arrays(const State& s) {
     if (roles & Particles::kEvolving) st_.particles.*field = s.particles.*field;
   });
   st_.pairs = s.pairs;
-  neighbor::link_mirrors(st_.pairs);
+  neighbor::link_pairs(st_.pairs);
   st_.history = s.history;
 }
 

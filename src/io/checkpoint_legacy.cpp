@@ -32,8 +32,8 @@ void history_by_pair(SystemState& s, const std::string& path) {
   upper_entries.reserve(entries / 2);
   for (std::size_t i = 0; i + 1 < offsets.size(); ++i) {
     if (offsets[i] > offsets[i + 1] || offsets[i + 1] > entries)
-      throw RuntimeError(fmt::format("checkpoint {}: system/pairs/offsets is not a CSR index of {} entries", path,
-                                     entries));
+      throw RuntimeError(
+          fmt::format("checkpoint {}: system/pairs/offsets is not a CSR index of {} entries", path, entries));
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
       if (neighbors[k] > i) upper_entries.push_back(k);
   }

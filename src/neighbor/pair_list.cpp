@@ -151,7 +151,7 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
       if (a < a_end && old_.neighbors[a] == list.neighbors[b]) carried_[b] = a;
     }
   });
-  link_mirrors(list, id);
+  link_pairs(list, id);
   if (has_old) {  // per pair: the old index of each surviving pair (an upper entry continues an upper entry)
     std::vector<std::uint32_t> pair_from(list.pair_count, kNone);
     parallel::for_each(n, [&](std::size_t i) {
@@ -165,7 +165,7 @@ void PairListBuilder::build(const Particles& p, const Box& box, double skin, dou
   old_ = PairList{};  // the previous list is not kept between builds (memory)
 }
 
-void link_mirrors(PairList& list, const std::int64_t* id) {
+void link_pairs(PairList& list, const std::int64_t* id) {
   const std::size_t n = list.offsets.empty() ? 0 : list.offsets.size() - 1;
   list.upper.resize(n);
   auto key = [id](std::uint32_t j) { return id ? id[j] : static_cast<std::int64_t>(j); };
@@ -190,8 +190,8 @@ void link_mirrors(PairList& list, const std::int64_t* id) {
       const std::uint32_t j = list.neighbors[k];
       const auto* first = list.neighbors.data() + list.offsets[j];
       const auto* last = list.neighbors.data() + list.offsets[j + 1];
-      list.slot[k] =
-          list.slot[std::partition_point(first, last, [&](std::uint32_t m) { return key(m) < own; }) - list.neighbors.data()];
+      const auto* at = std::partition_point(first, last, [&](std::uint32_t m) { return key(m) < own; });
+      list.slot[k] = list.slot[at - list.neighbors.data()];
     }
   });
 }
@@ -206,13 +206,14 @@ void permute_rows(PairList& list, const std::vector<std::uint32_t>& from, const 
   std::vector<std::uint32_t> neighbors(list.entries());
   for (std::size_t r = 0; r < n; ++r) {
     const std::uint32_t old_begin = list.offsets[from[r]];
-    for (std::uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) neighbors[k] = to[list.neighbors[old_begin + (k - offsets[r])]];
+    for (std::uint32_t k = offsets[r]; k < offsets[r + 1]; ++k)
+      neighbors[k] = to[list.neighbors[old_begin + (k - offsets[r])]];
   }
-  std::vector<std::uint32_t> old_slot = std::move(list.slot);
+  const std::vector<std::uint32_t> old_slot = std::move(list.slot);
   const std::vector<std::uint32_t> old_offsets = std::move(list.offsets);
   list.offsets = std::move(offsets);
   list.neighbors = std::move(neighbors);
-  link_mirrors(list, id);
+  link_pairs(list, id);
   // A row keeps its entries in order, and an upper entry stays upper (the ids do not change).
   pair_from.resize(list.pair_count);
   for (std::size_t r = 0; r < n; ++r)

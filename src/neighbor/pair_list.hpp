@@ -30,7 +30,7 @@ struct PairList {
 
 // Fills list.upper, list.slot and list.pair_count from offsets and neighbors (rows in ascending id, every pair
 // present in both rows). `id`: the particles' ids by slot; null: the slot is the id.
-void link_mirrors(PairList& list, const std::int64_t* id = nullptr);
+void link_pairs(PairList& list, const std::int64_t* id = nullptr);
 
 // The list of the same pairs after the particles moved to other slots: new slot r is old slot from[r]. Rows move
 // whole (their order by id stays); pair_from[s] is the old index of new pair s (for the per-pair history).

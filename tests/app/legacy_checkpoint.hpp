@@ -18,7 +18,7 @@ namespace sedem::test {
 // fields negated) in the row of its higher-id particle.
 inline physics::ContactHistory history_by_entry(const SystemState& s) {
   neighbor::PairList list = s.pairs;
-  neighbor::link_mirrors(list);  // a checkpoint is in id order: slot = id
+  neighbor::link_pairs(list);  // a checkpoint is in id order: slot = id
   physics::ContactHistory h;
   h.assign_like(s.history, list.entries());
   for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)

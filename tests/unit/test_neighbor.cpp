@@ -76,7 +76,8 @@ std::size_t expect_matches_brute_force(const Particles& p, const Box& box, doubl
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = list.offsets[i]; k < list.upper[i]; ++k) {
       const std::uint32_t j = list.neighbors[k];
-      const auto* at = std::find(list.neighbors.data() + list.offsets[j], list.neighbors.data() + list.offsets[j + 1], i);
+      const std::uint32_t* row = list.neighbors.data();
+      const auto* at = std::find(row + list.offsets[j], row + list.offsets[j + 1], i);
       EXPECT_EQ(list.slot[k], list.slot[at - list.neighbors.data()]) << "pair " << j << "-" << i;
     }
   std::size_t pairs = 0, crossing = 0;

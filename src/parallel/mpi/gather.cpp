@@ -165,7 +165,7 @@ const State* MpiDomain::gather(const State& s) {
       st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
   }
   // The pairs numbered as a serial list numbers them; each takes the entry of its lower-id particle's row.
-  neighbor::link_mirrors(st.pairs);
+  neighbor::link_pairs(st.pairs);
   st.history.assign(st.pairs.pair_count, true, rotation_);
   for (std::size_t k = 0; k < n; ++k)
     for (std::uint32_t e = st.pairs.upper[k]; e < st.pairs.offsets[k + 1]; ++e)
