@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint_legacy.hpp"
 #include "io/csv.hpp"
 #include "io/vtk.hpp"
 #include "vtp_reader.hpp"
@@ -461,6 +462,44 @@ TEST_F(IoTest, PvdListsEntriesInOrderAndIsRewritten) {
   const auto second = read(dir_ / "particles.pvd");
   EXPECT_NE(second.find("timestep=\"0.1\" group=\"\" part=\"0\" file=\"frames/a&amp;b.vtp\""), std::string::npos);
   EXPECT_EQ(listing(), std::vector<std::string>{"particles.pvd"});
+}
+
+// Formats 2 to 5 kept the pair history per list entry; history_by_pair takes each pair's entry in its lower-id row,
+// in list order (the numbering of PairList::slot), and refuses a list or a field that does not fit.
+TEST(CheckpointHistory, PerEntryHistoryIsTakenPerPair) {
+  SystemState s;
+  // Three particles: pairs (0,1), (0,2), (1,2); rows 0: {1, 2}, 1: {0, 2}, 2: {0, 1}.
+  s.pairs.offsets = {0, 2, 4, 6};
+  s.pairs.neighbors = {1, 2, 0, 2, 0, 1};
+  s.history.assign(6);
+  const std::vector<double> xi = {1, 2, -1, 3, -2, -3};  // the lower entries mirror the upper ones
+  s.history.xi_x = xi;
+  s.history.unloading = {1, 0, 1, 1, 0, 1};
+  history_by_pair(s, "c.h5");
+  EXPECT_EQ(s.history.xi_x, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(s.history.unloading, (std::vector<std::uint8_t>{1, 0, 1}));
+  EXPECT_EQ(s.history.xi_y.size(), 3u);
+
+  SystemState bad = s;
+  bad.pairs.offsets = {0, 2, 7, 6};  // beyond the entries
+  bad.history.assign(6);
+  try {
+    history_by_pair(bad, "c.h5");
+    ADD_FAILURE() << "a list that is not CSR must be refused";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("system/pairs/offsets"), std::string::npos) << e.what();
+  }
+  SystemState short_field = s;
+  short_field.pairs.offsets = {0, 2, 4, 6};
+  short_field.history.assign(6);
+  short_field.history.xi_z.resize(5);
+  try {
+    history_by_pair(short_field, "c.h5");
+    ADD_FAILURE() << "a field of the wrong length must be refused";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("system/pairs/xi_z has 5 values for 6 list entries"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
