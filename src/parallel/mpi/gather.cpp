@@ -112,9 +112,8 @@ const State* MpiDomain::gather(const State& s) {
       // Each entry as particle i sees its pair (rank 0 keeps the lower-id side's).
       const bool mirrored = s.pairs.lower(i, k);
       History::for_each_field([&](const char*, auto f, History::Parity parity) {
-        if ((s.history.*f).empty()) return;
-        const auto v = (s.history.*f)[s.pairs.slot[k]];
-        (m.rows.*f).push_back(mirrored && parity == History::kOdd ? static_cast<decltype(v)>(-v) : v);
+        if (!(s.history.*f).empty())
+          (m.rows.*f).push_back(History::seen((s.history.*f)[s.pairs.slot[k]], parity, mirrored));
       });
     }
   }

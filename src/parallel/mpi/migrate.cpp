@@ -66,7 +66,7 @@ void push_walls(const Walls& layout, Walls& to, const Walls& from, std::size_t i
 // Pair s of `from` as one of its particles sees it (`mirrored`: the higher-id one), the fields present in `from`.
 void push_entry(History& to, const History& from, std::size_t s, bool mirrored) {
   History::for_each_field([&](const char*, auto f, History::Parity parity) {
-    if (!(from.*f).empty()) (to.*f).push_back(mirrored && parity == History::kOdd ? -(from.*f)[s] : (from.*f)[s]);
+    if (!(from.*f).empty()) (to.*f).push_back(History::seen((from.*f)[s], parity, mirrored));
   });
 }
 
@@ -154,10 +154,8 @@ void MpiDomain::migrate(State& s, bool rebalance) {
       b.put(p.id[s.pairs.neighbors[k]]);
       const bool mirrored = s.pairs.lower(i, k);  // each record: the pair as particle i sees it
       History::for_each_field([&](const char* name, auto f, History::Parity parity) {
-        if (rotation_ || !History::rotation_field(name)) {
-          const auto v = (s.history.*f)[slot[k]];
-          b.put(mirrored && parity == History::kOdd ? static_cast<decltype(v)>(-v) : v);
-        }
+        if (rotation_ || !History::rotation_field(name))
+          b.put(History::seen((s.history.*f)[slot[k]], parity, mirrored));
       });
     }
     ++migrated_;

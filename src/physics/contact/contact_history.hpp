@@ -53,13 +53,16 @@ struct ContactHistory {
   void assign_like(const ContactHistory& like, std::size_t n) {
     for_each_field([&](const char*, auto field, Parity) { (this->*field).assign((like.*field).empty() ? 0 : n, {}); });
   }
-  // Entry `to` takes entry `from` of `other` (present fields only); `mirrored`: as seen from the other particle of
-  // the pair (odd fields negated), for a pair met from its higher-id side (PairList::lower).
+  // A field's value v as the other particle of the pair sees it when `mirrored` (odd fields negated): a pair met
+  // from its higher-id side (PairList::lower), since a pair's entry is stored as its lower-id particle sees it.
+  template <class T>
+  static T seen(T v, Parity parity, bool mirrored) {
+    return mirrored && parity == kOdd ? static_cast<T>(-v) : v;
+  }
+  // Entry `to` takes entry `from` of `other` (present fields only), `mirrored` as in seen().
   void copy_entry(std::size_t to, const ContactHistory& other, std::size_t from, bool mirrored = false) {
     for_each_field([&](const char*, auto field, Parity parity) {
-      if ((this->*field).empty()) return;
-      const auto v = (other.*field)[from];
-      (this->*field)[to] = mirrored && parity == kOdd ? -v : v;
+      if (!(this->*field).empty()) (this->*field)[to] = seen((other.*field)[from], parity, mirrored);
     });
   }
   // After a pair-list build: pair k takes pair from[k] of `old` (the history of the previous list), or keeps the
