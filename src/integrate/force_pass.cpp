@@ -361,7 +361,12 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               vx[i] += a * fx;
               vy[i] += a * fy;
               vz[i] += a * fz;
-              if (m.exact_drag) drag_decay(p, i, half, viscosity, fluid_vz);
+              if (m.exact_drag) {  // drag_decay on the restrict pointers (through p it would alias them)
+                const double decay = drag_decay_factor(ri, im, half, viscosity);
+                vx[i] *= decay;
+                vy[i] *= decay;
+                vz[i] = fluid_vz + (vz[i] - fluid_vz) * decay;
+              }
             }
             // Motion bounds for the dt criteria; std::max drops a NaN, so a non-finite value enters as +inf.
             const double wz = vz[i] - fluid_vz;

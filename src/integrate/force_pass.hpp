@@ -73,8 +73,11 @@ inline SpinVelocity spin_velocity(const Particles& p, std::size_t i, std::size_t
 }
 
 // The exact split drag around a half-kick (optional): v <- v_l + (v - v_l) exp(-h/tau), tau = m / (6 pi mu r).
+inline double drag_decay_factor(double radius, double inv_mass, double h, double viscosity) {
+  return std::exp(-h * physics::stokes_coefficient(viscosity, radius) * inv_mass);
+}
 inline void drag_decay(Particles& p, std::size_t i, double h, double viscosity, double fluid_vz) {
-  const double f = std::exp(-h * physics::stokes_coefficient(viscosity, p.radius[i]) * p.inv_mass[i]);
+  const double f = drag_decay_factor(p.radius[i], p.inv_mass[i], h, viscosity);
   p.vx[i] *= f;
   p.vy[i] *= f;
   p.vz[i] = fluid_vz + (p.vz[i] - fluid_vz) * f;

@@ -271,30 +271,63 @@ void System::step() {
   // Half-kick and drift; track the largest displacement since the last list build.
   const double trigger = 0.25 * model_.skin * model_.skin;                     // (skin/2)^2
   const std::uint8_t* ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();  // ghosts move with their owners
-  auto [max_shift2] = parallel::max_reduce<1>(frozen_ ? 0 : n, {0.0}, [&](std::size_t i, std::array<double, 1>& acc) {
-    if (ghost && ghost[i]) return;
-    if (exact_drag) drag_decay(p, i, half, viscosity, fluid_vz);
-    const double a = half * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i];
-    p.vy[i] += a * p.fy[i];
-    p.vz[i] += a * p.fz[i];
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
-    if (box.periodic) {
-      if (p.x[i] < 0)
-        p.x[i] += box.width;
-      else if (p.x[i] >= box.width)
-        p.x[i] -= box.width;
-      if (p.y[i] < 0)
-        p.y[i] += box.width;
-      else if (p.y[i] >= box.width)
-        p.y[i] -= box.width;
-    }
-    const double ux = wrap_delta(p.x[i] - p.x_built[i], box), uy = wrap_delta(p.y[i] - p.y_built[i], box),
-                 uz = p.z[i] - p.z_built[i];
-    acc[0] = std::max(acc[0], ux * ux + uy * uy + uz * uz);
-  });
+  // Through local restrict pointers: through the members the compiler must reload every array after each store.
+  auto [max_shift2] = parallel::max_reduce_range<1>(
+      frozen_ ? 0 : n, {0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 1>& acc_out) {
+        double* __restrict x = p.x.data();
+        double* __restrict y = p.y.data();
+        double* __restrict z = p.z.data();
+        double* __restrict vx = p.vx.data();
+        double* __restrict vy = p.vy.data();
+        double* __restrict vz = p.vz.data();
+        const double* __restrict fx = p.fx.data();
+        const double* __restrict fy = p.fy.data();
+        const double* __restrict fz = p.fz.data();
+        const double* __restrict inv_mass = p.inv_mass.data();
+        const double* __restrict radius = p.radius.data();
+        const double* __restrict x_built = p.x_built.data();
+        const double* __restrict y_built = p.y_built.data();
+        const double* __restrict z_built = p.z_built.data();
+        const double width = box.width;
+        const bool periodic = box.periodic;
+        double shift2 = acc_out[0];
+        for (std::size_t i = begin; i < end; ++i) {
+          if (ghost && ghost[i]) continue;
+          double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+          if (exact_drag) {  // drag_decay on the local pointers
+            const double f = drag_decay_factor(radius[i], inv_mass[i], half, viscosity);
+            vxi *= f;
+            vyi *= f;
+            vzi = fluid_vz + (vzi - fluid_vz) * f;
+          }
+          const double a = half * inv_mass[i];
+          vxi += a * fx[i];
+          vyi += a * fy[i];
+          vzi += a * fz[i];
+          vx[i] = vxi;
+          vy[i] = vyi;
+          vz[i] = vzi;
+          double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi;
+          const double zi = z[i] + dt * vzi;
+          if (periodic) {
+            if (xi < 0)
+              xi += width;
+            else if (xi >= width)
+              xi -= width;
+            if (yi < 0)
+              yi += width;
+            else if (yi >= width)
+              yi -= width;
+          }
+          x[i] = xi;
+          y[i] = yi;
+          z[i] = zi;
+          const double ux = wrap_delta(xi - x_built[i], box), uy = wrap_delta(yi - y_built[i], box),
+                       uz = zi - z_built[i];
+          shift2 = std::max(shift2, ux * ux + uy * uy + uz * uz);
+        }
+        acc_out[0] = shift2;
+      });
   if (model_.rotation && !frozen_)  // the spins' opening half-kick (spheres: no orientation to drift)
     parallel::for_each(n, [&](std::size_t i) {
       if (ghost && ghost[i]) return;
