@@ -59,24 +59,27 @@ else()
   set(SEDEM_TOML tomlplusplus::tomlplusplus)
 endif()
 
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE SEDEM_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SEDEM_COMMIT)
-  set(SEDEM_COMMIT "unknown")
-endif()
+# The commit, taken at every build into <build>/generated/sedem_commit.hpp (cmake/commit_stamp.cmake).
+set(SEDEM_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(sedem_commit_stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${SEDEM_GENERATED}/sedem_commit.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/commit_stamp.cmake
+  BYPRODUCTS ${SEDEM_GENERATED}/sedem_commit.hpp
+  COMMENT "" VERBATIM)
 
 file(GLOB_RECURSE SEDEM_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 if(NOT SEDEM_MPI)
   list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/mpi/.*")
 endif()
-# The version, commit and compiler only in the files that print them, so that a new commit recompiles three files
-# rather than the whole library.
+# The version and compiler only in the files that print them (the commit comes from the generated header), so that
+# a new commit recompiles two files rather than the whole library.
 set_source_files_properties(src/app/main.cpp src/app/outputs.cpp src/app/sweep.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SEDEM_VERSION=\"${PROJECT_VERSION}\";SEDEM_COMMIT=\"${SEDEM_COMMIT}\";SEDEM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\"")
+  "SEDEM_VERSION=\"${PROJECT_VERSION}\";SEDEM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\"")
 # The library's settings, shared by sedem_lib and its position-independent twin of the Python module.
 function(sedem_configure_library target)
-  target_include_directories(${target} PUBLIC src)
+  target_include_directories(${target} PUBLIC src PRIVATE ${SEDEM_GENERATED})
+  add_dependencies(${target} sedem_commit_stamp)
   target_link_libraries(${target} PUBLIC OpenMP::OpenMP_CXX fmt::fmt CLI11::CLI11 ${SEDEM_TOML}
                                          nlohmann_json::nlohmann_json HDF5::HDF5 hwy::hwy Boost::headers)
   if(SEDEM_MPI)
@@ -102,6 +105,8 @@ endif()
 
 add_executable(sedem src/app/main.cpp)
 target_link_libraries(sedem PRIVATE sedem_lib)
+target_include_directories(sedem PRIVATE ${SEDEM_GENERATED})
+add_dependencies(sedem sedem_commit_stamp)
 
 # The Python module sedem._core (python/bindings/core.cpp, pybind11), beside the package in build/python/sedem. It
 # links a position-independent copy of the library, so that the sedem binary keeps its own code generation.

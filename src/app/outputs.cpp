@@ -17,6 +17,7 @@
 #include "io/vtk.hpp"
 #include "physics/body/drag.hpp"
 #include "parallel/team.hpp"
+#include "sedem_commit.hpp"  // SEDEM_COMMIT, written at build time
 
 namespace sedem::app {
 namespace fs = std::filesystem;

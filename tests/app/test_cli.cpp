@@ -114,6 +114,22 @@ TEST_F(Cli, RunWritesEveryOutput) {
   EXPECT_EQ(sedem("run " + scenario_.string() + " --output " + out.string() + " --quiet --force").status, 0);
 }
 
+// The commit in `--version` (and in every summary.json) is the checkout's, taken when the binary was built, not when
+// the build directory was configured: a build after a new commit must not stamp the old one into its results.
+TEST_F(Cli, VersionNamesTheCommitItWasBuiltFrom) {
+  const fs::path head = dir_ / "head.txt";
+  const std::string git = "git -C '" + std::string(SEDEM_SOURCE_DIR) + "' rev-parse --short HEAD > '" +
+                          head.string() + "' 2>/dev/null";
+  if (std::system(git.c_str()) != 0) GTEST_SKIP() << "not a git checkout: the binary says \"unknown\"";
+  std::string commit = read(head);
+  commit.erase(commit.find_last_not_of(" \n") + 1);
+  ASSERT_FALSE(commit.empty());
+  const auto r = sedem("--version");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("(" + commit), std::string::npos)
+      << r.output << "names another commit than the checkout's " << commit << " (rebuild after a commit)";
+}
+
 TEST_F(Cli, SameSeedSameBits) {
   ASSERT_EQ(sedem("run " + scenario_.string() + " -o " + (dir_ / "a").string() + " -q -j 1").status, 0);
   ASSERT_EQ(sedem("run " + scenario_.string() + " -o " + (dir_ / "b").string() + " -q -j 2").status, 0);
