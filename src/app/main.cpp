@@ -28,7 +28,7 @@
 #include "core/edit_distance.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
-#include "sedem_commit.hpp"  // SEDEM_COMMIT, written at build time
+#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 
 namespace {
 

@@ -17,7 +17,7 @@
 #include "io/vtk.hpp"
 #include "physics/body/drag.hpp"
 #include "parallel/team.hpp"
-#include "sedem_commit.hpp"  // SEDEM_COMMIT, written at build time
+#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 
 namespace sedem::app {
 namespace fs = std::filesystem;
