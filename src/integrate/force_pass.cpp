@@ -4,8 +4,9 @@
 #include "integrate/force_pass.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <limits>
 
 #include "parallel/for_each.hpp"
@@ -64,6 +65,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
                                                      : storage_ == PairStorage::kSparse;
   if (sparse) pair_touching_.resize(pairs.pair_count);
   std::uint8_t* const pair_touching_all = pair_touching_.data();
+  if (particle_touching_.size() != n) particle_touching_.assign(n, 0);  // all 0 between passes
+  std::uint8_t* const particle_touching_all = particle_touching_.data();
   std::atomic<std::size_t> touching_pairs{0};
   double* const xi_x_all = hist.xi_x.data();
   double* const xi_y_all = hist.xi_y.data();
@@ -89,6 +92,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const std::uint32_t* __restrict slot = slot_all;
     PairForce* __restrict pair_force = pair_force_all;
     std::uint8_t* __restrict pair_touching = pair_touching_all;
+    std::uint8_t* const particle_touching = particle_touching_all;  // also set by other members (j of their rows)
     double* __restrict xi_x = xi_x_all;
     double* __restrict xi_y = xi_y_all;
     double* __restrict xi_z = xi_z_all;
@@ -127,6 +131,10 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             unloading[s] = 0;
           }
           continue;
+        }
+        if (sparse) {  // both touch a pair: the same byte from whichever member, so the order does not matter
+          std::atomic_ref<std::uint8_t>(particle_touching[i]).store(1, std::memory_order_relaxed);
+          std::atomic_ref<std::uint8_t>(particle_touching[j]).store(1, std::memory_order_relaxed);
         }
         b.dx[count] = dx;
         b.dy[count] = dy;
@@ -175,6 +183,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   auto& walls = st.walls;
   const double half = kick ? kick->half : 0.0;
   const double viscosity = m.fluid.viscosity();
+  const bool exact_drag = m.exact_drag;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::size_t kBlock = 32;
   bool on[kWallCount] = {};
@@ -192,6 +201,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         const std::uint32_t* __restrict offsets = offsets_all;
         const PairForce* __restrict pair_force = pair_force_all;
         const std::uint8_t* __restrict pair_touching = pair_touching_all;
+        std::uint8_t* __restrict particle_touching = particle_touching_all;
         const std::uint32_t* __restrict upper = upper_all;
         const std::uint32_t* __restrict slot = slot_all;
         const double* __restrict mass = mass_all;
@@ -209,6 +219,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         PairForce plane_force[kWallCount][kBlock];
         std::uint8_t touching[kBlock];
         bool near[kBlock];
+        double sum_x[kBlock], sum_y[kBlock], sum_z[kBlock], sum_k[kBlock];  // each particle's force and sum k
+        double bound_k[kBlock], bound_v[kBlock], bound_a[kBlock];           // its terms of the maxima
         for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
           const std::size_t b1 = std::min(end, b0 + kBlock);
           std::size_t count = 0;
@@ -288,48 +300,71 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           }
           if (count > 0) flush();
 
-          for (std::size_t i = b0; i < b1; ++i) {
+          // Each particle's sum in three sweeps of the block, the same operations in the same order as one loop: the
+          // body forces (no branch: vectorized), the pairs and planes of the particles that have any, then the
+          // half-kick and the maxima (vectorized but for the exact split drag).
+          const std::size_t len = b1 - b0;
+          for (std::size_t s = 0; s < len; ++s) {
+            const std::size_t i = b0 + s;
+            const double weight = mass[i] * weight_factor[species[i]];
+            const double drag = physics::stokes_coefficient(drag_mu, radius[i]);
+            sum_x[s] = weight * gx - drag * vx[i];
+            sum_y[s] = weight * gy - drag * vy[i];
+            sum_z[s] = weight * gz - drag * (vz[i] - fluid_vz);
+            sum_k[s] = 0.0;
+          }
+          if (has_external)
+            for (std::size_t s = 0; s < len; ++s) {
+              sum_x[s] += loads.fx[b0 + s];
+              sum_y[s] += loads.fy[b0 + s];
+              sum_z[s] += loads.fz[b0 + s];
+            }
+          if (column_fx_all)
+            for (std::size_t s = 0; s < len; ++s) {
+              sum_x[s] += column_fx_all[b0 + s];
+              sum_y[s] += column_fy_all[b0 + s];
+              sum_z[s] += column_fz_all[b0 + s];
+            }
+          for (std::size_t s = 0; s < len; ++s) {
+            const std::size_t i = b0 + s;
+            // Sparse: whether any pair of its row touches (pass 1 marked both particles); cleared for the next pass.
+            const bool pairs_touch = !sparse || particle_touching[i];
+            if (sparse) particle_touching[i] = 0;
             if (ghost && ghost[i])
               continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
-            const double ri = radius[i];
-            const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-            const double weight = mass[i] * weight_factor[species[i]];
-            const double drag = physics::stokes_coefficient(drag_mu, ri);
-            double fx = weight * gx - drag * vxi;
-            double fy = weight * gy - drag * vyi;
-            double fz = weight * gz - drag * (vzi - fluid_vz);
-            if (has_external) {
-              fx += loads.fx[i];
-              fy += loads.fy[i];
-              fz += loads.fz[i];
-            }
-            if (column_fx_all) {
-              fx += column_fx_all[i];
-              fy += column_fy_all[i];
-              fz += column_fz_all[i];
-            }
-            double stiffness = 0;
+            const unsigned touched = touching[s];
+            plane_contact[i] = static_cast<std::uint8_t>(touched);
+            const std::uint32_t first = pairs_touch ? offsets[i] : upper[i], split = upper[i],
+                                row_end = pairs_touch ? offsets[i + 1] : upper[i];
             // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
             // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so
-            // the upper entries apart add one +0 after the row (the bits of adding theirs in place).
-            const std::uint32_t split = upper[i], row_end = offsets[i + 1];
-            for (std::uint32_t k = offsets[i]; k < split; ++k) {
-              const std::uint32_t s = slot[k];
-              if (sparse && !pair_touching[s]) continue;
-              const PairForce& f = pair_force[s];
+            // the upper entries apart add one +0 after the row (the bits of adding theirs in place). A row with no
+            // pair touching (sparse passes) is not read: only that +0, if it has upper entries.
+            bool plus_zero = !pairs_touch && split < offsets[i + 1];
+            if (!pairs_touch && !touched) {  // nothing touches it (most of a suspension): no branch on the +0
+              const double zero = std::bit_cast<double>(std::uint64_t{!plus_zero} << 63);  // x + -0 is x
+              sum_x[s] += zero;
+              sum_y[s] += zero;
+              sum_z[s] += zero;
+              continue;
+            }
+            double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s], stiffness = 0;
+            for (std::uint32_t k = first; k < split; ++k) {
+              const std::uint32_t slot_k = slot[k];
+              if (sparse && !pair_touching[slot_k]) continue;
+              const PairForce& f = pair_force[slot_k];
               fx -= f.fx;
               fy -= f.fy;
               fz -= f.fz;
               stiffness += f.k;
             }
-            bool plus_zero = false;
             for (std::uint32_t k = split; k < row_end; ++k) {
-              const std::uint32_t s = slot[k];
-              if (sparse && !pair_touching[s]) {
+              const std::uint32_t slot_k = slot[k];
+              if (sparse && !pair_touching[slot_k]) {
                 plus_zero = true;
                 continue;
               }
-              const PairForce& f = pair_force[s];
+              const PairForce& f = pair_force[slot_k];
               fx += f.fx;
               fy += f.fy;
               fz += f.fz;
@@ -340,40 +375,60 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               fy += 0.0;
               fz += 0.0;
             }
-            const unsigned touched = touching[i - b0];
-            plane_contact[i] = static_cast<std::uint8_t>(touched);
             for (int q = 0; q < plane_count && touched; ++q) {
               const int w = planes[q];
               if (!(touched & (1u << w))) continue;
-              const PairForce& f = plane_force[w][i - b0];
+              const PairForce& f = plane_force[w][s];
               fx += f.fx;
               fy += f.fy;
               fz += f.fz;
               stiffness += f.k;
             }
+            sum_x[s] = fx;
+            sum_y[s] = fy;
+            sum_z[s] = fz;
+            sum_k[s] = stiffness;
+          }
+          // The force, the half-kick (this particle's force is complete) and the motion bounds for the dt criteria;
+          // std::max drops a NaN, so a non-finite value enters as +inf.
+          auto finish = [&](std::size_t s) {
+            const std::size_t i = b0 + s;
+            const double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s];
             out_fx[i] = fx;
             out_fy[i] = fy;
             out_fz[i] = fz;
             const double im = inv_mass[i];
-            acc[0] = std::max(acc[0], stiffness * im);
-            if (kick) {  // the step's closing half-kick: this particle's force is complete
+            if (kick) {
               const double a = half * im;
               vx[i] += a * fx;
               vy[i] += a * fy;
               vz[i] += a * fz;
-              if (m.exact_drag) {  // drag_decay on the restrict pointers (through p it would alias them)
-                const double decay = drag_decay_factor(ri, im, half, viscosity);
+              if (exact_drag) {  // drag_decay on the restrict pointers (through p it would alias them)
+                const double decay = drag_decay_factor(radius[i], im, half, viscosity);
                 vx[i] *= decay;
                 vy[i] *= decay;
                 vz[i] = fluid_vz + (vz[i] - fluid_vz) * decay;
               }
             }
-            // Motion bounds for the dt criteria; std::max drops a NaN, so a non-finite value enters as +inf.
             const double wz = vz[i] - fluid_vz;
             const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
             const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
-            acc[1] = std::max(acc[1], v2 == v2 ? v2 : kInf);
-            acc[2] = std::max(acc[2], a2 == a2 ? a2 : kInf);
+            bound_k[s] = sum_k[s] * im;
+            bound_v[s] = v2 == v2 ? v2 : kInf;
+            bound_a[s] = a2 == a2 ? a2 : kInf;
+          };
+          if (ghost) {
+            for (std::size_t s = 0; s < len; ++s) {
+              bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
+              if (!ghost[b0 + s]) finish(s);
+            }
+          } else {
+            for (std::size_t s = 0; s < len; ++s) finish(s);
+          }
+          for (std::size_t s = 0; s < len; ++s) {
+            acc[0] = std::max(acc[0], bound_k[s]);
+            acc[1] = std::max(acc[1], bound_v[s]);
+            acc[2] = std::max(acc[2], bound_a[s]);
           }
         }
         for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];

@@ -151,6 +151,7 @@ class ForcePass {
   void sum_piston(State& state, const Model& model, Domain* domain) const;
   std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
   std::vector<std::uint8_t> pair_touching_;              // per pair: touching at this pass (sparse passes only)
+  std::vector<std::uint8_t> particle_touching_;          // per particle: a pair of its row touches (sparse; 0 after)
   std::size_t touching_pairs_ = 0;                       // pairs touching at the last pass
   PairStorage storage_ = PairStorage::kAuto;
   std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
