@@ -218,7 +218,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
         PairForce plane_force[kWallCount][kBlock];
         std::uint8_t touching[kBlock];
-        bool near[kBlock];
+        std::uint8_t near[kBlock];  // bit w: may touch plane w, or has a history with it to reset
         double sum_x[kBlock], sum_y[kBlock], sum_z[kBlock], sum_k[kBlock];  // each particle's force and sum k
         double bound_k[kBlock], bound_v[kBlock], bound_a[kBlock];           // its terms of the maxima
         for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
@@ -241,15 +241,20 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             count = 0;
           };
           bool any_near = false;
-          // Which particles of the block may touch a plane, or have a plane history to reset: the distances as
-          // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none).
+          // Which planes each particle of the block may touch, or has a history with to reset: the distances as
+          // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none,
+          // and one at a wall of a bed touches one or two of its five planes).
           for (std::size_t i = b0; i < b1; ++i) {
             const double ri = radius[i];
-            near[i - b0] = (plane_contact[i] != 0) | (on[kBottom] & (z[i] < ri)) | (on[kXLow] & (x[i] < ri)) |
-                           (on[kXHigh] & (width - x[i] < ri)) | (on[kYLow] & (y[i] < ri)) |
-                           (on[kYHigh] & (width - y[i] < ri)) | (on[kPiston] & (piston_position - z[i] < ri));
+            const unsigned bits = (static_cast<unsigned>(on[kBottom] & (z[i] < ri)) << kBottom) |
+                                  (static_cast<unsigned>(on[kXLow] & (x[i] < ri)) << kXLow) |
+                                  (static_cast<unsigned>(on[kXHigh] & (width - x[i] < ri)) << kXHigh) |
+                                  (static_cast<unsigned>(on[kYLow] & (y[i] < ri)) << kYLow) |
+                                  (static_cast<unsigned>(on[kYHigh] & (width - y[i] < ri)) << kYHigh) |
+                                  (static_cast<unsigned>(on[kPiston] & (piston_position - z[i] < ri)) << kPiston);
+            near[i - b0] = static_cast<std::uint8_t>(plane_contact[i] | bits);
             touching[i - b0] = 0;
-            any_near |= near[i - b0];
+            any_near |= near[i - b0] != 0;
           }
           if (piston)
             for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
@@ -259,7 +264,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             physics::ContactHistory& h = walls[w];
             const bool spring = !h.xi_x.empty();
             for (std::size_t i = b0; i < b1; ++i) {
-              if (!near[i - b0] || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
+              if (!(near[i - b0] & bit) || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
               double dist, nx, ny, nz;
               walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_position, dist, nx, ny, nz);
               const double ri = radius[i];
