@@ -8,7 +8,8 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${SOURCE_DI
 if(NOT status EQUAL 0 OR NOT commit)
   set(commit "unknown")
 else()
-  execute_process(COMMAND git diff-index --quiet HEAD -- WORKING_DIRECTORY ${SOURCE_DIR} RESULT_VARIABLE dirty
+  # git diff compares contents (diff-index would count a file whose time stamp alone changed).
+  execute_process(COMMAND git diff --quiet HEAD -- WORKING_DIRECTORY ${SOURCE_DIR} RESULT_VARIABLE dirty
                   ERROR_QUIET)
   if(NOT dirty EQUAL 0)
     string(APPEND commit "-dirty")
