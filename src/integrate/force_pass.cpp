@@ -339,13 +339,12 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
             const unsigned touched = touching[s];
             plane_contact[i] = static_cast<std::uint8_t>(touched);
-            const std::uint32_t first = pairs_touch ? offsets[i] : upper[i], split = upper[i],
-                                row_end = pairs_touch ? offsets[i + 1] : upper[i];
+            const std::uint32_t split = upper[i], row_end = offsets[i + 1];
             // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
             // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so
             // the upper entries apart add one +0 after the row (the bits of adding theirs in place). A row with no
             // pair touching (sparse passes) is not read: only that +0, if it has upper entries.
-            bool plus_zero = !pairs_touch && split < offsets[i + 1];
+            bool plus_zero = !pairs_touch && split < row_end;
             if (!pairs_touch && !touched) {  // nothing touches it (most of a suspension): no branch on the +0
               const double zero = std::bit_cast<double>(std::uint64_t{!plus_zero} << 63);  // x + -0 is x
               sum_x[s] += zero;
@@ -354,26 +353,28 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               continue;
             }
             double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s], stiffness = 0;
-            for (std::uint32_t k = first; k < split; ++k) {
-              const std::uint32_t slot_k = slot[k];
-              if (sparse && !pair_touching[slot_k]) continue;
-              const PairForce& f = pair_force[slot_k];
-              fx -= f.fx;
-              fy -= f.fy;
-              fz -= f.fz;
-              stiffness += f.k;
-            }
-            for (std::uint32_t k = split; k < row_end; ++k) {
-              const std::uint32_t slot_k = slot[k];
-              if (sparse && !pair_touching[slot_k]) {
-                plus_zero = true;
-                continue;
+            if (pairs_touch) {
+              for (std::uint32_t k = offsets[i]; k < split; ++k) {
+                const std::uint32_t slot_k = slot[k];
+                if (sparse && !pair_touching[slot_k]) continue;
+                const PairForce& f = pair_force[slot_k];
+                fx -= f.fx;
+                fy -= f.fy;
+                fz -= f.fz;
+                stiffness += f.k;
               }
-              const PairForce& f = pair_force[slot_k];
-              fx += f.fx;
-              fy += f.fy;
-              fz += f.fz;
-              stiffness += f.k;
+              for (std::uint32_t k = split; k < row_end; ++k) {
+                const std::uint32_t slot_k = slot[k];
+                if (sparse && !pair_touching[slot_k]) {
+                  plus_zero = true;
+                  continue;
+                }
+                const PairForce& f = pair_force[slot_k];
+                fx += f.fx;
+                fy += f.fy;
+                fz += f.fz;
+                stiffness += f.k;
+              }
             }
             if (plus_zero) {
               fx += 0.0;
@@ -408,12 +409,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
               vx[i] += a * fx;
               vy[i] += a * fy;
               vz[i] += a * fz;
-              if (exact_drag) {  // drag_decay on the restrict pointers (through p it would alias them)
-                const double decay = drag_decay_factor(radius[i], im, half, viscosity);
-                vx[i] *= decay;
-                vy[i] *= decay;
-                vz[i] = fluid_vz + (vz[i] - fluid_vz) * decay;
-              }
+              if (exact_drag)
+                decay_towards_fluid(vx[i], vy[i], vz[i], drag_decay_factor(radius[i], im, half, viscosity), fluid_vz);
             }
             const double wz = vz[i] - fluid_vz;
             const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;

@@ -72,15 +72,19 @@ inline SpinVelocity spin_velocity(const Particles& p, std::size_t i, std::size_t
   return {sy * nz - sz * ny, sz * nx - sx * nz, sx * ny - sy * nx};
 }
 
-// The exact split drag around a half-kick (optional): v <- v_l + (v - v_l) exp(-h/tau), tau = m / (6 pi mu r).
+// The exact split drag around a half-kick (optional): v <- v_l + (v - v_l) exp(-h/tau), tau = m / (6 pi mu r): its
+// factor exp(-h/tau) and its update of one velocity (the loops that hold the arrays through restrict pointers call
+// these two, since a write through Particles would alias them), and both for particle i.
 inline double drag_decay_factor(double radius, double inv_mass, double h, double viscosity) {
   return std::exp(-h * physics::stokes_coefficient(viscosity, radius) * inv_mass);
 }
+inline void decay_towards_fluid(double& vx, double& vy, double& vz, double factor, double fluid_vz) {
+  vx *= factor;
+  vy *= factor;
+  vz = fluid_vz + (vz - fluid_vz) * factor;
+}
 inline void drag_decay(Particles& p, std::size_t i, double h, double viscosity, double fluid_vz) {
-  const double f = drag_decay_factor(p.radius[i], p.inv_mass[i], h, viscosity);
-  p.vx[i] *= f;
-  p.vy[i] *= f;
-  p.vz[i] = fluid_vz + (p.vz[i] - fluid_vz) * f;
+  decay_towards_fluid(p.vx[i], p.vy[i], p.vz[i], drag_decay_factor(p.radius[i], p.inv_mass[i], h, viscosity), fluid_vz);
 }
 // The same for the spin of a rotating run: omega <- omega exp(-h/tau_r), tau_r = I / (8 pi mu r^3) (the fluid does
 // not rotate).
@@ -149,10 +153,10 @@ class ForcePass {
                               const HalfKick* kick);
   // The piston's F_part, k_p and contacts from the per-particle sums of the pass, in index (or global-id) order.
   void sum_piston(State& state, const Model& model, Domain* domain) const;
-  std::vector<PairForce> pair_force_;                    // per pair (PairList::slot), as seen from its lower index
-  std::vector<std::uint8_t> pair_touching_;              // per pair: touching at this pass (sparse passes only)
-  std::vector<std::uint8_t> particle_touching_;          // per particle: a pair of its row touches (sparse; 0 after)
-  std::size_t touching_pairs_ = 0;                       // pairs touching at the last pass
+  std::vector<PairForce> pair_force_;            // per pair (PairList::slot), as seen from its lower index
+  std::vector<std::uint8_t> pair_touching_;      // per pair: touching at this pass (sparse passes only)
+  std::vector<std::uint8_t> particle_touching_;  // per particle: a pair of its row touches (sparse; 0 after)
+  std::size_t touching_pairs_ = 0;               // pairs touching at the last pass
   PairStorage storage_ = PairStorage::kAuto;
   std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)

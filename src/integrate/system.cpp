@@ -294,12 +294,8 @@ void System::step() {
         for (std::size_t i = begin; i < end; ++i) {
           if (ghost && ghost[i]) continue;
           double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-          if (exact_drag) {  // drag_decay on the local pointers
-            const double f = drag_decay_factor(radius[i], inv_mass[i], half, viscosity);
-            vxi *= f;
-            vyi *= f;
-            vzi = fluid_vz + (vzi - fluid_vz) * f;
-          }
+          if (exact_drag)
+            decay_towards_fluid(vxi, vyi, vzi, drag_decay_factor(radius[i], inv_mass[i], half, viscosity), fluid_vz);
           const double a = half * inv_mass[i];
           vxi += a * fx[i];
           vyi += a * fy[i];
