@@ -108,6 +108,12 @@ target_link_libraries(sedem PRIVATE sedem_lib)
 target_include_directories(sedem PRIVATE ${SEDEM_GENERATED})
 add_dependencies(sedem sedem_commit_stamp)
 
+# The machine probe that `make bench` runs beside its cases (bench/address_space_probe.cpp): what the threads of one
+# process pay on this machine where processes do not.
+find_package(Threads REQUIRED)
+add_executable(sedem_address_space_probe bench/address_space_probe.cpp)
+target_link_libraries(sedem_address_space_probe PRIVATE Threads::Threads)
+
 # The Python module sedem._core (python/bindings/core.cpp, pybind11), beside the package in build/python/sedem. It
 # links a position-independent copy of the library, so that the sedem binary keeps its own code generation.
 if(SEDEM_PYTHON)

@@ -227,6 +227,33 @@ def scenario_steps(scenario, scale):
     return steps, [f"run.duration={(steps - 0.5) * dt!r}"]
 
 
+def machine_probe(binary):
+    """The address-space probe built beside the binary (bench/address_space_probe.cpp): what two threads of one
+    process pay on this machine where two processes do not. None if it is not there or fails."""
+    probe = os.path.join(os.path.dirname(binary), "sedem_address_space_probe")
+    if not os.access(probe, os.X_OK):
+        return None
+    try:
+        out = subprocess.run([probe], capture_output=True, text=True, timeout=120, check=True).stdout
+        return json.loads(out)
+    except (subprocess.SubprocessError, ValueError) as e:
+        print(f"run_bench: {probe} failed ({e}); no machine probe in the results", flush=True)
+        return None
+
+
+def probe_text(probes):
+    """One line per probe (start, end of the run): the two-worker times as multiples of one worker's."""
+    lines = []
+    for when, p in probes:
+        one = p["one_thread_s"]
+        lines.append(f"{when}: two threads writing their own pages of one 2 MB region "
+                     f"{p['two_threads_one_region_s'] / one:.2f}x the time of one thread, in regions of their own "
+                     f"{p['two_threads_own_regions_s'] / one:.2f}x, two processes on one shared region "
+                     f"{p['two_processes_one_region_s'] / one:.2f}x; cache-line round trip between CPUs 0 and 1 "
+                     f"{p['core_round_trip_ns']:.0f} ns")
+    return lines
+
+
 def write_rows(path, rows):
     """The rows (dicts with the same keys) as a CSV file, written under a temporary name and renamed."""
     tmp_out = path + ".tmp"
@@ -285,6 +312,11 @@ def main():
     load_start = os.getloadavg()[0]
     print(f"run_bench: {binary}, {args.repeats} repeats, threads {thread_list}, "
           f"load average {load_start:.2f}" + (f", steps x {scale:g}" if scale != 1 else ""), flush=True)
+    probes = []  # (when, probe dict): the machine's treatment of threads, at the start and at the end
+    probe = machine_probe(binary)
+    if probe:
+        probes.append(("start", probe))
+        print("run_bench: machine probe, " + probe_text(probes)[0], flush=True)
 
     # plan: dicts of name, scenario path, threads, sedem overrides, steps, and for the anchors their data file and
     # grid (data None: sedem alone)
@@ -462,8 +494,12 @@ def main():
                bed_share * n_s2 / (2e-8 * lig_rate["settled_bed"]))
         print(f"LIGGGHTS on {t_lig} procs, S2 first simulated second blended the same way: {lig:.4g} s wall")
 
+    probe = machine_probe(binary)
+    if probe:
+        probes.append(("end", probe))
     md_path = os.path.splitext(args.out)[0] + ".md"
-    markdown = results_markdown(rows, versions, args, scale, anchor_procs, load_start, time.monotonic() - t_start)
+    markdown = results_markdown(rows, versions, args, scale, anchor_procs, load_start, time.monotonic() - t_start,
+                                probes)
     with open(md_path + ".tmp", "w", encoding="utf-8") as f:
         f.write(markdown)
     os.replace(md_path + ".tmp", md_path)
@@ -472,7 +508,7 @@ def main():
     return 0
 
 
-def results_markdown(rows, versions, args, scale, anchor_procs, load_start, seconds):
+def results_markdown(rows, versions, args, scale, anchor_procs, load_start, seconds, probes=()):
     """bench/results.md: sedem beside LIGGGHTS and LAMMPS (medians of this run) and the issue's targets."""
     first = rows[0]
     lines = [f"# make bench: sedem {first['commit']} ({first['compiler']})"
@@ -510,6 +546,12 @@ def results_markdown(rows, versions, args, scale, anchor_procs, load_start, seco
               ">= 1.8x 1 thread on both; sedem's peak bytes/particle <= LIGGGHTS's on the 2e5 suspension; <= 300 "
               "B/particle while stepping. B/particle: peak RSS (all ranks) above an 8-particle run of the same "
               "code, / N. Min/max, phase shares, contacts and more: results.csv.", ""]
+    if probes:
+        lines += ["Machine probe (`sedem_address_space_probe`: one memory-bound loop per worker, no data shared; on "
+                  "a machine that treats an address space evenly every multiple is about 1). Where two threads in "
+                  "one region take well above 1x and two processes do not, the threads of one process (sedem's "
+                  "`--threads`) pay what MPI processes (LIGGGHTS, LAMMPS, `mpirun -np 2 sedem`) do not:", ""]
+        lines += [f"- {line}" for line in probe_text(probes)] + [""]
     return "\n".join(lines)
 
 

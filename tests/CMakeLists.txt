@@ -51,6 +51,10 @@ set_tests_properties(App.H5PartInParaView PROPERTIES LABELS app SKIP_RETURN_CODE
 if(SEDEM_PYTHON)
   add_dependencies(sedem_app_tests sedem_core)  # built with the tests (ctest runs what is built)
 endif()
+# The bench's machine probe runs and reports every case (a few passes: a check that it works, not a measurement).
+add_test(NAME Bench.AddressSpaceProbeReports COMMAND $<TARGET_FILE:sedem_address_space_probe> --passes 20)
+set_tests_properties(Bench.AddressSpaceProbeReports PROPERTIES LABELS app PASS_REGULAR_EXPRESSION
+  "^{\"one_thread_s\": [0-9.]+, \"two_threads_one_region_s\": [0-9.]+, \"two_threads_own_regions_s\": [0-9.]+, \"two_processes_one_region_s\": [0-9.]+, \"core_round_trip_ns\": [0-9.]+")
 file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(SEDEM_SLOW_SOURCES)
