@@ -61,8 +61,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // Few pairs touching (a suspension): pass 1 marks which touch and stores only their forces, pass 2 reads only
   // those. Many (a bed): every force is stored and read, no branch per entry (it would be mispredicted). The same
   // bits either way; the choice follows the previous pass's share of touching pairs.
-  const bool sparse = storage_ == PairStorage::kAuto ? touching_pairs_ * 4 < pairs.pair_count
-                                                     : storage_ == PairStorage::kSparse;
+  const bool sparse =
+      storage_ == PairStorage::kAuto ? touching_pairs_ * 4 < pairs.pair_count : storage_ == PairStorage::kSparse;
   if (sparse) pair_touching_.resize(pairs.pair_count);
   std::uint8_t* const pair_touching_all = pair_touching_.data();
   if (particle_touching_.size() != n) particle_touching_.assign(n, 0);  // all 0 between passes
@@ -78,7 +78,12 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // of a row are numbered after those of the rows before it, so a thread writes the forces and histories of its own
   // rows' pairs only, a contiguous range: the other side reads the force in the gather below.
   const physics::PairParams* uniform = m.tables.uniform_pair();
-  parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
+  // The pass over a range of rows, compiled for each storage and boundary kind: no test of either per pair, and the
+  // run's settings in locals rather than behind the references of the closure.
+  auto pair_pass = [&]<bool kSparse, bool kPeriodic>(std::size_t begin, std::size_t end) {
+    const physics::PairParams* const uniform_params = uniform;
+    const Box periodic_box{box.width, true};
+    auto wrap = [&periodic_box](double d) { return kPeriodic ? wrap_delta(d, periodic_box) : d; };
     const double* __restrict x = x_all;
     const double* __restrict y = y_all;
     const double* __restrict z = z_all;
@@ -98,7 +103,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     double* __restrict xi_z = xi_z_all;
     std::uint8_t* __restrict unloading = unloading_all;
     ContactBatch b;  // this range's scratch (about 17 kB, on the member's stack)
-    b.uniform = uniform;
+    b.uniform = uniform_params;
     std::uint32_t entry[ContactBatch::kLanes];  // the pair of each lane
     std::size_t count = 0, touching = 0;
     auto flush = [&] {
@@ -107,7 +112,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       for (std::size_t l = 0; l < count; ++l) {
         const std::uint32_t s = entry[l];
         pair_force[s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-        if (sparse) pair_touching[s] = 1;
+        if constexpr (kSparse) pair_touching[s] = 1;
         xi_x[s] = b.xi_x[l];
         xi_y[s] = b.xi_y[l];
         xi_z[s] = b.xi_z[l];
@@ -117,12 +122,15 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     };
     for (std::size_t i = begin; i < end; ++i) {
       const double xi = x[i], yi = y[i], zi = z[i], ri = radius[i];  // its velocity only for touching pairs
-      for (std::uint32_t k = upper[i]; k < offsets[i + 1]; ++k) {
-        const std::uint32_t j = neighbors[k], s = slot[k];
-        const double dx = wrap_delta(xi - x[j], box), dy = wrap_delta(yi - y[j], box), dz = zi - z[j];
+      const std::uint32_t row_end = offsets[i + 1];
+      // The row's pairs have consecutive slots (link_pairs numbers them in list order).
+      std::uint32_t s = upper[i] < row_end ? slot[upper[i]] : 0;
+      for (std::uint32_t k = upper[i]; k < row_end; ++k, ++s) {
+        const std::uint32_t j = neighbors[k];
+        const double dx = wrap(xi - x[j]), dy = wrap(yi - y[j]), dz = zi - z[j];
         const double d2 = dx * dx + dy * dy + dz * dz, reach = ri + radius[j];
         if (!(d2 < reach * reach)) {  // apart: what the law gives such a lane (+0, a reset history), without it
-          if (sparse)
+          if constexpr (kSparse)
             pair_touching[s] = 0;
           else
             pair_force[s] = {0.0, 0.0, 0.0, 0.0};
@@ -132,7 +140,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           }
           continue;
         }
-        if (sparse) {  // both touch a pair: the same byte from whichever member, so the order does not matter
+        if constexpr (kSparse) {  // both touch a pair: the same byte from whichever member, in any order
           std::atomic_ref<std::uint8_t>(particle_touching[i]).store(1, std::memory_order_relaxed);
           std::atomic_ref<std::uint8_t>(particle_touching[j]).store(1, std::memory_order_relaxed);
         }
@@ -148,13 +156,21 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         b.xi_y[count] = xi_y[s];
         b.xi_z[count] = xi_z[s];
         b.unloading[count] = unloading[s];
-        if (!uniform) b.set_params(count, m.tables.pair(p, i, j));
+        if (!uniform_params) b.set_params(count, m.tables.pair(p, i, j));
         entry[count] = s;
         if (++count == ContactBatch::kLanes) flush();
       }
     }
     if (count > 0) flush();
     touching_pairs.fetch_add(touching, std::memory_order_relaxed);
+  };
+  parallel::for_each_range(n, [&](std::size_t begin, std::size_t end) {
+    if (sparse)
+      box.periodic ? pair_pass.template operator()<true, true>(begin, end)
+                   : pair_pass.template operator()<true, false>(begin, end);
+    else
+      box.periodic ? pair_pass.template operator()<false, true>(begin, end)
+                   : pair_pass.template operator()<false, false>(begin, end);
   });
   touching_pairs_ = touching_pairs.load();
 
@@ -189,251 +205,259 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   bool on[kWallCount] = {};
   for (int q = 0; q < plane_count; ++q) on[planes[q]] = true;
   const double width = box.width;
-  const auto maxima = parallel::max_reduce_range<3>(
-      n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
-        const double* __restrict x = x_all;
-        const double* __restrict y = y_all;
-        const double* __restrict z = z_all;
-        const double* __restrict radius = radius_all;
-        double* __restrict vx = vx_all;
-        double* __restrict vy = vy_all;
-        double* __restrict vz = vz_all;
-        const std::uint32_t* __restrict offsets = offsets_all;
-        const PairForce* __restrict pair_force = pair_force_all;
-        const std::uint8_t* __restrict pair_touching = pair_touching_all;
-        std::uint8_t* __restrict particle_touching = particle_touching_all;
-        const std::uint32_t* __restrict upper = upper_all;
-        const std::uint32_t* __restrict slot = slot_all;
-        const double* __restrict mass = mass_all;
-        const double* __restrict inv_mass = inv_mass_all;
-        const std::int32_t* __restrict species = species_all;
-        const double* __restrict weight_factor = weight_factor_all;
-        double* __restrict out_fx = out_fx_all;
-        double* __restrict out_fy = out_fy_all;
-        double* __restrict out_fz = out_fz_all;
-        const std::uint8_t* __restrict ghost = ghost_all;
-        std::uint8_t* __restrict plane_contact = plane_contact_all;
-        double acc[3] = {acc_out[0], acc_out[1], acc_out[2]};  // in registers: acc_out may alias the arrays
-        ContactBatch b;
-        std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
-        PairForce plane_force[kWallCount][kBlock];
-        std::uint8_t touching[kBlock];
-        std::uint8_t near[kBlock];  // bit w: may touch plane w, or has a history with it to reset
-        double sum_x[kBlock], sum_y[kBlock], sum_z[kBlock], sum_k[kBlock];  // each particle's force and sum k
-        double bound_k[kBlock], bound_v[kBlock], bound_a[kBlock];           // its terms of the maxima
-        for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
-          const std::size_t b1 = std::min(end, b0 + kBlock);
-          std::size_t count = 0;
-          auto flush = [&] {
-            evaluate(b, count, false);
-            for (std::size_t l = 0; l < count; ++l) {
-              const std::size_t s = lane_at[l] >> 3, i = b0 + s;
-              const int w = static_cast<int>(lane_at[l] & 7);
-              plane_force[w][s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-              physics::ContactHistory& h = walls[w];
-              h.unloading[i] = b.unloading[l] != 0;
-              if (!h.xi_x.empty()) {
-                h.xi_x[i] = b.xi_x[l];
-                h.xi_y[i] = b.xi_y[l];
-                h.xi_z[i] = b.xi_z[l];
-              }
-            }
-            count = 0;
-          };
-          bool any_near = false;
-          // Which planes each particle of the block may touch, or has a history with to reset: the distances as
-          // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none,
-          // and one at a wall of a bed touches one or two of its five planes).
-          for (std::size_t i = b0; i < b1; ++i) {
-            const double ri = radius[i];
-            const unsigned bits = (static_cast<unsigned>(on[kBottom] & (z[i] < ri)) << kBottom) |
-                                  (static_cast<unsigned>(on[kXLow] & (x[i] < ri)) << kXLow) |
-                                  (static_cast<unsigned>(on[kXHigh] & (width - x[i] < ri)) << kXHigh) |
-                                  (static_cast<unsigned>(on[kYLow] & (y[i] < ri)) << kYLow) |
-                                  (static_cast<unsigned>(on[kYHigh] & (width - y[i] < ri)) << kYHigh) |
-                                  (static_cast<unsigned>(on[kPiston] & (piston_position - z[i] < ri)) << kPiston);
-            near[i - b0] = static_cast<std::uint8_t>(plane_contact[i] | bits);
-            touching[i - b0] = 0;
-            any_near |= near[i - b0] != 0;
-          }
-          if (piston)
-            for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
-          for (int q = 0; q < plane_count && any_near; ++q) {  // a block far from every plane skips them
-            const int w = planes[q];
-            const unsigned bit = 1u << w;
-            physics::ContactHistory& h = walls[w];
-            const bool spring = !h.xi_x.empty();
-            for (std::size_t i = b0; i < b1; ++i) {
-              if (!(near[i - b0] & bit) || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
-              double dist, nx, ny, nz;
-              walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_position, dist, nx, ny, nz);
-              const double ri = radius[i];
-              if (dist >= ri) {  // apart: reset the history (written only if set)
-                if (!(plane_contact[i] & bit)) continue;
-                if (h.unloading[i]) h.unloading[i] = 0;
-                if (spring && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0))
-                  h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
-                continue;
-              }
-              touching[i - b0] |= bit;
-              if (w == kPiston) {  // the piston face moves; its dead band covers its reply to a switch
-                double none_x = 0, none_y = 0, none_z = 0;
-                const auto c = physics::contact_force({nx, ny, nz, ri - dist}, {vx[i], vy[i], vz[i] - piston_velocity},
-                                                      dt, m.tables.wall(p, i, kPiston), piston_law,
-                                                      {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
-                                                       spring ? h.xi_z[i] : none_z, h.unloading[i]});
-                plane_force[w][i - b0] = {c.fx, c.fy, c.fz, c.stiffness};
-                piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
-                piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
-                continue;
-              }
-              b.nx[count] = nx;
-              b.ny[count] = ny;
-              b.nz[count] = nz;
-              b.delta[count] = ri - dist;
-              b.vx[count] = vx[i];
-              b.vy[count] = vy[i];
-              b.vz[count] = vz[i];
-              b.xi_x[count] = spring ? h.xi_x[i] : 0.0;
-              b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
-              b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
-              b.unloading[count] = h.unloading[i];
-              b.set_params(count, m.tables.wall(p, i, static_cast<Wall>(w)));
-              lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
-              if (++count == ContactBatch::kLanes) flush();
-            }
-          }
-          if (count > 0) flush();
-
-          // Each particle's sum in three sweeps of the block, the same operations in the same order as one loop: the
-          // body forces (no branch: vectorized), the pairs and planes of the particles that have any, then the
-          // half-kick and the maxima (vectorized but for the exact split drag).
-          const std::size_t len = b1 - b0;
-          for (std::size_t s = 0; s < len; ++s) {
-            const std::size_t i = b0 + s;
-            const double weight = mass[i] * weight_factor[species[i]];
-            const double drag = physics::stokes_coefficient(drag_mu, radius[i]);
-            sum_x[s] = weight * gx - drag * vx[i];
-            sum_y[s] = weight * gy - drag * vy[i];
-            sum_z[s] = weight * gz - drag * (vz[i] - fluid_vz);
-            sum_k[s] = 0.0;
-          }
-          if (has_external)
-            for (std::size_t s = 0; s < len; ++s) {
-              sum_x[s] += loads.fx[b0 + s];
-              sum_y[s] += loads.fy[b0 + s];
-              sum_z[s] += loads.fz[b0 + s];
-            }
-          if (column_fx_all)
-            for (std::size_t s = 0; s < len; ++s) {
-              sum_x[s] += column_fx_all[b0 + s];
-              sum_y[s] += column_fy_all[b0 + s];
-              sum_z[s] += column_fz_all[b0 + s];
-            }
-          for (std::size_t s = 0; s < len; ++s) {
-            const std::size_t i = b0 + s;
-            // Sparse: whether any pair of its row touches (pass 1 marked both particles); cleared for the next pass.
-            const bool pairs_touch = !sparse || particle_touching[i];
-            if (sparse) particle_touching[i] = 0;
-            if (ghost && ghost[i])
-              continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
-            const unsigned touched = touching[s];
-            plane_contact[i] = static_cast<std::uint8_t>(touched);
-            const std::uint32_t split = upper[i], row_end = offsets[i + 1];
-            // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
-            // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so
-            // the upper entries apart add one +0 after the row (the bits of adding theirs in place). A row with no
-            // pair touching (sparse passes) is not read: only that +0, if it has upper entries.
-            bool plus_zero = !pairs_touch && split < row_end;
-            if (!pairs_touch && !touched) {  // nothing touches it (most of a suspension): no branch on the +0
-              const double zero = std::bit_cast<double>(std::uint64_t{!plus_zero} << 63);  // x + -0 is x
-              sum_x[s] += zero;
-              sum_y[s] += zero;
-              sum_z[s] += zero;
-              continue;
-            }
-            double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s], stiffness = 0;
-            if (pairs_touch) {
-              for (std::uint32_t k = offsets[i]; k < split; ++k) {
-                const std::uint32_t slot_k = slot[k];
-                if (sparse && !pair_touching[slot_k]) continue;
-                const PairForce& f = pair_force[slot_k];
-                fx -= f.fx;
-                fy -= f.fy;
-                fz -= f.fz;
-                stiffness += f.k;
-              }
-              for (std::uint32_t k = split; k < row_end; ++k) {
-                const std::uint32_t slot_k = slot[k];
-                if (sparse && !pair_touching[slot_k]) {
-                  plus_zero = true;
-                  continue;
-                }
-                const PairForce& f = pair_force[slot_k];
-                fx += f.fx;
-                fy += f.fy;
-                fz += f.fz;
-                stiffness += f.k;
-              }
-            }
-            if (plus_zero) {
-              fx += 0.0;
-              fy += 0.0;
-              fz += 0.0;
-            }
-            for (int q = 0; q < plane_count && touched; ++q) {
-              const int w = planes[q];
-              if (!(touched & (1u << w))) continue;
-              const PairForce& f = plane_force[w][s];
-              fx += f.fx;
-              fy += f.fy;
-              fz += f.fz;
-              stiffness += f.k;
-            }
-            sum_x[s] = fx;
-            sum_y[s] = fy;
-            sum_z[s] = fz;
-            sum_k[s] = stiffness;
-          }
-          // The force, the half-kick (this particle's force is complete) and the motion bounds for the dt criteria;
-          // std::max drops a NaN, so a non-finite value enters as +inf.
-          auto finish = [&](std::size_t s) {
-            const std::size_t i = b0 + s;
-            const double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s];
-            out_fx[i] = fx;
-            out_fy[i] = fy;
-            out_fz[i] = fz;
-            const double im = inv_mass[i];
-            if (kick) {
-              const double a = half * im;
-              vx[i] += a * fx;
-              vy[i] += a * fy;
-              vz[i] += a * fz;
-              if (exact_drag)
-                decay_towards_fluid(vx[i], vy[i], vz[i], drag_decay_factor(radius[i], im, half, viscosity), fluid_vz);
-            }
-            const double wz = vz[i] - fluid_vz;
-            const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
-            const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
-            bound_k[s] = sum_k[s] * im;
-            bound_v[s] = v2 == v2 ? v2 : kInf;
-            bound_a[s] = a2 == a2 ? a2 : kInf;
-          };
-          if (ghost) {
-            for (std::size_t s = 0; s < len; ++s) {
-              bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
-              if (!ghost[b0 + s]) finish(s);
-            }
-          } else {
-            for (std::size_t s = 0; s < len; ++s) finish(s);
-          }
-          for (std::size_t s = 0; s < len; ++s) {
-            acc[0] = std::max(acc[0], bound_k[s]);
-            acc[1] = std::max(acc[1], bound_v[s]);
-            acc[2] = std::max(acc[2], bound_a[s]);
+  // The sweep over a range of blocks, compiled for each storage kind; the run's settings in locals rather than
+  // behind the references of the closure.
+  auto gather = [&]<bool kSparse>(std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
+    const std::array<int, kWallCount> planes_on = planes;
+    const int planes_count = plane_count;
+    const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
+    const double plane_width = width, piston_z = piston_position, drag_viscosity = viscosity;
+    const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
+    const double* __restrict x = x_all;
+    const double* __restrict y = y_all;
+    const double* __restrict z = z_all;
+    const double* __restrict radius = radius_all;
+    double* __restrict vx = vx_all;
+    double* __restrict vy = vy_all;
+    double* __restrict vz = vz_all;
+    const std::uint32_t* __restrict offsets = offsets_all;
+    const PairForce* __restrict pair_force = pair_force_all;
+    const std::uint8_t* __restrict pair_touching = pair_touching_all;
+    std::uint8_t* __restrict particle_touching = particle_touching_all;
+    const std::uint32_t* __restrict upper = upper_all;
+    const std::uint32_t* __restrict slot = slot_all;
+    const double* __restrict mass = mass_all;
+    const double* __restrict inv_mass = inv_mass_all;
+    const std::int32_t* __restrict species = species_all;
+    const double* __restrict weight_factor = weight_factor_all;
+    double* __restrict out_fx = out_fx_all;
+    double* __restrict out_fy = out_fy_all;
+    double* __restrict out_fz = out_fz_all;
+    const std::uint8_t* __restrict ghost = ghost_all;
+    std::uint8_t* __restrict plane_contact = plane_contact_all;
+    double acc[3] = {acc_out[0], acc_out[1], acc_out[2]};  // in registers: acc_out may alias the arrays
+    ContactBatch b;
+    std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
+    PairForce plane_force[kWallCount][kBlock];
+    std::uint8_t touching[kBlock];
+    std::uint8_t near[kBlock];  // bit w: may touch plane w, or has a history with it to reset
+    double sum_x[kBlock], sum_y[kBlock], sum_z[kBlock], sum_k[kBlock];  // each particle's force and sum k
+    double bound_k[kBlock], bound_v[kBlock], bound_a[kBlock];           // its terms of the maxima
+    for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
+      const std::size_t b1 = std::min(end, b0 + kBlock);
+      std::size_t count = 0;
+      auto flush = [&] {
+        evaluate(b, count, false);
+        for (std::size_t l = 0; l < count; ++l) {
+          const std::size_t s = lane_at[l] >> 3, i = b0 + s;
+          const int w = static_cast<int>(lane_at[l] & 7);
+          plane_force[w][s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
+          physics::ContactHistory& h = walls[w];
+          h.unloading[i] = b.unloading[l] != 0;
+          if (!h.xi_x.empty()) {
+            h.xi_x[i] = b.xi_x[l];
+            h.xi_y[i] = b.xi_y[l];
+            h.xi_z[i] = b.xi_z[l];
           }
         }
-        for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];
+        count = 0;
+      };
+      bool any_near = false;
+      // Which planes each particle of the block may touch, or has a history with to reset: the distances as
+      // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none,
+      // and one at a wall of a bed touches one or two of its five planes).
+      for (std::size_t i = b0; i < b1; ++i) {
+        const double ri = radius[i];
+        const unsigned bits = (static_cast<unsigned>(on[kBottom] & (z[i] < ri)) << kBottom) |
+                              (static_cast<unsigned>(on[kXLow] & (x[i] < ri)) << kXLow) |
+                              (static_cast<unsigned>(on[kXHigh] & (plane_width - x[i] < ri)) << kXHigh) |
+                              (static_cast<unsigned>(on[kYLow] & (y[i] < ri)) << kYLow) |
+                              (static_cast<unsigned>(on[kYHigh] & (plane_width - y[i] < ri)) << kYHigh) |
+                              (static_cast<unsigned>(on[kPiston] & (piston_z - z[i] < ri)) << kPiston);
+        near[i - b0] = static_cast<std::uint8_t>(plane_contact[i] | bits);
+        touching[i - b0] = 0;
+        any_near |= near[i - b0] != 0;
+      }
+      if (piston)
+        for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
+      for (int q = 0; q < planes_count && any_near; ++q) {  // a block far from every plane skips them
+        const int w = planes_on[q];
+        const unsigned bit = 1u << w;
+        physics::ContactHistory& h = walls[w];
+        const bool spring = !h.xi_x.empty();
+        for (std::size_t i = b0; i < b1; ++i) {
+          if (!(near[i - b0] & bit) || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
+          double dist, nx, ny, nz;
+          walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_z, dist, nx, ny, nz);
+          const double ri = radius[i];
+          if (dist >= ri) {  // apart: reset the history (written only if set)
+            if (!(plane_contact[i] & bit)) continue;
+            if (h.unloading[i]) h.unloading[i] = 0;
+            if (spring && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0)) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+            continue;
+          }
+          touching[i - b0] |= bit;
+          if (w == kPiston) {  // the piston face moves; its dead band covers its reply to a switch
+            double none_x = 0, none_y = 0, none_z = 0;
+            const auto c = physics::contact_force({nx, ny, nz, ri - dist}, {vx[i], vy[i], vz[i] - piston_velocity}, dt,
+                                                  m.tables.wall(p, i, kPiston), piston_law,
+                                                  {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
+                                                   spring ? h.xi_z[i] : none_z, h.unloading[i]});
+            plane_force[w][i - b0] = {c.fx, c.fy, c.fz, c.stiffness};
+            piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
+            piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
+            continue;
+          }
+          b.nx[count] = nx;
+          b.ny[count] = ny;
+          b.nz[count] = nz;
+          b.delta[count] = ri - dist;
+          b.vx[count] = vx[i];
+          b.vy[count] = vy[i];
+          b.vz[count] = vz[i];
+          b.xi_x[count] = spring ? h.xi_x[i] : 0.0;
+          b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
+          b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
+          b.unloading[count] = h.unloading[i];
+          b.set_params(count, m.tables.wall(p, i, static_cast<Wall>(w)));
+          lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
+          if (++count == ContactBatch::kLanes) flush();
+        }
+      }
+      if (count > 0) flush();
+
+      // Each particle's sum in three sweeps of the block, the same operations in the same order as one loop: the
+      // body forces (no branch: vectorized), the pairs and planes of the particles that have any, then the
+      // half-kick and the maxima (vectorized but for the exact split drag).
+      const std::size_t len = b1 - b0;
+      for (std::size_t s = 0; s < len; ++s) {
+        const std::size_t i = b0 + s;
+        const double weight = mass[i] * weight_factor[species[i]];
+        const double drag = physics::stokes_coefficient(mu, radius[i]);
+        sum_x[s] = weight * g_x - drag * vx[i];
+        sum_y[s] = weight * g_y - drag * vy[i];
+        sum_z[s] = weight * g_z - drag * (vz[i] - v_fluid);
+        sum_k[s] = 0.0;
+      }
+      if (external)
+        for (std::size_t s = 0; s < len; ++s) {
+          sum_x[s] += loads.fx[b0 + s];
+          sum_y[s] += loads.fy[b0 + s];
+          sum_z[s] += loads.fz[b0 + s];
+        }
+      if (column_fx_all)
+        for (std::size_t s = 0; s < len; ++s) {
+          sum_x[s] += column_fx_all[b0 + s];
+          sum_y[s] += column_fy_all[b0 + s];
+          sum_z[s] += column_fz_all[b0 + s];
+        }
+      for (std::size_t s = 0; s < len; ++s) {
+        const std::size_t i = b0 + s;
+        // Sparse: whether any pair of its row touches (pass 1 marked both particles); cleared for the next pass.
+        const bool pairs_touch = !kSparse || particle_touching[i];
+        if constexpr (kSparse) particle_touching[i] = 0;
+        if (ghost && ghost[i]) continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
+        const unsigned touched = touching[s];
+        plane_contact[i] = static_cast<std::uint8_t>(touched);
+        const std::uint32_t split = upper[i], row_end = offsets[i + 1];
+        // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
+        // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so
+        // the upper entries apart add one +0 after the row (the bits of adding theirs in place). A row with no
+        // pair touching (sparse passes) is not read: only that +0, if it has upper entries.
+        bool plus_zero = !pairs_touch && split < row_end;
+        if (!pairs_touch && !touched) {  // nothing touches it (most of a suspension): no branch on the +0
+          const double zero = std::bit_cast<double>(std::uint64_t{!plus_zero} << 63);  // x + -0 is x
+          sum_x[s] += zero;
+          sum_y[s] += zero;
+          sum_z[s] += zero;
+          continue;
+        }
+        double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s], stiffness = 0;
+        if (pairs_touch) {
+          for (std::uint32_t k = offsets[i]; k < split; ++k) {
+            const std::uint32_t slot_k = slot[k];
+            if (kSparse && !pair_touching[slot_k]) continue;
+            const PairForce& f = pair_force[slot_k];
+            fx -= f.fx;
+            fy -= f.fy;
+            fz -= f.fz;
+            stiffness += f.k;
+          }
+          for (std::uint32_t k = split; k < row_end; ++k) {
+            const std::uint32_t slot_k = slot[k];
+            if (kSparse && !pair_touching[slot_k]) {
+              plus_zero = true;
+              continue;
+            }
+            const PairForce& f = pair_force[slot_k];
+            fx += f.fx;
+            fy += f.fy;
+            fz += f.fz;
+            stiffness += f.k;
+          }
+        }
+        if (plus_zero) {
+          fx += 0.0;
+          fy += 0.0;
+          fz += 0.0;
+        }
+        for (int q = 0; q < planes_count && touched; ++q) {
+          const int w = planes_on[q];
+          if (!(touched & (1u << w))) continue;
+          const PairForce& f = plane_force[w][s];
+          fx += f.fx;
+          fy += f.fy;
+          fz += f.fz;
+          stiffness += f.k;
+        }
+        sum_x[s] = fx;
+        sum_y[s] = fy;
+        sum_z[s] = fz;
+        sum_k[s] = stiffness;
+      }
+      // The force, the half-kick (this particle's force is complete) and the motion bounds for the dt criteria;
+      // std::max drops a NaN, so a non-finite value enters as +inf.
+      auto finish = [&](std::size_t s) {
+        const std::size_t i = b0 + s;
+        const double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s];
+        out_fx[i] = fx;
+        out_fy[i] = fy;
+        out_fz[i] = fz;
+        const double im = inv_mass[i];
+        if (kicks) {
+          const double a = h * im;
+          vx[i] += a * fx;
+          vy[i] += a * fy;
+          vz[i] += a * fz;
+          if (decays)
+            decay_towards_fluid(vx[i], vy[i], vz[i], drag_decay_factor(radius[i], im, h, drag_viscosity), v_fluid);
+        }
+        const double wz = vz[i] - v_fluid;
+        const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
+        const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
+        bound_k[s] = sum_k[s] * im;
+        bound_v[s] = v2 == v2 ? v2 : kInf;
+        bound_a[s] = a2 == a2 ? a2 : kInf;
+      };
+      if (ghost) {
+        for (std::size_t s = 0; s < len; ++s) {
+          bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
+          if (!ghost[b0 + s]) finish(s);
+        }
+      } else {
+        for (std::size_t s = 0; s < len; ++s) finish(s);
+      }
+      for (std::size_t s = 0; s < len; ++s) {
+        acc[0] = std::max(acc[0], bound_k[s]);
+        acc[1] = std::max(acc[1], bound_v[s]);
+        acc[2] = std::max(acc[2], bound_a[s]);
+      }
+    }
+    for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];
+  };
+  const auto maxima = parallel::max_reduce_range<3>(
+      n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc) {
+        sparse ? gather.template operator()<true>(begin, end, acc) : gather.template operator()<false>(begin, end, acc);
       });
   sum_piston(st, m, domain);
   return {maxima[0], maxima[1], maxima[2]};
