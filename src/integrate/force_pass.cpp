@@ -201,7 +201,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const double viscosity = m.fluid.viscosity();
   const bool exact_drag = m.exact_drag;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  constexpr std::size_t kBlock = 32;
+  constexpr std::size_t kBlock = 64;  // particles per block (32: 1.017x the bed's wall time)
   bool on[kWallCount] = {};
   for (int q = 0; q < plane_count; ++q) on[planes[q]] = true;
   const double width = box.width;
