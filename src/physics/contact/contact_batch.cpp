@@ -184,26 +184,32 @@ void contact_forces_scalar_lane(ContactBatch& b, std::size_t l, const LawSetting
 }
 }  // namespace
 
-std::size_t ContactBatch::pad(std::size_t count) {
+std::size_t ContactBatch::pad(std::size_t count, bool pairs) {
   if (count == 0) return 0;
   const std::size_t full = (count + 7) / 8 * 8;  // 8 doubles: the widest vector of the x86 and ARM targets
+  // Only what the law reads: the separations (pairs) or the geometry (given), the velocities, the history, and the
+  // parameters unless they are uniform.
+  double* const pair_inputs[] = {dx, dy, dz, d2, reach, vx, vy, vz, xi_x, xi_y, xi_z, unloading};
+  double* const given_inputs[] = {nx, ny, nz, delta, vx, vy, vz, xi_x, xi_y, xi_z, unloading};
+  double* const params[] = {k_hertz, k_shear, c_shear, restitution, friction, adhesion_force, switch_kick};
+  const std::size_t f = count - 1;
   for (std::size_t l = count; l < full && l < kLanes; ++l) {
-    const std::size_t f = count - 1;
-    for (double* a :
-         {dx,         dy,   dz,   d2,   reach,     nx,      ny,      nz,      delta,       vx,       vy,
-          vz,         xi_x, xi_y, xi_z, unloading, k_hertz, k_shear, c_shear, restitution, friction, adhesion_force,
-          switch_kick})
-      a[l] = a[f];
+    if (pairs)
+      for (double* a : pair_inputs) a[l] = a[f];
+    else
+      for (double* a : given_inputs) a[l] = a[f];
+    if (!uniform)
+      for (double* a : params) a[l] = a[f];
   }
   return full < kLanes ? full : kLanes;
 }
 
 void pair_forces(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt) {
-  HWY_DYNAMIC_DISPATCH(PairForces)(batch, batch.pad(count), law, dt);
+  HWY_DYNAMIC_DISPATCH(PairForces)(batch, batch.pad(count, true), law, dt);
 }
 
 void contact_forces(ContactBatch& batch, std::size_t count, const LawSettings& law, double dt) {
-  HWY_DYNAMIC_DISPATCH(ContactForces)(batch, batch.pad(count), law, dt);
+  HWY_DYNAMIC_DISPATCH(ContactForces)(batch, batch.pad(count, false), law, dt);
 }
 
 void pair_forces_scalar(ContactBatch& b, std::size_t count, const LawSettings& law, double dt) {

@@ -42,8 +42,9 @@ struct ContactBatch {
     if (uniform) return *uniform;
     return {k_hertz[l], k_shear[l], c_shear[l], restitution[l], friction[l], adhesion_force[l], switch_kick[l]};
   }
-  // Copies lane `from` into lanes [count, round_up(count)), so that whole vectors hold valid contacts.
-  std::size_t pad(std::size_t count);
+  // Copies the last lane into lanes [count, round_up(count)) of the arrays the law reads (separations for `pairs`,
+  // otherwise the geometry), so that whole vectors hold valid contacts.
+  std::size_t pad(std::size_t count, bool pairs);
 };
 
 // Lanes [0, count) (count <= kLanes) of pairs, from their separations: the normal and overlap (written to the
