@@ -210,6 +210,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   auto gather = [&]<bool kSparse>(std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
     const std::array<int, kWallCount> planes_on = planes;
     const int planes_count = plane_count;
+    unsigned active_planes = 0;  // bit w: plane w is present
+    for (int q = 0; q < planes_count; ++q) active_planes |= 1u << planes_on[q];
     const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
     const double plane_width = width, piston_z = piston_position, drag_viscosity = viscosity;
     const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
@@ -262,7 +264,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         }
         count = 0;
       };
-      bool any_near = false;
+      std::uint8_t near_list[kBlock];  // the block slots of the particles with a bit in near, in order
+      std::size_t near_count = 0;
       // Which planes each particle of the block may touch, or has a history with to reset: the distances as
       // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none,
       // and one at a wall of a bed touches one or two of its five planes).
@@ -274,19 +277,23 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
                               (static_cast<unsigned>(on[kYLow] & (y[i] < ri)) << kYLow) |
                               (static_cast<unsigned>(on[kYHigh] & (plane_width - y[i] < ri)) << kYHigh) |
                               (static_cast<unsigned>(on[kPiston] & (piston_z - z[i] < ri)) << kPiston);
-        near[i - b0] = static_cast<std::uint8_t>(plane_contact[i] | bits);
+        near[i - b0] = static_cast<std::uint8_t>((plane_contact[i] | bits) & active_planes);
         touching[i - b0] = 0;
-        any_near |= near[i - b0] != 0;
+        near_list[near_count] = static_cast<std::uint8_t>(i - b0);
+        near_count += near[i - b0] != 0;
       }
       if (piston)
         for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
-      for (int q = 0; q < planes_count && any_near; ++q) {  // a block far from every plane skips them
-        const int w = planes_on[q];
-        const unsigned bit = 1u << w;
-        physics::ContactHistory& h = walls[w];
-        const bool spring = !h.xi_x.empty();
-        for (std::size_t i = b0; i < b1; ++i) {
-          if (!(near[i - b0] & bit) || (ghost && ghost[i])) continue;  // a ghost's owner computes its force
+      // Each particle near a plane, each of its planes (the order of the lanes changes no result: each contact
+      // has its own force slot and history).
+      for (std::size_t t = 0; t < near_count; ++t) {
+        const std::size_t i = b0 + near_list[t];
+        if (ghost && ghost[i]) continue;  // a ghost's owner computes its force
+        for (unsigned planes_left = near[i - b0]; planes_left != 0; planes_left &= planes_left - 1) {
+          const int w = std::countr_zero(planes_left);
+          const unsigned bit = 1u << w;
+          physics::ContactHistory& h = walls[w];
+          const bool spring = !h.xi_x.empty();
           double dist, nx, ny, nz;
           walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_z, dist, nx, ny, nz);
           const double ri = radius[i];
