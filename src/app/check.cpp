@@ -216,9 +216,9 @@ void print_check(const Scenario& s) {
   const double steps = s.duration / dt;
   // Throughput of one thread measured on the project's 2-core machine (README, Performance) with this round's
   // engine: a settling suspension (examples/demo.toml, first 0.1 s: 3.6e7; the 2e5 suspension of make bench ran at
-  // 3.1e7 at fadd112) and the settled bed of bench/scenarios/settled_bed.toml (1.52e7 in make bench at fadd112,
-  // 2.7x LIGGGHTS in the same run).
-  constexpr double kBedRate = 1.5e7, kSuspensionRate = 3.6e7;
+  // 3.1e7 at fadd112) and the settled bed of bench/scenarios/settled_bed.toml (1.85e7 in make bench at eb20812,
+  // 3.25x LIGGGHTS in the same run; 1.35e7 at f0ade4e in an hour when the whole machine ran slow).
+  constexpr double kBedRate = 1.7e7, kSuspensionRate = 3.6e7;
   const double ps = steps * static_cast<double>(e.total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
   fmt::print(
