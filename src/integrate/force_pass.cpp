@@ -202,8 +202,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const bool exact_drag = m.exact_drag;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::size_t kBlock = 64;  // particles per block (32: 1.017x the bed's wall time)
-  bool on[kWallCount] = {};
-  for (int q = 0; q < plane_count; ++q) on[planes[q]] = true;
   const double width = box.width;
   // The sweep over a range of blocks, compiled for each storage kind; the run's settings in locals rather than
   // behind the references of the closure.
@@ -212,6 +210,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const int planes_count = plane_count;
     unsigned active_planes = 0;  // bit w: plane w is present
     for (int q = 0; q < planes_count; ++q) active_planes |= 1u << planes_on[q];
+    // One species of one size: each plane's parameters are the same for every particle.
+    const bool uniform_walls = uniform != nullptr && n > 0;
+    physics::PairParams wall_params[kWallCount] = {};
+    if (uniform_walls)
+      for (int w = 0; w < kWallCount; ++w) wall_params[w] = m.tables.wall(p, 0, static_cast<Wall>(w));
     const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
     const double plane_width = width, piston_z = piston_position, drag_viscosity = viscosity;
     const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
@@ -271,12 +274,12 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
       // and one at a wall of a bed touches one or two of its five planes).
       for (std::size_t i = b0; i < b1; ++i) {
         const double ri = radius[i];
-        const unsigned bits = (static_cast<unsigned>(on[kBottom] & (z[i] < ri)) << kBottom) |
-                              (static_cast<unsigned>(on[kXLow] & (x[i] < ri)) << kXLow) |
-                              (static_cast<unsigned>(on[kXHigh] & (plane_width - x[i] < ri)) << kXHigh) |
-                              (static_cast<unsigned>(on[kYLow] & (y[i] < ri)) << kYLow) |
-                              (static_cast<unsigned>(on[kYHigh] & (plane_width - y[i] < ri)) << kYHigh) |
-                              (static_cast<unsigned>(on[kPiston] & (piston_z - z[i] < ri)) << kPiston);
+        // Every plane's test; those of absent planes are masked off below.
+        const unsigned bits =
+            (static_cast<unsigned>(z[i] < ri) << kBottom) | (static_cast<unsigned>(x[i] < ri) << kXLow) |
+            (static_cast<unsigned>(plane_width - x[i] < ri) << kXHigh) | (static_cast<unsigned>(y[i] < ri) << kYLow) |
+            (static_cast<unsigned>(plane_width - y[i] < ri) << kYHigh) |
+            (static_cast<unsigned>(piston_z - z[i] < ri) << kPiston);
         near[i - b0] = static_cast<std::uint8_t>((plane_contact[i] | bits) & active_planes);
         touching[i - b0] = 0;
         near_list[near_count] = static_cast<std::uint8_t>(i - b0);
@@ -326,7 +329,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
           b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
           b.unloading[count] = h.unloading[i];
-          b.set_params(count, m.tables.wall(p, i, static_cast<Wall>(w)));
+          b.set_params(count, uniform_walls ? wall_params[w] : m.tables.wall(p, i, static_cast<Wall>(w)));
           lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
           if (++count == ContactBatch::kLanes) flush();
         }
