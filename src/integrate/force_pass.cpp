@@ -210,11 +210,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     const int planes_count = plane_count;
     unsigned active_planes = 0;  // bit w: plane w is present
     for (int q = 0; q < planes_count; ++q) active_planes |= 1u << planes_on[q];
-    // One species of one size: each plane's parameters are the same for every particle.
-    const bool uniform_walls = uniform != nullptr && n > 0;
-    physics::PairParams wall_params[kWallCount] = {};
-    if (uniform_walls)
-      for (int w = 0; w < kWallCount; ++w) wall_params[w] = m.tables.wall(p, 0, static_cast<Wall>(w));
+    physics::PairParams wall_params[kWallCount] = {};  // one species of one size: each plane's, for every particle
+    for (int w = 0; uniform && n > 0 && w < kWallCount; ++w) wall_params[w] = m.tables.wall(p, 0, static_cast<Wall>(w));
     const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
     const double plane_width = width, piston_z = piston_position, drag_viscosity = viscosity;
     const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
@@ -329,7 +326,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
           b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
           b.unloading[count] = h.unloading[i];
-          b.set_params(count, uniform_walls ? wall_params[w] : m.tables.wall(p, i, static_cast<Wall>(w)));
+          b.set_params(count, uniform ? wall_params[w] : m.tables.wall(p, i, static_cast<Wall>(w)));
           lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
           if (++count == ContactBatch::kLanes) flush();
         }
