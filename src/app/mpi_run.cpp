@@ -32,7 +32,7 @@ std::pair<int, int> world() {
 #if SEDEM_HAVE_MPI
 // A rank other than 0 of a distributed run: the same steps and collectives as rank 0's RunLoop, without outputs.
 int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const io::RunProgress* resume_from) {
-  const StopSignals previous = catch_stop_signals();
+  const StopSignalScope signals;  // through the last step too (below)
   StagePlan plan(s, resume_from ? *resume_from : io::RunProgress{});
   int status = 0;
   while (local.time() < s.duration) {
@@ -54,8 +54,8 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const 
       break;
     }
   }
-  release_stop_signals(previous);
   if (status != 0) return status;
+  // The handlers stay through the last step and rank 0's final outputs, as on rank 0 (run_loop.cpp).
   domain.gather(local.live_state());
   if (local.time() < s.duration) {  // rank 0 checkpoints the state before it, then all take it
     local.step_to(s.duration);

@@ -18,8 +18,8 @@
 #include "app/check.hpp"
 #include "app/checkpointing.hpp"
 #include "app/contact_network.hpp"
-#include "app/feed.hpp"
 #include "app/fault_monitor.hpp"
+#include "app/feed.hpp"
 #include "app/outputs.hpp"
 #include "app/stages.hpp"
 #include "core/error.hpp"
@@ -140,16 +140,16 @@ class RunLoop {
     auto wall_now = [&] {
       return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     };
-    const StopSignals previous = catch_stop_signals();
-    System& live = *live_;  // the stepping system (this rank's share in a distributed run)
+    const StopSignalScope signals;  // through the final outputs too (below)
+    System& live = *live_;          // the stepping system (this rank's share in a distributed run)
     const std::size_t n = sys_.particles().size();
     const std::int64_t steps_before = live.steps();
     auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
     std::int64_t last_steps = live.steps();
     int status = 0;
     // A resumed run already has its checkpoint; a fresh one writes its first early.
-    double checkpoint_every =
-        record_.exists ? running().checkpoint_interval : std::min(kFirstCheckpointSeconds, running().checkpoint_interval);
+    double checkpoint_every = record_.exists ? running().checkpoint_interval
+                                             : std::min(kFirstCheckpointSeconds, running().checkpoint_interval);
     while (live.time() < s_.duration) {
       while (plan_.next_time() <= live.time()) begin_stage(live);  // a stage at the start (or at a resumed time)
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds; a stage's start
@@ -209,8 +209,9 @@ class RunLoop {
         last_steps = live.steps();
       }
     }
-    release_stop_signals(previous);
     if (status != 0) return status;
+    // The handlers stay through the final outputs: a stop signal now (a scheduler's SIGTERM, a late Ctrl-C) lets
+    // them finish, so that the run directory is complete, instead of killing the process half-way through them.
     // The last step ends exactly at the duration. The checkpoint holds the state before it, so `resume --until`
     // continues exactly as an uninterrupted longer run would (with the full step here; the final off-interval row
     // and snapshot are dropped and rewritten), and `resume` of this finished checkpoint, should the final outputs
@@ -226,6 +227,9 @@ class RunLoop {
     }
     rank_summary_ = engine_.rank_summary(options_.imbalance);
     finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
+    if (stop_signal() != 0)
+      fmt::print(stderr, "sedem: {} during the final outputs: they were completed, and the run is finished\n",
+                 stopped_by(stop_signal()));
     return 0;
   }
 
@@ -317,8 +321,7 @@ class RunLoop {
   void emit(bool final, bool stage_row = false) {
     const auto t0 = std::chrono::steady_clock::now();
     const double t = sys_.time();
-    const bool series_due =
-        ((final || stage_row) && t > progress_.last_series_time) || t >= progress_.next_series;
+    const bool series_due = ((final || stage_row) && t > progress_.last_series_time) || t >= progress_.next_series;
     // At the end, a snapshot unless the last one is already of this time (a scheduled snapshot at the final step, or
     // a resumed finished checkpoint, would otherwise be listed twice in snapshots.pvd at one time).
     const bool has_snapshot_now = !progress_.pvd_times.empty() && progress_.pvd_times.back() == t;
@@ -336,8 +339,10 @@ class RunLoop {
         timeseries_.write(io::csv_row(series_.values(running(), sys_, c, plan_.index(), feed_.progress().volume)));
         progress_.last_series_time = t;
         if (plan_.test_condition(sys_, c) && !options_.quiet)
-          fmt::print(stderr, "sedem: t = {:.6g} s: the condition of the next stage holds; it begins after the next "
-                             "step\n", t);
+          fmt::print(stderr,
+                     "sedem: t = {:.6g} s: the condition of the next stage holds; it begins after the next "
+                     "step\n",
+                     t);
         progress_.next_series = next_output_time(progress_.next_series, t, running().timeseries_interval);
       }
       if (snapshot_due) {
@@ -387,9 +392,9 @@ class RunLoop {
     timeseries_.commit();
     tracks_.commit();
     const std::size_t n = sys_.particles().size();
-    const double rate = write_summary(dir_, s_, sys_, live_->phase_times(),
-                                      {wall, session_steps, session_wall, progress_.output_seconds}, series_,
-                                      series_.values(running(), sys_, final_contacts, plan_.index(), feed_.progress().volume), rank_summary_);
+    const double rate = write_summary(
+        dir_, s_, sys_, live_->phase_times(), {wall, session_steps, session_wall, progress_.output_seconds}, series_,
+        series_.values(running(), sys_, final_contacts, plan_.index(), feed_.progress().volume), rank_summary_);
     const int ranks = engine_.ranks();
     if (!options_.quiet)
       fmt::print(stderr,

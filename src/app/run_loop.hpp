@@ -23,8 +23,9 @@ int run_loop(const Scenario& scenario, const std::filesystem::path& dir, const R
 // than its suspension phase is not judged by its fast start alone; infinite before any simulated time.
 double eta_seconds(double t, double duration, double wall_so_far);
 
-// SIGINT, SIGTERM and SIGHUP (a closed terminal) while a loop steps: catch_stop_signals() clears the caught signal and installs the handler,
-// stop_signal() is the signal caught since (0: none), release_stop_signals() puts the previous handlers back.
+// SIGINT, SIGTERM and SIGHUP (a closed terminal) while a loop steps: catch_stop_signals() clears the caught signal and
+// installs the handler, stop_signal() is the signal caught since (0: none), release_stop_signals() puts the previous
+// handlers back.
 using SignalHandler = decltype(SIG_DFL);
 struct StopSignals {
   SignalHandler old_int, old_term, old_hup;
@@ -32,5 +33,16 @@ struct StopSignals {
 StopSignals catch_stop_signals();
 int stop_signal();
 void release_stop_signals(const StopSignals& previous);
+// Catches them for its lifetime, and puts the previous handlers back on every way out (a return, an exception).
+class StopSignalScope {
+ public:
+  StopSignalScope() : previous_(catch_stop_signals()) {}
+  ~StopSignalScope() { release_stop_signals(previous_); }
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+
+ private:
+  StopSignals previous_;
+};
 
 }  // namespace sedem::app

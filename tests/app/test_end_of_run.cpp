@@ -1,7 +1,7 @@
 // The end of a run and what a checkpoint promises: a finished checkpoint whose final outputs were lost is completed
-// by resume; a NaN state is caught at its step and never checkpointed; resume verifies the streamed files' checksums,
-// refuses symbolic links, restores the resolved scenario, reads format-2 and format-3 checkpoints, renames nothing
-// when refused.
+// by resume; a stop signal during the final outputs lets them finish; a NaN state is caught at its step and never
+// checkpointed; resume verifies the streamed files' checksums, refuses symbolic links, restores the resolved
+// scenario, reads format-2 and format-3 checkpoints, renames nothing when refused.
 #include <gtest/gtest.h>
 
 #include "demo_fixture.hpp"
@@ -16,7 +16,6 @@
 #include <fstream>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "io/checkpoint.hpp"
@@ -40,11 +39,13 @@ class EndOfRun : public sedem::test::DemoRunTest {
     for (const char* f : {"particles_final.csv", "timeseries.csv", "tracks.csv", "snapshots.pvd"})
       EXPECT_TRUE(read(a / f) == read(b / f)) << f << " differs between " << a << " and " << b;
   }
-  // A run stopped by SIGTERM once it has streamed for a while: resumable, not finished.
+  // A run stopped by SIGTERM in mid-run, after its first checkpoint (0.2 s of wall time in; checkpoints change no
+  // result): resumable, not finished. (A fixed wait after the first streamed row let a fast machine reach the final
+  // outputs first, where a stop signal no longer interrupts the run.)
   void terminated_run(const fs::path& out, double duration) {
-    const pid_t pid = sedem::test::start(run_args(out, duration), log_, sedem::test::Log::kAppend);
-    ASSERT_TRUE(wait_until([&] { return fs::exists(out / "timeseries.csv.part"); }, 60));
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    const pid_t pid = sedem::test::start(run_args(out, duration, {"output.checkpoint_interval=0.2"}), log_,
+                                         sedem::test::Log::kAppend);
+    ASSERT_TRUE(wait_until([&] { return fs::exists(out / "checkpoint.h5"); }, 60));
     ::kill(pid, SIGTERM);
     ASSERT_EQ(wait_status(pid), 3) << read(log_);
   }
@@ -69,6 +70,21 @@ TEST_F(EndOfRun, FinishedCheckpointWithLostOutputsIsCompletedByResume) {
   expect_same_results(reference, out);
   // Complete now: resume refuses it again.
   EXPECT_EQ(sedem({"resume", out.string(), "--quiet"}), 2);
+}
+
+// A stop signal during the final outputs (the first checkpoint.h5 of a short run is the one written before its last
+// step) lets them finish: the run ends complete, exit 0 with summary.json, where it used to be killed half-way
+// through them (the handlers were put back before the final outputs: exit 143, no summary.json).
+TEST_F(EndOfRun, StopSignalDuringTheFinalOutputsLetsThemFinish) {
+  const fs::path reference = dir_ / "reference", out = dir_ / "run";
+  const std::vector<std::string> sets = {"output.h5part=true"};
+  ASSERT_EQ(sedem(run_args(reference, 0.03, sets)), 0) << read(log_);
+  const pid_t pid = sedem::test::start(run_args(out, 0.03, sets), log_, sedem::test::Log::kAppend);
+  ASSERT_TRUE(wait_until([&] { return fs::exists(out / "checkpoint.h5"); }, 60));
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(wait_status_for(pid, 300), 0) << read(log_);
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  expect_same_results(reference, out);
 }
 
 // Issue 19.2: with sparse outputs a blow-up at step ~5 was found only at the end, after the final checkpoint had
