@@ -185,8 +185,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   double* const out_fx_all = p.fx.data();
   double* const out_fy_all = p.fy.data();
   double* const out_fz_all = p.fz.data();
-  const std::array<int, kWallCount>& planes = m.planes.active;
-  const int plane_count = m.planes.active_count;
   const bool has_external = !loads.empty();
   const double gx = m.gx, gy = m.gy, gz = m.gz, fluid_vz = m.fluid.velocity_z();
   // Under the column coupling the fluid's whole force comes from the column (drag and pressure), none from mu(C).
@@ -202,18 +200,15 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const bool exact_drag = m.exact_drag;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::size_t kBlock = 64;  // particles per block (32: 1.017x the bed's wall time)
-  const double width = box.width;
   // The sweep over a range of blocks, compiled for each storage kind; the run's settings in locals rather than
   // behind the references of the closure.
   auto gather = [&]<bool kSparse>(std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
-    const std::array<int, kWallCount> planes_on = planes;
-    const int planes_count = plane_count;
     unsigned active_planes = 0;  // bit w: plane w is present
-    for (int q = 0; q < planes_count; ++q) active_planes |= 1u << planes_on[q];
+    for (int q = 0; q < m.planes.active_count; ++q) active_planes |= 1u << m.planes.active[q];
     physics::PairParams wall_params[kWallCount] = {};  // one species of one size: each plane's, for every particle
     for (int w = 0; uniform && n > 0 && w < kWallCount; ++w) wall_params[w] = m.tables.wall(p, 0, static_cast<Wall>(w));
     const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
-    const double plane_width = width, piston_z = piston_position, drag_viscosity = viscosity;
+    const double plane_width = box.width, piston_z = piston_position, drag_viscosity = viscosity;
     const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
     const double* __restrict x = x_all;
     const double* __restrict y = y_all;
@@ -408,10 +403,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           fy += 0.0;
           fz += 0.0;
         }
-        for (int q = 0; q < planes_count && touched; ++q) {
-          const int w = planes_on[q];
-          if (!(touched & (1u << w))) continue;
-          const PairForce& f = plane_force[w][s];
+        for (unsigned left = touched; left != 0; left &= left - 1) {  // its planes in Wall order, as m.planes.active
+          const PairForce& f = plane_force[std::countr_zero(left)][s];
           fx += f.fx;
           fy += f.fy;
           fz += f.fz;
