@@ -5,7 +5,7 @@ shares, time-to-solution, the ratios to the competition, the issue's targets) an
 
 Usage: run_bench.py SEDEM_BINARY [--repeats 3] [--threads 1,2] [--out bench/results.csv] [--work DIR]
                     [--cases settled_bed,suspension_2k,...] [--steps-scale F | --quick] [--no-anchors]
-                    [--baseline OTHER_SEDEM_BINARY]
+                    [--baseline OTHER_SEDEM_BINARY] [--fixed-threads]
 
 With --baseline the two binaries run the cases alternately (baseline, binary, baseline, ... in every pass) and the
 script prints and writes (to --out) their throughput side by side with the ratio binary / baseline of the best runs
@@ -14,6 +14,9 @@ anchors do not run then.
 
 Each sedem run is one child process `sedem run FILE --threads T --quiet --output DIR --force`, alone on the machine.
 * Throughput is the engine's own figure from summary.json: N x steps / wall seconds of the run loop.
+* Threads: as a user types it, `sedem run --threads T` steps on fewer threads where they are faster (it measures
+  every few seconds: README, Performance); the table gives the share of the time a run stepped on all T, the CSV
+  share_on_all_threads. With --fixed-threads every run steps on exactly T.
 * Repeats are spread over passes (pass k runs every case once), so a noisy spell hits all cases alike; the CSV has the
   min, median and max over the repeats.
 * Memory: peak RSS of the child (ru_maxrss from wait4, the number `/usr/bin/time -f %M` prints) above the peak RSS of
@@ -127,9 +130,13 @@ def stepping_rss(samples, t_exit, summary):
     return statistics.median(window or [rss for _, rss in samples] or [float("nan")])
 
 
+FIXED_THREADS = []  # ["--fixed-threads"] with --fixed-threads: every run on exactly its thread count
+
+
 def run_once(binary, scenario, threads, out_dir, overrides, env):
     """Runs one child; returns (summary dict, peak RSS KiB, median RSS KiB while stepping, wall s)."""
     cmd = [binary, "run", scenario, "--threads", str(threads), "--quiet", "--output", out_dir, "--force"]
+    cmd += FIXED_THREADS
     for o in overrides:
         cmd += ["--set", o]
     t0 = time.monotonic()
@@ -296,7 +303,12 @@ def main():
     parser.add_argument("--no-anchors", action="store_true", help="sedem alone: no LIGGGHTS/LAMMPS, no comparison")
     parser.add_argument("--steps-scale", type=float, default=1.0, help="run F of every case's steps (a smoke test)")
     parser.add_argument("--quick", action="store_true", help="--steps-scale 0.02")
+    parser.add_argument("--fixed-threads", action="store_true",
+                        help="sedem on exactly T threads (default: as `sedem run --threads T`, which steps on fewer "
+                             "where they are faster; the table gives the share of time on all T)")
     args = parser.parse_args()
+    if args.fixed_threads:
+        FIXED_THREADS.append("--fixed-threads")
     binary = os.path.abspath(args.binary)
     work = os.path.abspath(args.work or os.path.dirname(binary))
     thread_list = [int(t) for t in args.threads.split(",")]
@@ -411,6 +423,10 @@ def main():
             shares = {k: phases.get(k, 0.0) / wall for k in ("neighbors", "forces", "integration", "output")}
             shares["other"] = max(0.0, 1.0 - sum(shares.values()))
             mean_dt = med["mean_dt"]
+            # The share of the stepping time on all t threads (the rest on fewer, chosen by the run: README,
+            # Performance); 1 for a fixed or one-thread run.
+            at = med.get("thread_seconds") or {}
+            on_all = at.get(str(t), 0.0) / sum(at.values()) if at and sum(at.values()) > 0 else 1.0
             wall_per_sim_s = n / (mean_dt * med_rate) if name.startswith("s2_") and mean_dt > 0 else None
             speedup = med_rate / median_pss[(name, 1)] if t != 1 and (name, 1) in median_pss else None
             # The anchors of this case and thread count: medians over the repeats, and bytes per particle above
@@ -434,7 +450,7 @@ def main():
             row = {
                 "case": name, "N": n, "threads": t, "steps": med["session_steps"],
                 "pss_min": fmt(min(rates)), "pss_median": fmt(med_rate), "pss_max": fmt(max(rates)),
-                "speedup_vs_1_thread": fmt(speedup, ".3f"),
+                "speedup_vs_1_thread": fmt(speedup, ".3f"), "share_on_all_threads": f"{on_all:.3f}",
                 "bytes_per_particle": fmt(bpp, ".0f"), "bytes_per_particle_stepping": fmt(bpp_stepping, ".0f"),
                 **{f"share_{k}": f"{v:.3f}" for k, v in shares.items()},
                 "mean_dt": fmt(mean_dt), "wall_s_per_simulated_s": fmt(wall_per_sim_s, ".4g"),
@@ -461,7 +477,9 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lig, lam = r["liggghts_pss_median"] or "–", r["lammps_pss_median"] or "–"
-        print(f"| {r['case']} | {r['N']} | {r['threads']} | {float(r['pss_min']):.3g} / {float(r['pss_median']):.3g} /"
+        on_all = float(r["share_on_all_threads"])
+        threads = r["threads"] if on_all > 0.995 else f"{r['threads']} (on all {on_all:.0%} of the time)"
+        print(f"| {r['case']} | {r['N']} | {threads} | {float(r['pss_min']):.3g} / {float(r['pss_median']):.3g} /"
               f" {float(r['pss_max']):.3g} | {r['bytes_per_particle']} ({r['bytes_per_particle_stepping']}) "
               f"| {r['mean_dt']} | {lig} | {lam} | {r['target'] or '–'} | {r['met'] or '–'} |")
     for r in rows:
@@ -539,13 +557,17 @@ def results_markdown(rows, versions, args, scale, anchor_procs, load_start, seco
                else r["bytes_per_particle"])
         targets = "; ".join(f"{label}: {met}" for label, met in zip(r["target"].split("; "), r["met"].split("; "))
                             ) if r["target"] else "–"
-        lines.append(f"| {r['case']} (N = {r['N']}) | {r['threads']} | {rate(r['pss_median'])} "
+        on_all = float(r["share_on_all_threads"])
+        threads = r["threads"] if on_all > 0.995 else f"{r['threads']} (on all {on_all:.0%} of the time)"
+        lines.append(f"| {r['case']} (N = {r['N']}) | {threads} | {rate(r['pss_median'])} "
                      f"| {rate(r['liggghts_pss_median'])} | {rate(r['lammps_pss_median'])} "
                      f"| {ratio(r['ratio_vs_liggghts'])} | {ratio(r['ratio_vs_lammps'])} | {bpp} | {targets} |")
     lines += ["", "Targets: settled bed >= 3x LIGGGHTS and suspension 2e5 >= 1.5x LIGGGHTS on 1 and on 2; 2 threads "
               ">= 1.8x 1 thread on both; sedem's peak bytes/particle <= LIGGGHTS's on the 2e5 suspension; <= 300 "
               "B/particle while stepping. B/particle: peak RSS (all ranks) above an 8-particle run of the same "
-              "code, / N. Min/max, phase shares, contacts and more: results.csv.", ""]
+              "code, / N. Threads: `sedem run --threads T` as a user types it, which steps on fewer where they "
+              "are faster (\"on all x % of the time\": the rest on fewer; `--fixed-threads`: exactly T). Min/max, "
+              "phase shares, contacts and more: results.csv.", ""]
     if probes:
         lines += ["Machine probe (`sedem_address_space_probe`: one memory-bound loop per worker, no data shared; on "
                   "a machine that treats an address space evenly every multiple is about 1). Where two threads in "

@@ -19,6 +19,7 @@
 #include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
+#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 #include "app/check.hpp"
 #include "app/mpi_run.hpp"
 #include "app/runner.hpp"
@@ -28,7 +29,6 @@
 #include "core/edit_distance.hpp"
 #include "core/error.hpp"
 #include "scenario/loader.hpp"
-#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 
 namespace {
 
@@ -128,13 +128,17 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   std::vector<std::string> sets;
   std::string output;
   int threads = 0;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, fixed_threads = false;
+  constexpr const char* kFixedThreadsHelp =
+      "use exactly --threads threads (default: up to --threads, as many as step fastest here, measured every few "
+      "seconds; the results are the same bit for bit)";
 
   auto* run = app.add_subcommand("run", "run a scenario file");
   run->add_option("file", file, "scenario file (TOML)")->required();
   run->add_option("--set", sets, "override a key, e.g. --set material.adhesion=100 (repeatable)");
   run->add_option("--output,-o", output, "output directory (default: [run] output)");
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
+  run->add_flag("--fixed-threads", fixed_threads, kFixedThreadsHelp);
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
   std::string from;
@@ -152,6 +156,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   resume->add_option("dir", resume_dir, "run directory holding checkpoint.h5")->required();
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
   resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
+  resume->add_flag("--fixed-threads", fixed_threads, kFixedThreadsHelp);
   resume->add_flag("--quiet,-q", quiet, "no progress line");
   resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")
       ->check(CLI::Range(1.0, 1e9));
@@ -246,11 +251,11 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
         throw sedem::InputError(
             "--output is empty: expected the directory for the run's outputs (write . to mean "
             "the current directory)");
-      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance, from};
+      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance, from, fixed_threads};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {
-      sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance};
+      sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance, {}, fixed_threads};
       return sedem::app::resume_run(resume_dir, parse_until(*resume, until), options);
     }
     if (*sweep) {

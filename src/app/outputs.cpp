@@ -2,22 +2,21 @@
 // particles_final.csv, summary.json).
 #include "app/outputs.hpp"
 
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
 
+#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 #include "analysis/stress.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/h5part.hpp"
 #include "io/vtk.hpp"
-#include "physics/body/drag.hpp"
 #include "parallel/team.hpp"
-#include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
+#include "physics/body/drag.hpp"
 
 namespace sedem::app {
 namespace fs = std::filesystem;
@@ -232,7 +231,8 @@ void write_profile(const fs::path& dir, const Scenario& s, const System& sys, co
         io::csv_column("concentration_" + (s.species.empty() ? std::string("species0") : s.species[k].name), "1"));
   header.insert(header.end(), {io::csv_column("pressure", "Pa"), io::csv_column("sigma_zz", "Pa")});
   const FluidColumn* column = sys.fluid_column();
-  if (column) header.insert(header.end(), {io::csv_column("fluid_flux", "m/s"), io::csv_column("fluid_pressure", "Pa")});
+  if (column)
+    header.insert(header.end(), {io::csv_column("fluid_flux", "m/s"), io::csv_column("fluid_pressure", "Pa")});
   const double floor_pressure = column ? column_floor_pressure(s, sys) : 0.0;
   std::string text = io::csv_header(header);
   for (std::size_t k = 0; k < bins; ++k) {
@@ -339,6 +339,11 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
   j["scenario"] = s.source_file;
   j["particles"] = n;
   j["threads"] = parallel::threads();
+  if (!times.thread_seconds.empty()) {  // the sizes the run chose (parallel/thread_tuner.hpp)
+    nlohmann::ordered_json at;
+    for (const auto& [size, seconds] : times.thread_seconds) at[std::to_string(size)] = seconds;
+    j["thread_seconds"] = at;
+  }
   if (!mpi.is_null()) j["mpi"] = mpi;
   j["steps"] = sys.steps();
   j["simulated_time"] = sys.time();
@@ -366,6 +371,7 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
   // The unit of every numeric entry ("1": dimensionless); an object's units as one string when they share it.
   nlohmann::ordered_json units = {{"particles", "1"},
                                   {"threads", "1"},
+                                  {"thread_seconds", "s"},
                                   {"steps", "1"},
                                   {"simulated_time", "s"},
                                   {"mean_dt", "s"},
@@ -378,6 +384,7 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
                                   {"final", fin_units},
                                   {"concentration", "1"},
                                   {"viscosity", "Pa s"}};
+  if (times.thread_seconds.empty()) units.erase("thread_seconds");
   if (!mpi.is_null()) {
     nlohmann::ordered_json mpi_units;
     for (const auto& [key, value] : mpi.items()) mpi_units[key] = key.ends_with("seconds_max") ? "s" : "1";

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -102,10 +103,11 @@ void write_h5part_snapshot(const std::filesystem::path& path, std::int64_t step,
 
 // What summary.json reports of the run besides the system's state.
 struct RunTimes {
-  double wall = 0;                 // of the whole run, resumed sessions included [s]
-  std::int64_t session_steps = 0;  // steps of this session
-  double session_wall = 0;         // wall time of this session [s]
-  double output_seconds = 0;       // spent writing outputs, all sessions [s]
+  double wall = 0;                       // of the whole run, resumed sessions included [s]
+  std::int64_t session_steps = 0;        // steps of this session
+  double session_wall = 0;               // wall time of this session [s]
+  double output_seconds = 0;             // spent writing outputs, all sessions [s]
+  std::map<int, double> thread_seconds;  // this session's wall time at each team size (empty: --fixed-threads) [s]
 };
 
 // summary.json: build, sizes, steps, times and throughput (that of this session), phase times, the final values

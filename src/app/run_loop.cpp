@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -28,6 +29,7 @@
 #include "io/h5part.hpp"
 #include "io/vtk.hpp"
 #include "parallel/team.hpp"
+#include "parallel/thread_tuner.hpp"
 #include "scenario/build_system.hpp"
 #include "scenario/insertion.hpp"
 #include "scenario/loader.hpp"
@@ -150,6 +152,13 @@ class RunLoop {
     // A resumed run already has its checkpoint; a fresh one writes its first early.
     double checkpoint_every = record_.exists ? running().checkpoint_interval
                                              : std::min(kFirstCheckpointSeconds, running().checkpoint_interval);
+    // The team size by measurement (parallel/thread_tuner.hpp) unless fixed; a distributed run keeps its ranks' size
+    // (one rank's probe would slow every rank's step and mislead the others).
+    std::optional<parallel::ThreadTuner> tuner;
+    if (!options_.fixed_threads && engine_.ranks() == 1 && parallel::threads() > 1) tuner.emplace(parallel::threads());
+    auto clock_seconds = [](std::chrono::steady_clock::time_point t) {
+      return std::chrono::duration<double>(t.time_since_epoch()).count();
+    };
     while (live.time() < s_.duration) {
       while (plan_.next_time() <= live.time()) begin_stage(live);  // a stage at the start (or at a resumed time)
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds; a stage's start
@@ -177,6 +186,10 @@ class RunLoop {
       feed_.after_step(live, live.time() - before);
       flags = engine_.agreed(flags);
       now = std::chrono::steady_clock::now();
+      if (tuner) {
+        const int size = tuner->after_step(live.steps(), clock_seconds(now));
+        if (size != parallel::threads()) parallel::set_threads(size);  // between steps: the same bits at any size
+      }
       if (flags != 0) engine_.sync(sys_);
       const bool stage_begins = stage_step || (flags & kStageDue);
       if (stage_begins) begin_stage(live);
@@ -199,15 +212,22 @@ class RunLoop {
         const double eta = eta_seconds(live.time(), s_.duration, wall_now());
         fmt::print(stderr,
                    "sedem: t = {:.4g} / {:.4g} s ({:4.1f} %)  dt = {:.3g} s  {:.3g} steps/s  {:.3g} particle-steps/s  "
-                   "ETA {}{}\n",
+                   "ETA {}{}{}\n",
                    live.time(), s_.duration, 100 * live.time() / s_.duration, live.dt(), steps_per_s,
                    steps_per_s * static_cast<double>(n), format_duration(eta),
+                   tuner && tuner->current() < tuner->most()
+                       ? fmt::format("  on {} of {} threads", tuner->current(), tuner->most())
+                       : std::string(),
                    live.has_piston() ? fmt::format("  piston z = {:.4g} mm, {} contacts", 1e3 * live.piston().position,
                                                    live.piston().contacts)
                                      : std::string());
         last_progress = now;
         last_steps = live.steps();
       }
+    }
+    if (tuner) {  // the outputs and the summary with the run's own size
+      session_thread_seconds_ = tuner->seconds_at();
+      parallel::set_threads(tuner->most());
     }
     if (status != 0) return status;
     // The handlers stay through the final outputs: a stop signal now (a scheduler's SIGTERM, a late Ctrl-C) lets
@@ -393,7 +413,8 @@ class RunLoop {
     tracks_.commit();
     const std::size_t n = sys_.particles().size();
     const double rate = write_summary(
-        dir_, s_, sys_, live_->phase_times(), {wall, session_steps, session_wall, progress_.output_seconds}, series_,
+        dir_, s_, sys_, live_->phase_times(),
+        {wall, session_steps, session_wall, progress_.output_seconds, session_thread_seconds_}, series_,
         series_.values(running(), sys_, final_contacts, plan_.index(), feed_.progress().volume), rank_summary_);
     const int ranks = engine_.ranks();
     if (!options_.quiet)
@@ -426,7 +447,8 @@ class RunLoop {
   System* live_;
   StagePlan plan_;
   Feed feed_;
-  nlohmann::ordered_json rank_summary_;  // summary.json's block on the ranks of a distributed run
+  nlohmann::ordered_json rank_summary_;           // summary.json's block on the ranks of a distributed run
+  std::map<int, double> session_thread_seconds_;  // wall time at each team size the tuner chose (empty: none)
   std::size_t next_profile_ = 0;
 };
 

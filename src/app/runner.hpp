@@ -16,6 +16,7 @@ struct RunOptions {
   bool quiet = false;                // no progress line
   double imbalance = 1.1;            // MPI runs: rebalance when max/mean of the particles per rank exceeds it
   std::filesystem::path from;        // `run --from DIR`: start from the state of DIR's checkpoint (empty: none)
+  bool fixed_threads = false;        // exactly `threads` (default: the faster team size up to it, by measurement)
 };
 
 // Exit status of a run stopped by SIGINT/SIGTERM after writing its checkpoint.

@@ -137,9 +137,44 @@ TEST_F(Resume, OneAndTwoThreadsAcrossAResumeAreBitwiseIdentical) {
   };
   const fs::path one = dir_ / "one", mixed = dir_ / "mixed";
   ASSERT_EQ(run(args(one, 0.004, 1), log_), 0) << read(log_);
-  ASSERT_EQ(run(args(mixed, 0.002, 2), log_), 0) << read(log_);
-  ASSERT_EQ(run({"resume", mixed.string(), "--until", "0.004", "--quiet", "--threads", "2"}, log_), 0) << read(log_);
+  auto fixed = [](std::vector<std::string> a) {  // two threads throughout (not a size the run chooses)
+    a.push_back("--fixed-threads");
+    return a;
+  };
+  ASSERT_EQ(run(fixed(args(mixed, 0.002, 2)), log_), 0) << read(log_);
+  ASSERT_EQ(run(fixed({"resume", mixed.string(), "--until", "0.004", "--quiet", "--threads", "2"}), log_), 0)
+      << read(log_);
   expect_same_results(one, mixed);
+}
+
+TEST_F(Resume, ARunThatChoosesItsThreadsStepsOnBothSizesAndKeepsTheBits) {
+  // Without --fixed-threads a run on two threads measures one thread as well (parallel/thread_tuner.hpp) and steps
+  // on the faster: the results are those of one thread, and summary.json says how long it stepped on each size.
+  setenv("SEDEM_SERIAL_BELOW", "256", 1);
+  struct Restore {
+    ~Restore() { unsetenv("SEDEM_SERIAL_BELOW"); }
+  } restore;
+  auto args = [&](const fs::path& out, int threads) {
+    auto a = run_args(out, 0.03, threads);  // about 0.8 s of wall time here: a window on each size and more
+    a.insert(a.end(), {"--set", "domain.height=8e-3"});
+    return a;
+  };
+  const fs::path one = dir_ / "one", tuned = dir_ / "tuned";
+  ASSERT_EQ(run(args(one, 1), log_), 0) << read(log_);
+  ASSERT_EQ(run(args(tuned, 2), log_), 0) << read(log_);
+  expect_same_results(one, tuned);
+  const std::string summary = read(tuned / "summary.json");
+  EXPECT_NE(summary.find("\"threads\": 2"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"thread_seconds\": {\n    \"1\": "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\n    \"2\": "), std::string::npos) << summary;
+  EXPECT_EQ(read(one / "summary.json").find("thread_seconds"), std::string::npos) << "one thread: nothing to choose";
+  // --fixed-threads: two threads throughout, nothing chosen.
+  const fs::path fixed = dir_ / "fixed";
+  auto a = args(fixed, 2);
+  a.push_back("--fixed-threads");
+  ASSERT_EQ(run(a, log_), 0) << read(log_);
+  expect_same_results(one, fixed);
+  EXPECT_EQ(read(fixed / "summary.json").find("thread_seconds"), std::string::npos) << read(fixed / "summary.json");
 }
 
 TEST_F(Resume, RotatingRunAcrossAResumeWithOneAndTwoThreadsIsBitwiseIdentical) {
@@ -151,16 +186,28 @@ TEST_F(Resume, RotatingRunAcrossAResumeWithOneAndTwoThreadsIsBitwiseIdentical) {
     ~Restore() { unsetenv("SEDEM_SERIAL_BELOW"); }
   } restore;
   auto args = [&](const fs::path& out, double duration, int threads) {
-    return std::vector<std::string>{"run", (fs::path(SEDEM_SOURCE_DIR) / "tests" / "mpi" / "bed.toml").string(),
-                                    "--output", out.string(), "--set", "run.duration=" + std::to_string(duration),
-                                    "--set", "contact.rotation=true", "--set", "material.rolling_friction=0.1",
-                                    "--set", "material.twisting_friction=0.05", "--quiet", "--threads",
-                                    std::to_string(threads)};
+    return std::vector<std::string>{"run",
+                                    (fs::path(SEDEM_SOURCE_DIR) / "tests" / "mpi" / "bed.toml").string(),
+                                    "--output",
+                                    out.string(),
+                                    "--set",
+                                    "run.duration=" + std::to_string(duration),
+                                    "--set",
+                                    "contact.rotation=true",
+                                    "--set",
+                                    "material.rolling_friction=0.1",
+                                    "--set",
+                                    "material.twisting_friction=0.05",
+                                    "--quiet",
+                                    "--threads",
+                                    std::to_string(threads),
+                                    "--fixed-threads"};
   };
   const fs::path one = dir_ / "one", mixed = dir_ / "mixed";
   ASSERT_EQ(run(args(one, 2e-4, 1), log_), 0) << read(log_);
   ASSERT_EQ(run(args(mixed, 1e-4, 2), log_), 0) << read(log_);
-  ASSERT_EQ(run({"resume", mixed.string(), "--until", "2e-4", "--quiet", "--threads", "2"}, log_), 0) << read(log_);
+  ASSERT_EQ(run({"resume", mixed.string(), "--until", "2e-4", "--quiet", "--threads", "2", "--fixed-threads"}, log_), 0)
+      << read(log_);
   expect_same_results(one, mixed);
   EXPECT_NE(read(one / "particles_final.csv").find("wz[rad/s]"), std::string::npos);
 }
