@@ -55,6 +55,10 @@ endif()
 add_test(NAME Bench.AddressSpaceProbeReports COMMAND $<TARGET_FILE:sedem_address_space_probe> --passes 20)
 set_tests_properties(Bench.AddressSpaceProbeReports PROPERTIES LABELS app PASS_REGULAR_EXPRESSION
   "^{\"one_thread_s\": [0-9.]+, \"two_threads_one_region_s\": [0-9.]+, \"two_threads_own_regions_s\": [0-9.]+, \"two_processes_one_region_s\": [0-9.]+, \"core_round_trip_ns\": [0-9.]+")
+# The bench script end to end, on one case at 1/50 of its steps.
+add_test(NAME Bench.RunBenchQuickWritesTheTable
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/bench/run_bench_smoke.sh $<TARGET_FILE:sedem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Bench.RunBenchQuickWritesTheTable PROPERTIES LABELS app)
 file(GLOB SEDEM_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*.cpp)
 
 if(SEDEM_SLOW_SOURCES)
