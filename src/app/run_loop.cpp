@@ -156,9 +156,6 @@ class RunLoop {
     // (one rank's probe would slow every rank's step and mislead the others).
     std::optional<parallel::ThreadTuner> tuner;
     if (!options_.fixed_threads && engine_.ranks() == 1 && parallel::threads() > 1) tuner.emplace(parallel::threads());
-    auto clock_seconds = [](std::chrono::steady_clock::time_point t) {
-      return std::chrono::duration<double>(t.time_since_epoch()).count();
-    };
     while (live.time() < s_.duration) {
       while (plan_.next_time() <= live.time()) begin_stage(live);  // a stage at the start (or at a resumed time)
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds; a stage's start
@@ -185,9 +182,10 @@ class RunLoop {
       check_step(live);
       feed_.after_step(live, live.time() - before);
       flags = engine_.agreed(flags);
+      const auto step_began = now;
       now = std::chrono::steady_clock::now();
       if (tuner) {
-        const int size = tuner->after_step(live.steps(), clock_seconds(now));
+        const int size = tuner->after_step(live.steps(), std::chrono::duration<double>(now - step_began).count());
         if (size != parallel::threads()) parallel::set_threads(size);  // between steps: the same bits at any size
       }
       if (flags != 0) engine_.sync(sys_);

@@ -36,10 +36,10 @@ int ThreadTuner::neighbour() {
   return sizes_[static_cast<std::size_t>(up ? at + 1 : at - 1)];
 }
 
-int ThreadTuner::after_step(std::int64_t steps, double now) {
-  if (seen_) seconds_at_[current_] += now - last_time_;
-  seen_ = true;
-  last_time_ = now;
+int ThreadTuner::after_step(std::int64_t steps, double step_seconds) {
+  seconds_at_[current_] += step_seconds;
+  clock_ += step_seconds;
+  const double now = clock_;
   if (sizes_.size() < 2) return current_;
   if (phase_steps_ < 0) begin(Phase::kWarmup, steps, now);
   switch (phase_) {

@@ -1,10 +1,11 @@
 // The team size of a run, chosen by measurement: a machine may step a run slower on more threads than on fewer (a
 // core shared with other work, a hypervisor that charges the threads of one process for writing near each other:
-// README, Performance), and which is faster changes with the run's phase and the machine's hour. The tuner
-// measures the steps per second of the current size over a short window, then of a neighbouring size over the next,
-// and keeps the faster (a probe must win by a margin to be taken). It probes again after a hold that doubles while
-// its choice stands and starts over when it changes. Results are bitwise the same for every team size
-// (parallel/for_each.hpp), so the choice changes the speed of a run, never its numbers.
+// README, Performance), and which is faster changes with the run's phase and the machine's hour. The tuner times
+// the steps of the current size over a short window, then those of a neighbouring size over the next, and keeps the
+// faster (a probe must win by a margin to be taken). It probes again after a hold that doubles while its choice
+// stands and starts over when it changes. Its clock is the steps' own time: outputs between steps do not count. Results
+// are bitwise the same for every team size (parallel/for_each.hpp), so the choice changes the speed of a run, never its
+// numbers.
 #pragma once
 #include <cstdint>
 #include <map>
@@ -19,7 +20,7 @@ class ThreadTuner {
     std::int64_t window_steps = 10;    // ... and this many steps
     std::int64_t settle_steps = 3;     // steps not measured after a change of size (the new members' caches)
     double margin = 0.05;              // a probed size is taken when it steps this much faster (5 %)
-    double first_hold_seconds = 2.0;   // wall time before the next probe, after a change [s] ...
+    double first_hold_seconds = 2.0;   // stepping time before the next probe, after a change [s] ...
     double longest_hold_seconds = 64;  // ... doubled while the choice stands, up to this
   };
 
@@ -27,12 +28,13 @@ class ThreadTuner {
   explicit ThreadTuner(int most) : ThreadTuner(most, Settings{}) {}
   ThreadTuner(int most, const Settings& settings);
 
-  // After each step: the run's step count and a steady clock [s]. Returns the team size for the next step.
-  int after_step(std::int64_t steps, double now);
+  // After each step: the run's step count and the wall time of the step alone [s] (outputs and checkpoints between
+  // steps are not the team's, so they are left out of every window). Returns the team size for the next step.
+  int after_step(std::int64_t steps, double step_seconds);
 
   int current() const { return current_; }
   int most() const { return sizes_.back(); }
-  // Wall seconds stepped at each size so far.
+  // Wall seconds of the steps at each size so far.
   const std::map<int, double>& seconds_at() const { return seconds_at_; }
 
  private:
@@ -52,8 +54,7 @@ class ThreadTuner {
   double phase_time_ = 0;
   double reference_rate_ = 0;
   double hold_ = 0;
-  double last_time_ = 0;
-  bool seen_ = false;
+  double clock_ = 0;  // the sum of the step times: the clock of the windows and holds [s]
   std::map<int, double> seconds_at_;
 };
 

@@ -21,8 +21,9 @@ Outcome simulate(int most, std::int64_t steps, const std::function<double(int, d
   double now = 0;
   int size = most;
   for (std::int64_t k = 1; k <= steps; ++k) {
-    now += step_seconds(size, now);
-    size = tuner.after_step(k, now);
+    const double dt = step_seconds(size, now);
+    now += dt;
+    size = tuner.after_step(k, dt);
     EXPECT_GE(size, 1);
     EXPECT_LE(size, most);
   }
@@ -67,7 +68,7 @@ TEST(ThreadTuner, FollowsAMachineWhoseFasterSizeChanges) {
       if (size == 2) at_two_late += dt;
     }
     now += dt;
-    size = tuner.after_step(k, now);
+    size = tuner.after_step(k, dt);
   }
   EXPECT_GT(at_one_early / 15, 0.95) << "one thread while it was faster";
   EXPECT_GT(at_two_late / late, 0.97) << "two threads once they were faster";
