@@ -309,10 +309,12 @@ def _binary(binary):
     return "sedem"  # on PATH
 
 
-def run(scenario, output, sets=None, threads=None, force=False, quiet=True, binary=None):
+def run(scenario, output, sets=None, threads=None, force=False, quiet=True, binary=None, fixed_threads=False):
     """Runs `sedem run SCENARIO --output OUTPUT [--set key=value ...]` and returns its RunDir.
 
-    sets: {dotted key: value} (values written as TOML: numbers, booleans, strings, lists). The binary is `binary`,
+    sets: {dotted key: value} (values written as TOML: numbers, booleans, strings, lists). threads: the most threads
+    (the run steps on fewer where they are faster; summary["thread_seconds"] says how long on each), exactly that
+    many with fixed_threads; the results are the same bit for bit. The binary is `binary`,
     else $SEDEM_BINARY, else the build beside this package, else `sedem` on PATH. Raises RuntimeError with sedem's
     message when the run fails (exit status 1: a fault; 2: bad input, nothing written)."""
     args = [_binary(binary), "run", str(scenario), "--output", str(output)]
@@ -320,6 +322,8 @@ def run(scenario, output, sets=None, threads=None, force=False, quiet=True, bina
         args += ["--set", f"{key}={_toml(value)}"]
     if threads:
         args += ["--threads", str(threads)]
+    if fixed_threads:
+        args.append("--fixed-threads")
     if force:
         args.append("--force")
     if quiet:

@@ -57,6 +57,13 @@ class Runs(unittest.TestCase):
         self.assertEqual(set(run.tracks["id"]), set(run.scenario["output"]["track"]))
         self.assertIn(0.01, run.profiles)
 
+    def test_fixed_threads_step_on_exactly_that_many(self):
+        run = sedem.run(DEMO, os.path.join(self.tmp.name, "fixed"), sets={"run.duration": 0.002}, threads=2,
+                        fixed_threads=True)
+        self.assertEqual(run.summary["threads"], 2)
+        self.assertNotIn("thread_seconds", run.summary)  # nothing chosen
+        self.assertEqual(run.timeseries["time"].iloc[-1], 0.002)
+
     def test_bad_input_raises_with_sedems_message(self):
         with self.assertRaises(RuntimeError) as caught:
             sedem.run(DEMO, os.path.join(self.tmp.name, "bad"), sets={"material.density": -1})
