@@ -156,6 +156,10 @@ class RunLoop {
     // (one rank's probe would slow every rank's step and mislead the others).
     std::optional<parallel::ThreadTuner> tuner;
     if (!options_.fixed_threads && engine_.ranks() == 1 && parallel::threads() > 1) tuner.emplace(parallel::threads());
+    struct TeamSize {  // the run's own size again on every way out of the loop (an end, a stop, a fault)
+      int size;
+      ~TeamSize() { parallel::set_threads(size); }
+    } restore{parallel::threads()};
     while (live.time() < s_.duration) {
       while (plan_.next_time() <= live.time()) begin_stage(live);  // a stage at the start (or at a resumed time)
       // Decided before the step, for the time it will reach (time + dt is exactly what step() adds; a stage's start
@@ -223,7 +227,7 @@ class RunLoop {
         last_steps = live.steps();
       }
     }
-    if (tuner) {  // the outputs and the summary with the run's own size
+    if (tuner) {  // the final step, outputs and summary on the run's own size
       session_thread_seconds_ = tuner->seconds_at();
       parallel::set_threads(tuner->most());
     }

@@ -10,6 +10,7 @@ ThreadTuner::ThreadTuner(int most, const Settings& settings) : settings_(setting
   most = std::max(1, most);
   for (int size = 1; size < most; size *= 2) sizes_.push_back(size);
   sizes_.push_back(most);
+  seconds_.assign(sizes_.size(), 0.0);
   current_ = reference_ = most;
   hold_ = settings_.first_hold_seconds / 2;  // the first hold, after the first probe, is first_hold_seconds
 }
@@ -28,8 +29,19 @@ double ThreadTuner::rate(std::int64_t steps, double now) const {
   return now > phase_time_ ? static_cast<double>(steps - phase_steps_) / (now - phase_time_) : 0.0;
 }
 
+std::map<int, double> ThreadTuner::seconds_at() const {
+  std::map<int, double> at;
+  for (std::size_t k = 0; k < sizes_.size(); ++k)
+    if (seconds_[k] > 0) at[sizes_[k]] = seconds_[k];
+  return at;
+}
+
+std::size_t ThreadTuner::index_of(int size) const {
+  return static_cast<std::size_t>(std::find(sizes_.begin(), sizes_.end(), size) - sizes_.begin());
+}
+
 int ThreadTuner::neighbour() {
-  const auto at = std::find(sizes_.begin(), sizes_.end(), current_) - sizes_.begin();
+  const auto at = static_cast<std::ptrdiff_t>(index_of(current_));
   const bool has_below = at > 0, has_above = at + 1 < static_cast<std::ptrdiff_t>(sizes_.size());
   probe_up_ = !probe_up_;
   const bool up = has_above && (probe_up_ || !has_below);
@@ -37,7 +49,7 @@ int ThreadTuner::neighbour() {
 }
 
 int ThreadTuner::after_step(std::int64_t steps, double step_seconds) {
-  seconds_at_[current_] += step_seconds;
+  seconds_[index_of(current_)] += step_seconds;  // a few sizes: no map per step
   clock_ += step_seconds;
   const double now = clock_;
   if (sizes_.size() < 2) return current_;

@@ -7,6 +7,7 @@
 // are bitwise the same for every team size (parallel/for_each.hpp), so the choice changes the speed of a run, never its
 // numbers.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -34,18 +35,20 @@ class ThreadTuner {
 
   int current() const { return current_; }
   int most() const { return sizes_.back(); }
-  // Wall seconds of the steps at each size so far.
-  const std::map<int, double>& seconds_at() const { return seconds_at_; }
+  // Wall seconds of the steps at each size so far (the sizes stepped on).
+  std::map<int, double> seconds_at() const;
 
  private:
   enum class Phase { kWarmup, kReference, kSettle, kProbe, kHold };
   void begin(Phase phase, std::int64_t steps, double now);
   bool window_done(std::int64_t steps, double now) const;
   double rate(std::int64_t steps, double now) const;
-  int neighbour();  // the size to probe next: below and above the current one in turn
+  int neighbour();                       // the size to probe next: below and above the current one in turn
+  std::size_t index_of(int size) const;  // its place in sizes_
 
   Settings settings_;
-  std::vector<int> sizes_;  // the sizes tried: 1, 2, 4, ... below `most`, and `most`
+  std::vector<int> sizes_;       // the sizes tried: 1, 2, 4, ... below `most`, and `most`
+  std::vector<double> seconds_;  // the step time at each of them [s]
   int current_ = 1;
   int reference_ = 1;  // the size measured before the probe
   bool probe_up_ = false;
@@ -55,7 +58,6 @@ class ThreadTuner {
   double reference_rate_ = 0;
   double hold_ = 0;
   double clock_ = 0;  // the sum of the step times: the clock of the windows and holds [s]
-  std::map<int, double> seconds_at_;
 };
 
 }  // namespace sedem::parallel
