@@ -12,7 +12,7 @@ namespace {
 
 // The hysteresis state of the contact of i with j (pair list entry of row i) or with plane w.
 std::int64_t contact_state(const System& sys, const ContactRecord& c) {
-  if (c.j < 0) return sys.wall_history(static_cast<Wall>(c.wall)).unloading[c.i];
+  if (c.j < 0) return sys.plane_history(static_cast<Wall>(c.wall)).value(&physics::ContactHistory::unloading, c.i);
   const auto& list = sys.pairs();
   const auto& history = sys.pair_history();
   for (std::uint32_t k = list.offsets[c.i]; k < list.offsets[c.i + 1]; ++k)
@@ -124,10 +124,10 @@ void write_contacts(const std::filesystem::path& path, const System& sys, std::s
     return c.j >= 0 ? p.id[static_cast<std::size_t>(c.j)] : -1;
   }));
   d.cell_data.push_back(integers("wall", [](const ContactRecord& c) -> std::int64_t { return c.wall; }));
-  d.cell_data.push_back(values("force", 3, [](const ContactRecord& c, const Put& put) {
-    put(c.fx), put(c.fy), put(c.fz);
-  }));
-  d.cell_data.push_back(values("F_n", 1, [normal_force](const ContactRecord& c, const Put& put) { put(normal_force(c)); }));
+  d.cell_data.push_back(
+      values("force", 3, [](const ContactRecord& c, const Put& put) { put(c.fx), put(c.fy), put(c.fz); }));
+  d.cell_data.push_back(
+      values("F_n", 1, [normal_force](const ContactRecord& c, const Put& put) { put(normal_force(c)); }));
   d.cell_data.push_back(values("F_t", 3, [normal_force](const ContactRecord& c, const Put& put) {
     const double fn = normal_force(c);
     put(c.fx - fn * c.nx), put(c.fy - fn * c.ny), put(c.fz - fn * c.nz);

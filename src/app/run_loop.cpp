@@ -24,6 +24,7 @@
 #include "app/outputs.hpp"
 #include "app/stages.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/h5part.hpp"
@@ -143,6 +144,7 @@ class RunLoop {
       return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     };
     const StopSignalScope signals;  // through the final outputs too (below)
+    release_free_memory();          // the setup's and the first outputs' temporaries
     System& live = *live_;          // the stepping system (this rank's share in a distributed run)
     const std::size_t n = sys_.particles().size();
     const std::int64_t steps_before = live.steps();

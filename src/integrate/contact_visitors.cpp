@@ -30,8 +30,8 @@ void for_each_contact(const State& st, const Model& m, const std::function<void(
       std::uint8_t unloading = st.history.unloading[s];
       const double dist = std::sqrt(g.d2), inv = 1.0 / dist;
       // A rotating run's contact point moves with the spins too: v_i - v_j - (a_i omega_i + a_j omega_j) x n.
-      const SpinVelocity spin = st.rotation ? spin_velocity(p, i, j, g.dx * inv, g.dy * inv, g.dz * inv, g.touch - dist)
-                                            : SpinVelocity{};
+      const SpinVelocity spin =
+          st.rotation ? spin_velocity(p, i, j, g.dx * inv, g.dy * inv, g.dz * inv, g.touch - dist) : SpinVelocity{};
       const auto c = evaluate_pair(g, p.vx[i] - spin.x, p.vy[i] - spin.y, p.vz[i] - spin.z, p, j, 0.0, pp, frozen,
                                    {xi_x, xi_y, xi_z, unloading});
       visit({.i = static_cast<std::uint32_t>(i),
@@ -55,14 +55,15 @@ void for_each_contact(const State& st, const Model& m, const std::function<void(
       double dist, nx, ny, nz;
       walls::plane_geometry(p, i, static_cast<Wall>(w), m.box, st.piston.position, dist, nx, ny, nz);
       if (dist >= p.radius[i]) continue;
-      const physics::ContactHistory& h = st.walls[w];
-      const bool spring = !h.xi_x.empty();
-      double xi_x = spring ? h.xi_x[i] : 0.0, xi_y = spring ? h.xi_y[i] : 0.0, xi_z = spring ? h.xi_z[i] : 0.0;
-      std::uint8_t unloading = h.unloading[i];
+      const physics::PlaneHistory& h = st.walls[w];  // no entry: the initial state
+      using H = physics::ContactHistory;
+      double xi_x = h.value(&H::xi_x, i), xi_y = h.value(&H::xi_y, i), xi_z = h.value(&H::xi_z, i);
+      std::uint8_t unloading = h.value(&H::unloading, i);
       const auto pp = m.tables.wall(p, i, static_cast<Wall>(w));
       const double wall_vz = w == kPiston ? st.piston.velocity : 0.0;
-      const SpinVelocity spin =
-          st.rotation ? spin_velocity(p, i, static_cast<std::size_t>(-1), nx, ny, nz, p.radius[i] - dist) : SpinVelocity{};
+      const SpinVelocity spin = st.rotation
+                                    ? spin_velocity(p, i, static_cast<std::size_t>(-1), nx, ny, nz, p.radius[i] - dist)
+                                    : SpinVelocity{};
       const auto c = physics::contact_force({nx, ny, nz, p.radius[i] - dist},
                                             {p.vx[i] - spin.x, p.vy[i] - spin.y, p.vz[i] - wall_vz - spin.z}, 0.0, pp,
                                             frozen, {xi_x, xi_y, xi_z, unloading});

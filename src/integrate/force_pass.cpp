@@ -29,8 +29,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const double piston_position = st.piston.position, piston_velocity = st.piston.velocity;
   const bool simd = m.simd_law;
   pair_force_.resize(pairs.pair_count);
-  if (plane_contact_.size() != n) plane_contact_.assign(n, 0xFF);  // unknown: every plane's history may be set
-  if (piston && piston_force_.size() != n) {                       // a distributed rebuild changes the local particles
+  if (piston && piston_force_.size() != n) {  // a distributed rebuild changes the local particles
     piston_force_.assign(n, 0.0);
     piston_stiffness_.assign(n, 0.0);
   }
@@ -193,7 +192,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const double* const column_fy_all = column ? column->force_y().data() : nullptr;
   const double* const column_fz_all = column ? column->force_z().data() : nullptr;
   const std::uint8_t* const ghost_all = st.ghost.empty() ? nullptr : st.ghost.data();
-  std::uint8_t* const plane_contact_all = plane_contact_.data();
   auto& walls = st.walls;
   const double half = kick ? kick->half : 0.0;
   const double viscosity = m.fluid.viscosity();
@@ -203,16 +201,11 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   // The sweep over a range of blocks, compiled for each storage kind; the run's settings in locals rather than
   // behind the references of the closure.
   auto gather = [&]<bool kSparse>(std::size_t begin, std::size_t end, std::array<double, 3>& acc_out) {
-    unsigned active_planes = 0;  // bit w: plane w is present
-    for (int q = 0; q < m.planes.active_count; ++q) active_planes |= 1u << m.planes.active[q];
     physics::PairParams wall_params[kWallCount] = {};  // one species of one size: each plane's, for every particle
     for (int w = 0; uniform && n > 0 && w < kWallCount; ++w) wall_params[w] = m.tables.wall(p, 0, static_cast<Wall>(w));
     const double h = half, mu = drag_mu, v_fluid = fluid_vz, g_x = gx, g_y = gy, g_z = gz;
-    const double plane_width = box.width, piston_z = piston_position, drag_viscosity = viscosity;
+    const double piston_z = piston_position, drag_viscosity = viscosity;
     const bool kicks = kick != nullptr, decays = exact_drag, external = has_external;
-    const double* __restrict x = x_all;
-    const double* __restrict y = y_all;
-    const double* __restrict z = z_all;
     const double* __restrict radius = radius_all;
     double* __restrict vx = vx_all;
     double* __restrict vy = vy_all;
@@ -231,71 +224,62 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
     double* __restrict out_fy = out_fy_all;
     double* __restrict out_fz = out_fz_all;
     const std::uint8_t* __restrict ghost = ghost_all;
-    std::uint8_t* __restrict plane_contact = plane_contact_all;
     double acc[3] = {acc_out[0], acc_out[1], acc_out[2]};  // in registers: acc_out may alias the arrays
     ContactBatch b;
-    std::uint32_t lane_at[ContactBatch::kLanes];  // (block slot << 3) | plane of each lane
+    std::uint32_t lane_at[ContactBatch::kLanes];     // (block slot << 3) | plane of each lane
+    std::uint32_t lane_entry[ContactBatch::kLanes];  // its entry in the plane's history
     PairForce plane_force[kWallCount][kBlock];
     std::uint8_t touching[kBlock];
-    std::uint8_t near[kBlock];  // bit w: may touch plane w, or has a history with it to reset
     double sum_x[kBlock], sum_y[kBlock], sum_z[kBlock], sum_k[kBlock];  // each particle's force and sum k
     double bound_k[kBlock], bound_v[kBlock], bound_a[kBlock];           // its terms of the maxima
+    // Each plane's first entry in this range: the planes keep entries for their near particles only, in slot order.
+    std::size_t cursor[kWallCount] = {};
+    for (int q = 0; q < m.planes.active_count; ++q) {
+      const std::vector<std::uint32_t>& near = walls[m.planes.active[q]].particle;
+      cursor[m.planes.active[q]] =
+          static_cast<std::size_t>(std::lower_bound(near.begin(), near.end(), begin) - near.begin());
+    }
     for (std::size_t b0 = begin; b0 < end; b0 += kBlock) {
       const std::size_t b1 = std::min(end, b0 + kBlock);
       std::size_t count = 0;
       auto flush = [&] {
         evaluate(b, count, false);
         for (std::size_t l = 0; l < count; ++l) {
-          const std::size_t s = lane_at[l] >> 3, i = b0 + s;
+          const std::size_t s = lane_at[l] >> 3, e = lane_entry[l];
           const int w = static_cast<int>(lane_at[l] & 7);
           plane_force[w][s] = {b.fx[l], b.fy[l], b.fz[l], b.stiffness[l]};
-          physics::ContactHistory& h = walls[w];
-          h.unloading[i] = b.unloading[l] != 0;
+          physics::ContactHistory& h = walls[w].history;
+          h.unloading[e] = b.unloading[l] != 0;
           if (!h.xi_x.empty()) {
-            h.xi_x[i] = b.xi_x[l];
-            h.xi_y[i] = b.xi_y[l];
-            h.xi_z[i] = b.xi_z[l];
+            h.xi_x[e] = b.xi_x[l];
+            h.xi_y[e] = b.xi_y[l];
+            h.xi_z[e] = b.xi_z[l];
           }
         }
         count = 0;
       };
-      std::uint8_t near_list[kBlock];  // the block slots of the particles with a bit in near, in order
-      std::size_t near_count = 0;
-      // Which planes each particle of the block may touch, or has a history with to reset: the distances as
-      // plane_geometry gives them, for all active planes at once (most particles of a suspension touch none,
-      // and one at a wall of a bed touches one or two of its five planes).
-      for (std::size_t i = b0; i < b1; ++i) {
-        const double ri = radius[i];
-        // Every plane's test; those of absent planes are masked off below.
-        const unsigned bits =
-            (static_cast<unsigned>(z[i] < ri) << kBottom) | (static_cast<unsigned>(x[i] < ri) << kXLow) |
-            (static_cast<unsigned>(plane_width - x[i] < ri) << kXHigh) | (static_cast<unsigned>(y[i] < ri) << kYLow) |
-            (static_cast<unsigned>(plane_width - y[i] < ri) << kYHigh) |
-            (static_cast<unsigned>(piston_z - z[i] < ri) << kPiston);
-        near[i - b0] = static_cast<std::uint8_t>((plane_contact[i] | bits) & active_planes);
-        touching[i - b0] = 0;
-        near_list[near_count] = static_cast<std::uint8_t>(i - b0);
-        near_count += near[i - b0] != 0;
-      }
+      for (std::size_t s = 0; s < b1 - b0; ++s) touching[s] = 0;
       if (piston)
         for (std::size_t i = b0; i < b1; ++i) piston_force_[i] = piston_stiffness_[i] = 0.0;
-      // Each particle near a plane, each of its planes (the order of the lanes changes no result: each contact
-      // has its own force slot and history).
-      for (std::size_t t = 0; t < near_count; ++t) {
-        const std::size_t i = b0 + near_list[t];
-        if (ghost && ghost[i]) continue;  // a ghost's owner computes its force
-        for (unsigned planes_left = near[i - b0]; planes_left != 0; planes_left &= planes_left - 1) {
-          const int w = std::countr_zero(planes_left);
-          const unsigned bit = 1u << w;
-          physics::ContactHistory& h = walls[w];
-          const bool spring = !h.xi_x.empty();
+      // Each plane's near particles in the block (most particles of a suspension are near none, and one at a wall
+      // of a bed near one or two of its five planes); the order of the lanes changes no result: each contact has
+      // its own force slot and history.
+      for (int q = 0; q < m.planes.active_count; ++q) {
+        const int w = m.planes.active[q];
+        const unsigned bit = 1u << w;
+        physics::PlaneHistory& plane = walls[w];
+        physics::ContactHistory& h = plane.history;
+        const bool spring = plane.spring;
+        const std::uint32_t* const near = plane.particle.data();
+        const std::size_t near_count = plane.particle.size();
+        for (std::size_t& e = cursor[w]; e < near_count && near[e] < b1; ++e) {
+          const std::size_t i = near[e];
           double dist, nx, ny, nz;
           walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_z, dist, nx, ny, nz);
           const double ri = radius[i];
           if (dist >= ri) {  // apart: reset the history (written only if set)
-            if (!(plane_contact[i] & bit)) continue;
-            if (h.unloading[i]) h.unloading[i] = 0;
-            if (spring && (h.xi_x[i] != 0 || h.xi_y[i] != 0 || h.xi_z[i] != 0)) h.xi_x[i] = h.xi_y[i] = h.xi_z[i] = 0.0;
+            if (h.unloading[e]) h.unloading[e] = 0;
+            if (spring && (h.xi_x[e] != 0 || h.xi_y[e] != 0 || h.xi_z[e] != 0)) h.xi_x[e] = h.xi_y[e] = h.xi_z[e] = 0.0;
             continue;
           }
           touching[i - b0] |= bit;
@@ -303,8 +287,8 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
             double none_x = 0, none_y = 0, none_z = 0;
             const auto c = physics::contact_force({nx, ny, nz, ri - dist}, {vx[i], vy[i], vz[i] - piston_velocity}, dt,
                                                   m.tables.wall(p, i, kPiston), piston_law,
-                                                  {spring ? h.xi_x[i] : none_x, spring ? h.xi_y[i] : none_y,
-                                                   spring ? h.xi_z[i] : none_z, h.unloading[i]});
+                                                  {spring ? h.xi_x[e] : none_x, spring ? h.xi_y[e] : none_y,
+                                                   spring ? h.xi_z[e] : none_z, h.unloading[e]});
             plane_force[w][i - b0] = {c.fx, c.fy, c.fz, c.stiffness};
             piston_force_[i] = -c.fz;  // f_el - F_ad: the plane's normal is -z and friction is horizontal
             piston_stiffness_[i] = 1.5 * c.elastic / (ri - dist);  // dF/d delta of Hertz on the current branch
@@ -317,12 +301,13 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           b.vx[count] = vx[i];
           b.vy[count] = vy[i];
           b.vz[count] = vz[i];
-          b.xi_x[count] = spring ? h.xi_x[i] : 0.0;
-          b.xi_y[count] = spring ? h.xi_y[i] : 0.0;
-          b.xi_z[count] = spring ? h.xi_z[i] : 0.0;
-          b.unloading[count] = h.unloading[i];
+          b.xi_x[count] = spring ? h.xi_x[e] : 0.0;
+          b.xi_y[count] = spring ? h.xi_y[e] : 0.0;
+          b.xi_z[count] = spring ? h.xi_z[e] : 0.0;
+          b.unloading[count] = h.unloading[e];
           b.set_params(count, uniform ? wall_params[w] : m.tables.wall(p, i, static_cast<Wall>(w)));
           lane_at[count] = static_cast<std::uint32_t>(((i - b0) << 3) | static_cast<std::size_t>(w));
+          lane_entry[count] = static_cast<std::uint32_t>(e);
           if (++count == ContactBatch::kLanes) flush();
         }
       }
@@ -360,7 +345,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         if constexpr (kSparse) particle_touching[i] = 0;
         if (ghost && ghost[i]) continue;  // its owner computes its force (its row here lacks the pairs beyond the halo)
         const unsigned touched = touching[s];
-        plane_contact[i] = static_cast<std::uint8_t>(touched);
         const std::uint32_t split = upper[i], row_end = offsets[i + 1];
         // The lower entries: the pair was evaluated from the other side, this side takes the negative. A pair
         // apart has a +0 force: x - 0 is x, and x + 0 only turns a -0 into +0, wherever it comes in the sum, so

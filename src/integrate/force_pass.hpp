@@ -130,15 +130,6 @@ class ForcePass {
   // column: the fluid's force on each particle under the column coupling (null: the paper's Stokes drag).
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
                      const HalfKick* kick = nullptr, const FluidColumn* column = nullptr);
-  // The particles were replaced or reordered (restore, a distributed rebuild): forget which touched a plane.
-  void forget_plane_contacts() { plane_contact_.clear(); }
-  // The particles moved to other slots (new slot r is old slot from[r]): the per-particle marks follow them.
-  void permute_particles(const std::vector<std::uint32_t>& from) {
-    if (plane_contact_.size() != from.size()) return plane_contact_.clear();
-    std::vector<std::uint8_t> moved(from.size());
-    for (std::size_t r = 0; r < from.size(); ++r) moved[r] = plane_contact_[from[r]];
-    plane_contact_ = std::move(moved);
-  }
 
  private:
   struct PairForce {
@@ -160,9 +151,6 @@ class ForcePass {
   PairStorage storage_ = PairStorage::kAuto;
   std::vector<PairTorque> pair_torque_;                  // per pair, rotating runs only
   std::vector<double> piston_force_, piston_stiffness_;  // per particle, summed in index order (deterministic)
-  // Per particle, bit w: its history with plane w may be set (it touched w at the last pass). A particle apart
-  // from a plane whose bit is clear has nothing to reset there, and its history is not read.
-  std::vector<std::uint8_t> plane_contact_;
 };
 
 // Calls visit once per touching pair (with i < j) and once per particle-plane contact, in a fixed order.

@@ -50,11 +50,11 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
         }
         const double dist = std::sqrt(g.d2), inv = 1.0 / dist, delta = g.touch - dist;
         const physics::PairParams pp = uniform ? *uniform : m.tables.pair(p, i, j);
-        const physics::Spin w{p.wx[i], p.wy[i], p.wz[i], p.wx[j], p.wy[j], p.wz[j], ri - 0.5 * delta,
-                              p.radius[j] - 0.5 * delta};
+        const physics::Spin w{p.wx[i], p.wy[i], p.wz[i],          p.wx[j],
+                              p.wy[j], p.wz[j], ri - 0.5 * delta, p.radius[j] - 0.5 * delta};
         const auto c = physics::rotating_contact_force(
-            {g.dx * inv, g.dy * inv, g.dz * inv, delta}, {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]},
-            w, dt, pp, m.law, {hist.xi_x[s], hist.xi_y[s], hist.xi_z[s], hist.unloading[s]},
+            {g.dx * inv, g.dy * inv, g.dz * inv, delta}, {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]}, w,
+            dt, pp, m.law, {hist.xi_x[s], hist.xi_y[s], hist.xi_z[s], hist.unloading[s]},
             {hist.roll_x[s], hist.roll_y[s], hist.roll_z[s], hist.twist[s]});
         pair_force_[s] = {c.force.fx, c.force.fy, c.force.fz,
                           rotating_stiffness(c, pp, delta, std::min(ri, p.radius[j]))};
@@ -78,6 +78,12 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const auto maxima = parallel::max_reduce_range<3>(
       n, {0.0, 0.0, 0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 3>& acc) {
+        std::size_t cursor[kWallCount] = {};  // each plane's first entry at or after i
+        for (int q = 0; q < m.planes.active_count; ++q) {
+          const std::vector<std::uint32_t>& near = st.walls[m.planes.active[q]].particle;
+          cursor[m.planes.active[q]] =
+              static_cast<std::size_t>(std::lower_bound(near.begin(), near.end(), begin) - near.begin());
+        }
         for (std::size_t i = begin; i < end; ++i) {
           if (piston) piston_force_[i] = piston_stiffness_[i] = 0.0;
           if (st.is_ghost(i)) continue;  // its owner computes its force
@@ -118,13 +124,17 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
             tz += t.ti_z;
             stiffness += f.k;
           }
-          for (int q = 0; q < m.planes.active_count; ++q) {
+          for (int q = 0; q < m.planes.active_count; ++q) {  // the planes this particle is near, in plane order
             const int w = m.planes.active[q];
-            physics::ContactHistory& h = st.walls[w];
+            const std::vector<std::uint32_t>& near = st.walls[w].particle;
+            std::size_t& e = cursor[w];
+            while (e < near.size() && near[e] < i) ++e;
+            if (e == near.size() || near[e] != i) continue;
+            physics::ContactHistory& h = st.walls[w].history;
             double dist, nx, ny, nz;
             walls::plane_geometry(p, i, static_cast<Wall>(w), box, piston_position, dist, nx, ny, nz);
             if (dist >= ri) {  // apart: the initial state (written only if set)
-              if (h.is_set(i)) h.reset_entry(i);
+              if (h.is_set(e)) h.reset_entry(e);
               continue;
             }
             const bool spring = !h.xi_x.empty(), rolling = !h.roll_x.empty();
@@ -135,10 +145,10 @@ PassMaxima ForcePass::compute_rotating(State& st, const Model& m, const External
             const auto c = physics::rotating_contact_force(
                 {nx, ny, nz, delta}, {p.vx[i], p.vy[i], p.vz[i] - wall_vz},
                 {p.wx[i], p.wy[i], p.wz[i], 0.0, 0.0, 0.0, dist, 0.0}, dt, pp, w == kPiston ? piston_law : m.law,
-                {spring ? h.xi_x[i] : none[0], spring ? h.xi_y[i] : none[1], spring ? h.xi_z[i] : none[2],
-                 h.unloading[i]},
-                {rolling ? h.roll_x[i] : none[3], rolling ? h.roll_y[i] : none[4], rolling ? h.roll_z[i] : none[5],
-                 rolling ? h.twist[i] : none[6]});
+                {spring ? h.xi_x[e] : none[0], spring ? h.xi_y[e] : none[1], spring ? h.xi_z[e] : none[2],
+                 h.unloading[e]},
+                {rolling ? h.roll_x[e] : none[3], rolling ? h.roll_y[e] : none[4], rolling ? h.roll_z[e] : none[5],
+                 rolling ? h.twist[e] : none[6]});
             fx += c.force.fx;
             fy += c.force.fy;
             fz += c.force.fz;

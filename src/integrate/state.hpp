@@ -9,6 +9,7 @@
 #include "core/particles.hpp"
 #include "neighbor/pair_list.hpp"
 #include "physics/contact/contact_history.hpp"
+#include "physics/contact/plane_history.hpp"
 #include "walls/piston.hpp"
 
 namespace sedem {
@@ -17,7 +18,8 @@ struct State {
   Particles particles;              // positions, velocities, forces, build positions, radius, id, species
   neighbor::PairList pairs;         // the full pair list (topology; mirror and upper are derived)
   physics::ContactHistory history;  // one entry per pair-list entry
-  std::array<physics::ContactHistory, kWallCount> walls;  // per plane, one entry per particle (empty: no plane)
+  // Per plane, one entry per particle near it (integrate/plane_contacts.hpp); present false: no such plane.
+  std::array<physics::PlaneHistory, kWallCount> walls;
   double dt = 0, time = 0;
   std::int64_t steps = 0, neighbor_builds = 0;
   double step_vmax = 0, step_amax = 0, step_ratio_min = 0;  // the dt controller's inputs from the last step

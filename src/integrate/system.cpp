@@ -6,13 +6,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <string_view>
 #include <limits>
+#include <string_view>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "integrate/drift.hpp"
+#include "integrate/plane_contacts.hpp"
 #include "parallel/for_each.hpp"
 #include "physics/body/drag.hpp"
 
@@ -47,7 +49,7 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   const bool piston = c.piston.mode != walls::PistonMode::kNone;
   model_.planes = walls::Planes(c.box, piston, c.material.wall_friction);
   for (int w = 0; w < kWallCount; ++w)
-    if (model_.planes.has(static_cast<Wall>(w))) st_.walls[w].assign(n, model_.planes.friction[w] > 0, c.rotation);
+    st_.walls[w].assign(model_.planes.has(static_cast<Wall>(w)), model_.planes.friction[w] > 0, c.rotation);
 
   // Fluid (§7): domain-average concentration (below the piston, if any) unless fixed, Krieger–Dougherty viscosity.
   double solid_volume = 0, r2 = 0, r3 = 0;
@@ -72,8 +74,9 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   model_.exact_drag = c.exact_drag;
   if (model_.fluid.column_coupling()) {  // the scenario checks say so with the keys' locations; this guards the engine
     if (c.rotation || c.exact_drag || !c.material.buoyancy || !(c.fluid.column.slab_height > 0))
-      throw InputError("[fluid] coupling = \"column\": needs rotation off, exact_drag off, buoyancy on and a slab "
-                       "height > 0");
+      throw InputError(
+          "[fluid] coupling = \"column\": needs rotation off, exact_drag off, buoyancy on and a slab "
+          "height > 0");
     column_ = FluidColumn(c.fluid.column);
     st_.fluid_column = true;
   }
@@ -118,7 +121,8 @@ System::System(const SystemConfig& c, Particles particles) : config_(c) {
   }
   dt_control_ = DtController(c.dt, 0.5 * m_min, model_.tables.k_hertz_max(), paper);
 
-  if (const char* spatial = std::getenv("SEDEM_SPATIAL_ORDER")) spatial_setting_ = std::string_view(spatial) == "0" ? 0 : 1;
+  if (const char* spatial = std::getenv("SEDEM_SPATIAL_ORDER"))
+    spatial_setting_ = std::string_view(spatial) == "0" ? 0 : 1;
   if (const char* storage = std::getenv("SEDEM_PAIR_STORAGE"))
     forces_.set_pair_storage(std::string_view(storage) == "dense"    ? PairStorage::kDense
                              : std::string_view(storage) == "sparse" ? PairStorage::kSparse
@@ -147,7 +151,6 @@ void System::rebuild(bool count) {
   const auto t0 = std::chrono::steady_clock::now();
   Particles& p = st_.particles;
   if (domain_) {
-    forces_.forget_plane_contacts();  // the local particles change
     // Migration and ghosts first: the list is over the new local particles, at their build positions; then the
     // history follows by global id.
     p.x_built = p.x;
@@ -171,6 +174,7 @@ void System::rebuild(bool count) {
     carried_ = physics::ContactHistory{};  // neither the old history nor the map stays between builds (memory)
     builder_.release_carried();
   }
+  refresh_planes();
   if (count) ++st_.neighbor_builds;
   times_.neighbors += seconds_since(t0);
 }
@@ -213,8 +217,8 @@ walls::PistonLoad System::piston_load() const {
     if (st_.is_ghost(i)) continue;
     const double delta = p.radius[i] - (st_.piston.position - p.z[i]);
     if (delta <= 0) continue;
-    const walls::PistonLoad one =
-        walls::piston_contact_load(model_.tables.wall(p, i, kPiston), delta, st_.walls[kPiston].unloading[i]);
+    const walls::PistonLoad one = walls::piston_contact_load(
+        model_.tables.wall(p, i, kPiston), delta, st_.walls[kPiston].value(&physics::ContactHistory::unloading, i));
     if (domain_) {
       parts.push_back({p.id[i], {one.force, one.stiffness, 0.0}});
       continue;
@@ -240,9 +244,10 @@ void System::move_piston(double dt) {
 void System::step_to(double t_end) {
   const double remaining = t_end - st_.time;
   if (!(remaining > 0 && remaining <= st_.dt))
-    throw RuntimeError(fmt::format("step_to({:.17g}): expected a time after t = {:.17g} s and at most one step "
-                                   "(dt = {:.6g} s) ahead",
-                                   t_end, st_.time, st_.dt));
+    throw RuntimeError(
+        fmt::format("step_to({:.17g}): expected a time after t = {:.17g} s and at most one step "
+                    "(dt = {:.6g} s) ahead",
+                    t_end, st_.time, st_.dt));
   const double dt = st_.dt;
   st_.dt = remaining;
   step();
@@ -253,8 +258,8 @@ void System::step_to(double t_end) {
 void System::step() {
   // Back to the last spatial order some steps after an output put the arrays in id order (not at once: a caller
   // that reads the particles at every step, like a feed, keeps them in id order until the next list build).
-  if (!spatial_ && !spatial_ids_.empty() && ++steps_in_id_order_ >= 64 &&
-      spatial_ids_.size() == st_.particles.size() && spatial_allowed()) {
+  if (!spatial_ && !spatial_ids_.empty() && ++steps_in_id_order_ >= 64 && spatial_ids_.size() == st_.particles.size() &&
+      spatial_allowed()) {
     permute(spatial_ids_);  // in id order, slot = id: new slot r is the slot of id spatial_ids_[r]
     spatial_ = true;
   }
@@ -271,59 +276,7 @@ void System::step() {
   // Half-kick and drift; track the largest displacement since the last list build.
   const double trigger = 0.25 * model_.skin * model_.skin;                     // (skin/2)^2
   const std::uint8_t* ghost = st_.ghost.empty() ? nullptr : st_.ghost.data();  // ghosts move with their owners
-  // Through local restrict pointers: through the members the compiler must reload every array after each store.
-  auto [max_shift2] = parallel::max_reduce_range<1>(
-      frozen_ ? 0 : n, {0.0}, [&](std::size_t begin, std::size_t end, std::array<double, 1>& acc_out) {
-        double* __restrict x = p.x.data();
-        double* __restrict y = p.y.data();
-        double* __restrict z = p.z.data();
-        double* __restrict vx = p.vx.data();
-        double* __restrict vy = p.vy.data();
-        double* __restrict vz = p.vz.data();
-        const double* __restrict fx = p.fx.data();
-        const double* __restrict fy = p.fy.data();
-        const double* __restrict fz = p.fz.data();
-        const double* __restrict inv_mass = p.inv_mass.data();
-        const double* __restrict radius = p.radius.data();
-        const double* __restrict x_built = p.x_built.data();
-        const double* __restrict y_built = p.y_built.data();
-        const double* __restrict z_built = p.z_built.data();
-        const double width = box.width;
-        const bool periodic = box.periodic;
-        double shift2 = acc_out[0];
-        for (std::size_t i = begin; i < end; ++i) {
-          if (ghost && ghost[i]) continue;
-          double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-          if (exact_drag)
-            decay_towards_fluid(vxi, vyi, vzi, drag_decay_factor(radius[i], inv_mass[i], half, viscosity), fluid_vz);
-          const double a = half * inv_mass[i];
-          vxi += a * fx[i];
-          vyi += a * fy[i];
-          vzi += a * fz[i];
-          vx[i] = vxi;
-          vy[i] = vyi;
-          vz[i] = vzi;
-          double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi;
-          const double zi = z[i] + dt * vzi;
-          if (periodic) {
-            if (xi < 0)
-              xi += width;
-            else if (xi >= width)
-              xi -= width;
-            if (yi < 0)
-              yi += width;
-            else if (yi >= width)
-              yi -= width;
-          }
-          x[i] = xi;
-          y[i] = yi;
-          z[i] = zi;
-          const double ux = wrap_delta(xi - x_built[i], box), uy = wrap_delta(yi - y_built[i], box),
-                       uz = zi - z_built[i];
-          shift2 = std::max(shift2, ux * ux + uy * uy + uz * uz);
-        }
-        acc_out[0] = shift2;
-      });
+  double max_shift2 = frozen_ ? 0.0 : kick_and_drift(p, box, ghost, dt, exact_drag, viscosity, fluid_vz);
   if (model_.rotation && !frozen_)  // the spins' opening half-kick (spheres: no orientation to drift)
     parallel::for_each(n, [&](std::size_t i) {
       if (ghost && ghost[i]) return;
@@ -341,6 +294,8 @@ void System::step() {
     rebuild();
   else if (domain_)
     domain_->update_ghosts(st_.particles);
+  if (model_.piston.present() && !(std::abs(st_.piston.position - piston_refreshed_at_) <= piston_travel(model_.skin)))
+    refresh_planes(1u << kPiston);  // the piston's near particles, before it can reach others
   // The forces, then the closing half-kick of each particle as soon as its force is complete (the same pass).
   const HalfKick kick{half};
   compute_forces(dt, frozen_ ? nullptr : &kick);
@@ -388,10 +343,15 @@ void System::attach(Domain& domain) {
   in_id_order();  // a distributed run keeps each process's particles in id order
   if (!loads_.empty()) throw RuntimeError("distributed run: external forces are a serial test hook");
   domain_ = &domain;
-  forces_.forget_plane_contacts();
   domain.attach(st_, model_.box, 2 * model_.max_radius + model_.skin);  // halo: the largest pair cutoff
   // The list over this process's share at the build positions, as kept: the run continues as the serial one would.
   distributed_list();
+  refresh_planes();
+}
+
+void System::refresh_planes(unsigned planes) {
+  refresh_plane_histories(st_, model_, plane_margin(model_.skin), plane_scratch_, planes);
+  piston_refreshed_at_ = st_.piston.position;
 }
 
 void System::distributed_list() {
@@ -443,13 +403,13 @@ void System::restore(const State& s) {
     throw RuntimeError(fmt::format("checkpoint state does not match the scenario ({} particles saved, {} built)",
                                    s.particles.size(), n));
   take_arrays(s);
-  st_.walls = s.walls;
-  forces_.forget_plane_contacts();
+  for (int w = 0; w < kWallCount; ++w) st_.walls[w].take_entries(s.walls[w]);
   st_.copy_counters(s);
   if (model_.piston.present()) {
     st_.piston = s.piston;
     model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
   }
+  refresh_planes();  // a saved plane keeps its set entries only
 }
 
 double System::max_speed() const {

@@ -11,6 +11,7 @@
 #include "integrate/dt_control.hpp"
 #include "integrate/force_pass.hpp"
 #include "integrate/model.hpp"
+#include "integrate/plane_contacts.hpp"
 #include "integrate/state.hpp"
 #include "neighbor/pair_list.hpp"
 
@@ -68,9 +69,15 @@ class System {
     in_id_order();
     return st_.history;
   }
-  const physics::ContactHistory& wall_history(Wall w) const {
+  // Each plane's history, kept for the particles near it (physics::PlaneHistory: slots in id order here).
+  const physics::PlaneHistory& plane_history(Wall w) const {
     in_id_order();
     return st_.walls[w];
+  }
+  // The same as one entry per particle (zeros where a particle has none; a copy).
+  physics::ContactHistory wall_history(Wall w) const {
+    in_id_order();
+    return st_.walls[w].dense(st_.particles.size());
   }
   // The last step's largest |v - v_l| and |a| over all processes (read every step: no reordering).
   double step_vmax() const { return st_.step_vmax; }
@@ -164,7 +171,7 @@ class System {
   void refresh();                                       // rebuild the list and recompute forces at the current state
   void set_simd_law(bool on) { model_.simd_law = on; }  // the scalar reference of the vectorized pair law
   void set_frozen(bool frozen) { frozen_ = frozen; }    // particles keep their positions (the piston still moves)
-  ExternalLoads& external_loads() {  // extra force per particle by slot (id) [N] (empty = none)
+  ExternalLoads& external_loads() {                     // extra force per particle by slot (id) [N] (empty = none)
     in_id_order();
     return loads_;
   }
@@ -201,6 +208,9 @@ class System {
   // The evolving particle fields, the pair list and its history of `s` (restore and continue_from).
   void take_arrays(const State& s);
   void rebuild(bool count = true);
+  // The planes in `planes` (bit w) keep their near particles (integrate/plane_contacts.hpp): at every list build, a
+  // restore, a stage; the piston's also when it has moved piston_travel(skin) since.
+  void refresh_planes(unsigned planes = ~0u);
   // Distributed runs: the list over this process's particles at their build positions, then the history by id.
   void distributed_list();
   void choose_dt();
@@ -220,11 +230,13 @@ class System {
   ExternalLoads loads_;
   Domain* domain_ = nullptr;
   bool frozen_ = false;
-  int spatial_setting_ = -1;  // set_spatial_order: -1 default, 0 off, 1 on
-  bool spatial_ = false;      // the arrays are in spatial_ids_'s order (else slot = id)
+  double piston_refreshed_at_ = 0;          // the piston's position at its plane's last refresh [m]
+  PlaneScratch plane_scratch_;              // the arrays the planes' refreshes reuse
+  int spatial_setting_ = -1;                // set_spatial_order: -1 default, 0 off, 1 on
+  bool spatial_ = false;                    // the arrays are in spatial_ids_'s order (else slot = id)
   std::vector<std::uint32_t> spatial_ids_;  // the id in each slot of the last spatial order
-  std::int64_t steps_in_id_order_ = 0;       // steps since in_id_order() last moved the arrays back
-  PassMaxima maxima_;                    // of this process's particles at the last force evaluation
+  std::int64_t steps_in_id_order_ = 0;      // steps since in_id_order() last moved the arrays back
+  PassMaxima maxima_;                       // of this process's particles at the last force evaluation
   PhaseTimes times_;
 };
 

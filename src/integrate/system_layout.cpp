@@ -35,12 +35,10 @@ void System::permute(const std::vector<std::uint32_t>& from) {
   };
   Particles& p = st_.particles;
   Particles::for_each_field([&](const char*, auto field, unsigned) { move(p.*field, from); });
-  for (physics::ContactHistory& h : st_.walls)
-    physics::ContactHistory::for_each_field([&](const char*, auto field, auto) { move(h.*field, from); });
+  for (physics::PlaneHistory& h : st_.walls) h.permute(from);
   move(loads_.fx, from);
   move(loads_.fy, from);
   move(loads_.fz, from);
-  forces_.permute_particles(from);
   if (st_.pairs.offsets.size() != n + 1) return;  // no list yet (the first build follows)
   std::vector<std::uint32_t> pair_from;
   neighbor::permute_rows(st_.pairs, from, p.id.data(), pair_from);

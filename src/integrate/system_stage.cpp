@@ -10,8 +10,8 @@
 
 #include "core/error.hpp"
 #include "core/units.hpp"
-#include "physics/body/drag.hpp"
 #include "integrate/system.hpp"
+#include "physics/body/drag.hpp"
 
 namespace sedem {
 
@@ -19,7 +19,6 @@ void System::reconfigure(const SystemConfig& c) {
   in_id_order();
   config_ = c;
   const Particles& p = st_.particles;
-  const std::size_t n = p.size();
   const double time = st_.time;
   const bool had_piston = model_.planes.has(kPiston);
   const bool piston = c.piston.mode != walls::PistonMode::kNone;
@@ -31,12 +30,10 @@ void System::reconfigure(const SystemConfig& c) {
   for (int w = 0; w < kWallCount; ++w) {
     const Wall wall = static_cast<Wall>(w);
     const bool spring = model_.planes.friction[w] > 0;
-    if (!model_.planes.has(wall))
-      st_.walls[w] = physics::ContactHistory{};
-    else if (!before.has(wall) || (before.friction[w] > 0) != spring)
-      st_.walls[w].assign(n, spring, st_.rotation);
+    if (!model_.planes.has(wall) || !before.has(wall) || (before.friction[w] > 0) != spring)
+      st_.walls[w].assign(model_.planes.has(wall), spring, st_.rotation);
   }
-  forces_.forget_plane_contacts();
+  refresh_planes();  // a new plane's near particles (the box may have changed too)
   if (domain_) {
     std::array<physics::ContactHistory, kWallCount> layout;
     for (int w = 0; w < kWallCount; ++w)
@@ -53,17 +50,18 @@ void System::reconfigure(const SystemConfig& c) {
   }
 
   // The fluid: the same solids; C below the piston, or the domain's (or the fixed one) without it.
-  const double domain_concentration =
-      c.fixed_concentration ? *c.fixed_concentration
-                            : model_.fluid.solid_volume() / (c.box.width * c.box.width * c.height);
+  const double domain_concentration = c.fixed_concentration
+                                          ? *c.fixed_concentration
+                                          : model_.fluid.solid_volume() / (c.box.width * c.box.width * c.height);
   model_.fluid = model_.fluid.with_config(c.fluid, domain_concentration);
   if (piston) {
     if (!had_piston) {
       update_cake();
       if (!(st_.piston.resistance > 0))
-        throw RuntimeError(fmt::format("stage at t = {:g} s: a piston with R_m = {:g} and no cake has no resistance "
-                                       "(its speed is unbounded); expected [piston] filter_resistance > 0 (1/m)",
-                                       time, c.piston.filter_resistance));
+        throw RuntimeError(
+            fmt::format("stage at t = {:g} s: a piston with R_m = {:g} and no cake has no resistance "
+                        "(its speed is unbounded); expected [piston] filter_resistance > 0 (1/m)",
+                        time, c.piston.filter_resistance));
     }
     model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
   }
@@ -82,9 +80,8 @@ void System::continue_from(const State& s) {
                                    s.rotation != st_.rotation ? " (rotation differs)" : "", n));
   take_arrays(s);
   for (int w = 0; w < kWallCount; ++w)
-    if (s.walls[w].fits(st_.walls[w], n)) st_.walls[w] = s.walls[w];
-  forces_.forget_plane_contacts();
-  refresh();
+    if (s.walls[w].fits(st_.walls[w], n)) st_.walls[w].take_entries(s.walls[w]);
+  refresh();  // the list and every plane's near particles
   if (dt_control_.adaptive()) {
     st_.dt = 0;
     choose_dt();
@@ -116,10 +113,6 @@ void System::add_particles(const Particles& more) {
     p.mass[i] = species[static_cast<std::size_t>(p.species[i])].density * (4.0 / 3.0) * units::pi * r * r * r;
     p.inv_mass[i] = 1.0 / p.mass[i];
   }
-  for (auto& wall : st_.walls)
-    physics::ContactHistory::for_each_field([&](const char*, auto field, physics::ContactHistory::Parity) {
-      if (!(wall.*field).empty()) (wall.*field).resize(n);
-    });
   // The old list gets empty rows for the newcomers, so that the build carries every pair's history.
   st_.pairs.offsets.resize(n + 1, st_.pairs.offsets.back());
 
@@ -146,8 +139,7 @@ void System::add_particles(const Particles& more) {
   model_.fluid = physics::Fluid(config_.fluid, concentration, solid_volume, tau_factor_min);
   if (piston) model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
   dt_control_.set_bounds(0.5 * m_min, model_.tables.k_hertz_max());
-  forces_.forget_plane_contacts();
-  rebuild();
+  rebuild();  // the list, and the planes' near particles among the newcomers
 }
 
 double System::packing_top() const {

@@ -1,9 +1,9 @@
-// HDF5 checkpoint writer and reader of format 6 (and 5, the history per list entry; 4, also without rotation). Layout (`h5dump checkpoint.h5` prints it; every dataset has a
-// `unit` and a `description` attribute, "1" when dimensionless, "text" for strings): /format_version, /scenario
-// (the resolved TOML, one string), /progress/<name>, /system/rotation, /system/<particle field>, /system/controller/<name>,
-// /system/counters/<name>, /system/pairs/*, /system/walls/<wall name>/*, /system/piston/<name>. Every dataset is
-// chunked with the Fletcher-32 filter, so HDF5 itself verifies each one on read. Formats 2 and 3 are read by
-// checkpoint_legacy.cpp.
+// HDF5 checkpoint writer and reader of format 6 (and 5, the history per list entry; 4, also without rotation). Layout
+// (`h5dump checkpoint.h5` prints it; every dataset has a `unit` and a `description` attribute, "1" when dimensionless,
+// "text" for strings): /format_version, /scenario (the resolved TOML, one string), /progress/<name>, /system/rotation,
+// /system/<particle field>, /system/controller/<name>, /system/counters/<name>, /system/pairs/*, /system/walls/<wall
+// name>/*, /system/piston/<name>. Every dataset is chunked with the Fletcher-32 filter, so HDF5 itself verifies each
+// one on read. Formats 2 and 3 are read by checkpoint_legacy.cpp.
 #include "io/checkpoint.hpp"
 
 #include <type_traits>
@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint_fields.hpp"
 #include "io/checkpoint_legacy.hpp"
@@ -107,7 +108,15 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
     for (int k = 0; k < kWallCount; ++k) {
       const std::string g = std::string("system/walls/") + wall_name(k);
       w.group(g, "contact history per particle slot with this plane");
-      write_history(w, g, s.walls[k], s.rotation);
+      const physics::PlaneHistory& plane = s.walls[k];
+      physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {  // per particle, 0 if far
+        using T = typename std::remove_reference_t<decltype(plane.history.*field)>::value_type;
+        if (s.rotation || !physics::ContactHistory::rotation_field(name))
+          w.pieces<T>(
+              g + "/" + name, plane.has_field(field) ? s.particles.size() : 0,
+              [&](std::size_t begin, std::size_t count, T* out) { plane.dense_piece(field, begin, count, out); },
+              history_field_meta(name));
+      });
     }
     const walls::PistonState& ps = s.piston;
     w.group("system/piston", "the piston (PHYSICS §8)");
@@ -131,6 +140,7 @@ void write_checkpoint(const std::filesystem::path& path, const std::string& scen
   // HDF5 keeps freed blocks on free lists of its own; handing them back keeps a run's memory at its state's while it
   // steps (0.35 KB per particle of the settled bed otherwise).
   H5garbage_collect();
+  release_free_memory();  // and those of the C library, where they came back to
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {
@@ -196,8 +206,11 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
   read_history(r, "system/pairs", s.history, s.rotation);
   if (version < 6) history_by_pair(s, path.string());
-  for (int k = 0; k < kWallCount; ++k)
-    read_history(r, std::string("system/walls/") + wall_name(k), s.walls[k], s.rotation);
+  for (int k = 0; k < kWallCount; ++k) {
+    physics::ContactHistory per_particle;
+    read_history(r, std::string("system/walls/") + wall_name(k), per_particle, s.rotation);
+    s.walls[k] = physics::PlaneHistory::from_dense(per_particle, s.rotation);
+  }
   walls::PistonState& ps = s.piston;
   ps.position = r.scalar<double>("system/piston/position");
   ps.velocity = r.scalar<double>("system/piston/velocity");

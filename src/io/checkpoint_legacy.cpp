@@ -4,6 +4,7 @@
 // formats 2 to 5, taken per pair.
 #include "io/checkpoint_legacy.hpp"
 
+#include <array>
 #include <type_traits>
 
 #include <fmt/format.h>
@@ -101,12 +102,14 @@ Checkpoint read_legacy_checkpoint(const hdf5::Reader& r, std::int64_t version) {
   s.neighbor_builds = counters[1];
   s.pairs.offsets = r.vector<std::uint32_t>("system/pairs/offsets");
   s.pairs.neighbors = r.vector<std::uint32_t>("system/pairs/neighbors");
+  std::array<physics::ContactHistory, kWallCount> walls;  // per particle
   physics::ContactHistory::for_each_field([&](const char* name, auto field, auto) {
     using T = typename std::remove_reference_t<decltype(s.history.*field)>::value_type;
     if (physics::ContactHistory::rotation_field(name)) return;
     s.history.*field = r.vector<T>(std::string("system/pairs/") + name);
-    for (int k = 0; k < kWallCount; ++k) s.walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
+    for (int k = 0; k < kWallCount; ++k) walls[k].*field = r.vector<T>(fmt::format("system/walls/{}/{}", k, name));
   });
+  for (int k = 0; k < kWallCount; ++k) s.walls[k] = physics::PlaneHistory::from_dense(walls[k], false);
   const auto piston = r.vector<double>("system/piston");
   const auto piston_counters = r.vector<std::int64_t>("system/piston_counters");
   if (piston.size() != 7 || piston_counters.size() != 2)

@@ -46,7 +46,7 @@ hid_t Writer::create(const std::string& name, hid_t type, std::size_t count) {
   if (n > 0) {
     // Chunks of at most 64 KiB, written through (no chunk cache): the checksum filter copies one chunk at a time,
     // so writing a checkpoint costs a fixed few hundred KiB of memory, not a copy of each array.
-    const hsize_t chunk = std::min<hsize_t>(n, std::max<hsize_t>(1, (hsize_t{1} << 16) / H5Tget_size(type)));
+    const hsize_t chunk = chunk_length(H5Tget_size(type), count);
     if (H5Pset_chunk(props, 1, &chunk) < 0 || H5Pset_fletcher32(props) < 0 ||
         H5Pset_chunk_cache(access, H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0, H5D_CHUNK_CACHE_W0_DEFAULT) < 0)
       cannot_write(name);
@@ -54,6 +54,26 @@ hid_t Writer::create(const std::string& name, hid_t type, std::size_t count) {
   const hid_t set = H5Dcreate2(file_, name.c_str(), type, space, H5P_DEFAULT, props, access);
   if (set < 0) cannot_write(name);
   return set;
+}
+
+std::size_t Writer::chunk_length(std::size_t element_size, std::size_t n) {
+  return std::min<std::size_t>(n, std::max<std::size_t>(1, (std::size_t{1} << 16) / element_size));
+}
+
+void Writer::write_pieces(const std::string& name, hid_t type, std::size_t n, std::size_t piece,
+                          const std::function<const void*(std::size_t, std::size_t)>& fill, Meta meta) {
+  Handle set(create(name, type, n), H5Dclose);
+  Handle file_space(H5Dget_space(set), H5Sclose);
+  if (!file_space.ok()) cannot_write(name);
+  for (std::size_t begin = 0; begin < n; begin += piece) {  // one chunk per write
+    const hsize_t start = begin, count = std::min(piece, n - begin);
+    Handle memory_space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    if (!memory_space.ok() || H5Sselect_hyperslab(file_space, H5S_SELECT_SET, &start, nullptr, &count, nullptr) < 0 ||
+        H5Dwrite(set, type, memory_space, file_space, H5P_DEFAULT, fill(begin, count)) < 0)
+      cannot_write(name);
+  }
+  string_attribute(set, "unit", meta.unit, name);
+  string_attribute(set, "description", meta.description, name);
 }
 
 void Writer::bare(const std::string& name, hid_t type, std::size_t n, const void* data) {

@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -64,6 +65,19 @@ class Writer {
   void vector(const std::string& name, const std::vector<T>& v, Meta meta) {
     write(name, native_type<T>(), v.size(), v.data(), meta);
   }
+  // A dataset of n values that are not in one array: fill(begin, count, out) writes values [begin, begin + count)
+  // to out, one chunk at a time (no copy of the whole dataset in memory).
+  template <class T, class Fill>
+  void pieces(const std::string& name, std::size_t n, Fill&& fill, Meta meta) {
+    std::vector<T> buffer(chunk_length(sizeof(T), n));
+    write_pieces(
+        name, native_type<T>(), n, buffer.size(),
+        [&](std::size_t begin, std::size_t count) -> const void* {
+          fill(begin, count, buffer.data());
+          return buffer.data();
+        },
+        meta);
+  }
   template <class T>
   void scalar(const std::string& name, T value, Meta meta) {  // one value (a dataset of one, for its checksum)
     write(name, native_type<T>(), 1, &value, meta);
@@ -80,6 +94,9 @@ class Writer {
 
  private:
   void write(const std::string& name, hid_t type, std::size_t n, const void* data, Meta meta);
+  void write_pieces(const std::string& name, hid_t type, std::size_t n, std::size_t piece,
+                    const std::function<const void*(std::size_t, std::size_t)>& fill, Meta meta);
+  static std::size_t chunk_length(std::size_t element_size, std::size_t n);  // a dataset's chunk [elements]
   hid_t create(const std::string& name, hid_t type, std::size_t n);
   hid_t file_;
 };

@@ -1,5 +1,6 @@
 // Analytic checks of rotating spheres (contact.rotation, MODEL.md §16): rolling and sliding on an incline, the
-// transition from sliding to rolling, and rolling resistance (constant torque and EPSD), for `sedem validate` and tests.
+// transition from sliding to rolling, and rolling resistance (constant torque and EPSD), for `sedem validate` and
+// tests.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -71,8 +72,8 @@ std::vector<CheckResult> check_incline_rolling(double tilt_deg, double friction,
   std::vector<CheckResult> out;
   if (rolls) {
     out.push_back({"V24 rolling on an incline, " + label, "a [m/s^2]", (5.0 / 7.0) * f.g_eff * sin, a, 5e-3});
-    out.push_back({"V24 rolling without slipping, " + label, "v / (omega r) [1]", 1.0, p.vx[0] / (p.wy[0] * kRadius),
-                   5e-3});
+    out.push_back(
+        {"V24 rolling without slipping, " + label, "v / (omega r) [1]", 1.0, p.vx[0] / (p.wy[0] * kRadius), 5e-3});
     return out;
   }
   out.push_back({"V24 sliding on an incline, " + label, "a [m/s^2]", f.g_eff * (sin - friction * cos), a, 5e-3});
@@ -122,14 +123,16 @@ std::vector<CheckResult> check_rolling_static(double rolling_friction) {
   const double delta = kRadius - p.z[0];
   const double k_n = 1.5 * wall_k_hertz(f.s, kRadius) * std::sqrt(delta);
   const double k_r = 2.25 * k_n * rolling_friction * rolling_friction * kRadius * kRadius;
-  const auto& h = sys.wall_history(kBottom);
-  const double torque = k_r * std::sqrt(h.roll_x[0] * h.roll_x[0] + h.roll_y[0] * h.roll_y[0] + h.roll_z[0] * h.roll_z[0]);
+  const auto h = sys.wall_history(kBottom);
+  const double torque =
+      k_r * std::sqrt(h.roll_x[0] * h.roll_x[0] + h.roll_y[0] * h.roll_y[0] + h.roll_z[0] * h.roll_z[0]);
   const double load = f.w_b * std::sin(tilt) * (kRadius - delta);  // gravity's torque about the contact point
   const std::string label = fmt::format("mu_r = {:g}, tan(theta) = mu_r/2", rolling_friction);
-  CheckResult held{"V26 EPSD holds a sphere on an incline, " + label, "displacement over 2 ms [m]", 0.0,
-                   p.x[0] - x1, 1e-9};
+  CheckResult held{"V26 EPSD holds a sphere on an incline, " + label, "displacement over 2 ms [m]", 0.0, p.x[0] - x1,
+                   1e-9};
   held.absolute = true;
-  return {held, {"V26 EPSD static rolling torque, " + label, "M_r [N m]", load, torque, 1e-2},
+  return {held,
+          {"V26 EPSD static rolling torque, " + label, "M_r [N m]", load, torque, 1e-2},
           {"V26 EPSD torque below the cap, " + label, "M_r / (mu_r r N) [1]", 0.5,
            torque / (rolling_friction * kRadius * f.w_b * std::cos(tilt)), 1e-2}};
 }

@@ -100,7 +100,7 @@ inline void write_legacy_checkpoint(const std::filesystem::path& path, const io:
     const std::string g = fmt::format("system/walls/{}", k);
     w.group(g, nullptr);
     physics::ContactHistory::for_each_field(
-        [&](const char* name, auto field, auto) { put(g + "/" + name, s.walls[k].*field); });
+        [&](const char* name, auto field, auto) { put(g + "/" + name, s.walls[k].dense(field, s.particles.size())); });
   }
   const walls::PistonState& ps = s.piston;
   put("system/piston", std::vector<double>{ps.position, ps.velocity, ps.particle_force, ps.stiffness, ps.cake_height,

@@ -103,7 +103,7 @@ const State* MpiDomain::gather(const State& s) {
     m.ids.push_back(p.id[i]);
     for (int w = 0; w < kWallCount; ++w)
       History::for_each_field([&](const char*, auto f, History::Parity) {
-        if (!(wall_layout_[w].*f).empty()) (m.walls[w].*f).push_back((s.walls[w].*f)[i]);
+        if (!(wall_layout_[w].*f).empty()) (m.walls[w].*f).push_back(s.walls[w].value(f, i));
       });
     const std::uint32_t begin = s.pairs.offsets[i], end = s.pairs.offsets[i + 1];
     m.lengths.push_back(end - begin);
@@ -140,7 +140,8 @@ const State* MpiDomain::gather(const State& s) {
   State& st = gathered_;
   Particles& q = st.particles;
   if (q.size() != n) q.resize(n, rotation_);
-  for (int w = 0; w < kWallCount; ++w) st.walls[w].assign_like(wall_layout_[w], n);
+  std::array<History, kWallCount> walls;  // per particle, then the planes' set entries
+  for (int w = 0; w < kWallCount; ++w) walls[w].assign_like(wall_layout_[w], n);
   st.pairs.offsets.assign(n + 1, 0);
   for (std::size_t u = 0; u < n; ++u) st.pairs.offsets[g.ids[u] + 1] = g.lengths[u];
   std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
@@ -158,10 +159,14 @@ const State* MpiDomain::gather(const State& s) {
     });
     q.id[k] = static_cast<std::int64_t>(k);
     for (int w = 0; w < kWallCount; ++w)
-      if (wall_layout_[w].size() > 0) st.walls[w].copy_entry(k, g.walls[w], u);
+      if (wall_layout_[w].size() > 0) walls[w].copy_entry(k, g.walls[w], u);
     row_of[k] = row;
     for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row)
       st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
+  }
+  for (int w = 0; w < kWallCount; ++w) {
+    st.walls[w].assign_layout(wall_layout_[w], rotation_);
+    st.walls[w].assign_dense(walls[w]);
   }
   // The pairs numbered as a serial list numbers them; each takes the entry of its lower-id particle's row.
   neighbor::link_pairs(st.pairs);

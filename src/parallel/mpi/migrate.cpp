@@ -18,7 +18,8 @@ using mpi_util::Packer;
 using mpi_util::Reader;
 using mpi_util::to_int;
 using History = physics::ContactHistory;
-using Walls = std::array<History, kWallCount>;
+using Walls = std::array<History, kWallCount>;                 // per particle
+using Planes = std::array<physics::PlaneHistory, kWallCount>;  // per near particle
 
 namespace {
 
@@ -44,11 +45,11 @@ void push_particle(Particles& to, const Particles& from, std::size_t i, bool rot
   });
 }
 
-// Plane history of one particle: every field present in `layout`.
-void put_walls(Packer& b, const Walls& layout, const Walls& walls, std::size_t i) {
+// Plane history of one particle: every field present in `layout` (0 where the particle has no entry).
+void put_walls(Packer& b, const Walls& layout, const Planes& walls, std::size_t i) {
   for (int w = 0; w < kWallCount; ++w)
     History::for_each_field([&](const char*, auto f, History::Parity) {
-      if (!(layout[w].*f).empty()) b.put((walls[w].*f)[i]);
+      if (!(layout[w].*f).empty()) b.put(walls[w].value(f, i));
     });
 }
 void get_walls(Reader& in, const Walls& layout, Walls& to) {
@@ -57,10 +58,10 @@ void get_walls(Reader& in, const Walls& layout, Walls& to) {
       if (!(layout[w].*f).empty()) (to[w].*f).push_back(in.get<value_of<decltype(to[w].*f)>>());
     });
 }
-void push_walls(const Walls& layout, Walls& to, const Walls& from, std::size_t i) {
+void push_walls(const Walls& layout, Walls& to, const Planes& from, std::size_t i) {
   for (int w = 0; w < kWallCount; ++w)
     History::for_each_field([&](const char*, auto f, History::Parity) {
-      if (!(layout[w].*f).empty()) (to[w].*f).push_back((from[w].*f)[i]);
+      if (!(layout[w].*f).empty()) (to[w].*f).push_back(from[w].value(f, i));
     });
 }
 // Pair s of `from` as one of its particles sees it (`mirrored`: the higher-id one), the fields present in `from`.
@@ -83,7 +84,8 @@ void MpiDomain::attach(State& s, const Box& box, double halo) {
   periodic_ = box.periodic;
   halo_ = halo;
   rotation_ = s.rotation;
-  for (int w = 0; w < kWallCount; ++w) wall_layout_[w].assign_like(s.walls[w], s.walls[w].size() > 0 ? 1 : 0);
+  for (int w = 0; w < kWallCount; ++w)
+    wall_layout_[w].assign(s.walls[w].present ? 1 : 0, s.walls[w].spring, s.walls[w].rotation);
   // Every rank holds everything: each takes a block of ids, then the ordinary migration sends particles to the
   // owners of their regions.
   const std::size_t first = n * static_cast<std::size_t>(rank_) / static_cast<std::size_t>(size_),
@@ -226,11 +228,13 @@ void MpiDomain::migrate(State& s, bool rebalance) {
     });
     s.ghost[k] = u >= owned_count;
   }
-  for (int w = 0; w < kWallCount; ++w) {
-    History& h = s.walls[w];
-    h.assign_like(wall_layout_[w], m);
-    if (wall_layout_[w].size() == 0) continue;
-    for (std::size_t u = 0; u < owned_count; ++u) h.copy_entry(slot_of[u], mine_walls[w], u);
+  for (int w = 0; w < kWallCount; ++w) {  // the set entries; the System's refresh adds the other near particles
+    History per_particle;
+    per_particle.assign_like(wall_layout_[w], m);
+    if (wall_layout_[w].size() > 0)
+      for (std::size_t u = 0; u < owned_count; ++u) per_particle.copy_entry(slot_of[u], mine_walls[w], u);
+    s.walls[w].assign_layout(wall_layout_[w], rotation_);
+    s.walls[w].assign_dense(per_particle);
   }
   s.particles = std::move(q);
   for (int r = 0; r < size_; ++r) {
