@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 
+#include "integrate/block_kernels.hpp"
 #include "integrate/force_pass.hpp"
 #include "parallel/for_each.hpp"
 
@@ -80,13 +81,7 @@ double kick_and_drift(Particles& p, const Box& box, const std::uint8_t* ghost, d
           len, p.x.data() + b0, p.y.data() + b0, p.z.data() + b0, p.vx.data() + b0, p.vy.data() + b0, p.vz.data() + b0,
           p.fx.data() + b0, p.fy.data() + b0, p.fz.data() + b0, p.inv_mass.data() + b0, p.x_built.data() + b0,
           p.y_built.data() + b0, p.z_built.data() + b0, ghost ? ghost + b0 : nullptr, {half, dt, box.width}, u2);
-      // Four running maxima: every shift is >= +0 or a NaN that std::max drops, so the order changes no bit.
-      double m[4] = {shift2, shift2, shift2, shift2};
-      std::size_t s = 0;
-      for (; s + 4 <= len; s += 4)
-        for (int q = 0; q < 4; ++q) m[q] = std::max(m[q], u2[s + q]);
-      for (; s < len; ++s) m[0] = std::max(m[0], u2[s]);
-      shift2 = std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+      shift2 = block_max(u2, len, shift2);
     }
     shift_max = shift2;
   };

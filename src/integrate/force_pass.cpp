@@ -9,6 +9,7 @@
 #include <bit>
 #include <limits>
 
+#include "integrate/block_kernels.hpp"
 #include "parallel/for_each.hpp"
 #include "physics/body/drag.hpp"
 #include "physics/contact/contact_batch.hpp"
@@ -428,14 +429,15 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
           bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
           if (!ghost[b0 + s]) finish(s);
         }
+      } else if (kicks && !decays) {  // the same operations, vectorized
+        block_kick_and_bounds(len, sum_x, sum_y, sum_z, sum_k, out_fx + b0, out_fy + b0, out_fz + b0, vx + b0, vy + b0,
+                              vz + b0, inv_mass + b0, h, v_fluid, bound_k, bound_v, bound_a);
       } else {
         for (std::size_t s = 0; s < len; ++s) finish(s);
       }
-      for (std::size_t s = 0; s < len; ++s) {
-        acc[0] = std::max(acc[0], bound_k[s]);
-        acc[1] = std::max(acc[1], bound_v[s]);
-        acc[2] = std::max(acc[2], bound_a[s]);
-      }
+      acc[0] = block_max(bound_k, len, acc[0]);
+      acc[1] = block_max(bound_v, len, acc[1]);
+      acc[2] = block_max(bound_a, len, acc[2]);
     }
     for (int c = 0; c < 3; ++c) acc_out[c] = acc[c];
   };
