@@ -214,11 +214,12 @@ void print_check(const Scenario& s) {
     fmt::print("  fixed dt = {:.4g} s ({:.1f} steps per pair contact time)\n", dt, e.tc > 0 ? e.tc / dt : 0.0);
   }
   const double steps = s.duration / dt;
-  // Throughput of one thread measured on the project's 2-core machine (README, Performance) with this round's
-  // engine: a settling suspension (examples/demo.toml, first 0.1 s: 3.6e7; the 2e5 suspension of make bench ran at
-  // 3.1e7 at fadd112) and the settled bed of bench/scenarios/settled_bed.toml (1.85e7 in make bench at eb20812,
-  // 3.25x LIGGGHTS in the same run; 1.35e7 at f0ade4e in an hour when the whole machine ran slow).
-  constexpr double kBedRate = 1.7e7, kSuspensionRate = 3.6e7;
+  // Throughput of one thread measured on the project's 2-core machine (README, Performance) with the engine of the
+  // sixth speed round: a settling suspension (examples/demo.toml, first 0.1 s: 7.4e7 against 5.6e7 the commit
+  // before, in the same minutes; 3.6e7 was this constant's value two rounds ago, from a slow hour) and the settled
+  // bed of bench/scenarios/settled_bed.toml (2.1e7, 1.14x the commit before; 1.35e7 in an hour when the whole machine
+  // ran slow). Both are kept a little below the measurements: the machine's hours differ by 20-40 %.
+  constexpr double kBedRate = 1.9e7, kSuspensionRate = 4.5e7;
   const double ps = steps * static_cast<double>(e.total);
   fmt::print("  duration {:.4g} s -> about {:.3g} steps, {:.3g} particle-steps\n", s.duration, steps, ps);
   fmt::print(

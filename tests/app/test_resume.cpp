@@ -98,12 +98,13 @@ TEST_F(Resume, KillNineAtRandomPointsThenResumeIsBitwiseIdentical) {
 }
 
 TEST_F(Resume, SigtermWritesACheckpointThatResumes) {
-  const double duration = 0.06;
+  // Long enough that the signal comes while it steps (0.06 s took 0.5 s of wall time after the sixth speed round).
+  const double duration = 0.15;
   const fs::path reference = dir_ / "reference", out = dir_ / "terminated";
   ASSERT_EQ(run(run_args(reference, duration), log_), 0) << read(log_);
   const pid_t pid = start(run_args(out, duration), log_);
   while (!fs::exists(out / "timeseries.csv.part")) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
   ::kill(pid, SIGTERM);
   ASSERT_EQ(wait_status(pid), 3) << "distinct exit status after SIGTERM\n" << read(log_);
   EXPECT_NE(read(log_).find("sedem resume"), std::string::npos) << read(log_);

@@ -69,10 +69,11 @@ TEST_F(StopAndInput, ResumeUntilTakesOnlyAFiniteLaterTime) {
 // Issue 19.9: SIGHUP (a closed terminal) is a stop with a checkpoint, like SIGTERM.
 TEST_F(StopAndInput, SighupWritesACheckpointThatResumes) {
   const fs::path reference = dir_ / "reference", out = dir_ / "hup";
-  ASSERT_EQ(sedem(run_args(reference, 0.06)), 0) << output_;
-  const pid_t pid = sedem::test::start(run_args(out, 0.06), log_);
+  // Long enough that the signal comes while it steps (0.06 s took 0.5 s of wall time after the sixth speed round).
+  ASSERT_EQ(sedem(run_args(reference, 0.15)), 0) << output_;
+  const pid_t pid = sedem::test::start(run_args(out, 0.15), log_);
   ASSERT_TRUE(wait_until([&] { return fs::exists(out / "timeseries.csv.part"); }, 60));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
   ::kill(pid, SIGHUP);
   ASSERT_EQ(wait_status_for(pid, 60), 3) << read(log_);
   EXPECT_NE(read(log_).find("hung up"), std::string::npos) << read(log_);
