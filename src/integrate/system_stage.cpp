@@ -33,7 +33,6 @@ void System::reconfigure(const SystemConfig& c) {
     if (!model_.planes.has(wall) || !before.has(wall) || (before.friction[w] > 0) != spring)
       st_.walls[w].assign(model_.planes.has(wall), spring, st_.rotation);
   }
-  refresh_planes();  // a new plane's near particles (the box may have changed too)
   if (domain_) {
     std::array<physics::ContactHistory, kWallCount> layout;
     for (int w = 0; w < kWallCount; ++w)
@@ -67,6 +66,7 @@ void System::reconfigure(const SystemConfig& c) {
   }
   model_.gx = c.g * std::sin(c.tilt);
   model_.gz = -c.g * std::cos(c.tilt);
+  refresh_planes();  // every plane's near particles: a new plane, a new box, the piston where it now starts
 }
 
 void System::continue_from(const State& s) {

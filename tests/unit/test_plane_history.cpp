@@ -151,6 +151,38 @@ TEST(PlaneHistory, APistonFromAfarFindsItsParticlesEntered) {
   EXPECT_EQ(sys.piston().contacts, 16);
 }
 
+// A stage that brings a piston in finds the particles near it where the piston starts, before its first step.
+TEST(PlaneHistory, APistonAStageBringsInKeepsItsNearParticlesFromTheStart) {
+  constexpr double r = 5e-5;
+  Scenario s = validation::base_scenario(r);
+  s.width = 4 * 1.005e-4;
+  s.material.youngs_modulus = 1e9;
+  validation::sync_material(s);
+  s.dt_mode = "fixed";
+  s.dt_value = 1e-6;
+  std::vector<std::array<double, 3>> at;
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) at.push_back({(i + 0.5) * 1.005e-4, (j + 0.5) * 1.005e-4, r + k * 2 * r});
+  System sys = build_system(s, validation::make_particles(at, r));
+  for (int k = 0; k < 10; ++k) sys.step();
+  Scenario pressed = s;
+  pressed.piston_mode = "darcy";
+  pressed.piston_pressure = 100;
+  pressed.outlet_pressure = 0;
+  pressed.filter_resistance = 4.4e10;
+  pressed.piston_friction = s.material.friction;
+  pressed.piston_start = 6 * r - 1e-8;  // on the layer's top: touching at once
+  sys.reconfigure(system_config(pressed));
+  EXPECT_EQ(sys.plane_history(kPiston).size(), 16u) << "the top layer is near the piston where it starts";
+  for (int k = 0; k < 200; ++k) {
+    sys.step();
+    expect_every_plane_contact_has_an_entry(sys, "staged piston");
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_EQ(sys.piston().contacts, 16);
+}
+
 TEST(PlaneHistory, ASettledBedKeepsEntriesForItsOuterParticlesOnly) {
   constexpr double r = 5e-5;
   Scenario s = validation::base_scenario(r);
