@@ -116,25 +116,39 @@ TEST(PlaneHistory, EveryParticleThatTouchesAWallHasItsEntry) {
   EXPECT_GT(touched, 3000) << "the particles must meet the walls for the check to mean anything";
 }
 
-TEST(PlaneHistory, APistonFromAfarFindsItsParticlesEntered) {
-  constexpr double r = 5e-5;
-  Scenario s = validation::base_scenario(r);
-  s.width = 4 * 1.005e-4;
+// A simple-cubic layer of 4 x 4 x 3 spheres of r = 50 um on the floor of a box 4 columns wide, fixed dt.
+constexpr double kLayerR = 5e-5, kColumn = 1.005e-4;
+Scenario layer_scenario() {
+  Scenario s = validation::base_scenario(kLayerR);
+  s.width = 4 * kColumn;
   s.material.youngs_modulus = 1e9;
   validation::sync_material(s);
-  s.piston_mode = "darcy";
-  s.piston_pressure = 100;  // free speed 2.3 mm/s against R_m = 4.4e7 1/m
-  s.outlet_pressure = 0;
-  s.filter_resistance = 4.4e7;
-  s.piston_friction = s.material.friction;
-  s.piston_start = 6 * r + 3 * s.skin;  // three skins above the layer's top: beyond the refresh's margin
   s.dt_mode = "fixed";
   s.dt_value = 1e-6;
-  std::vector<std::array<double, 3>> at;  // a simple-cubic layer of 4 x 4 x 3 spheres on the floor
+  return s;
+}
+Particles layer() {
+  std::vector<std::array<double, 3>> at;
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) at.push_back({(i + 0.5) * 1.005e-4, (j + 0.5) * 1.005e-4, r + k * 2 * r});
-  System sys = build_system(s, validation::make_particles(at, r));
+      for (int j = 0; j < 4; ++j) at.push_back({(i + 0.5) * kColumn, (j + 0.5) * kColumn, kLayerR + k * 2 * kLayerR});
+  return validation::make_particles(at, kLayerR);
+}
+// The scenario with a Darcy piston starting at z = start [m]: P = 100 Pa against R_m [1/m].
+Scenario with_piston(Scenario s, double resistance, double start) {
+  s.piston_mode = "darcy";
+  s.piston_pressure = 100;
+  s.outlet_pressure = 0;
+  s.filter_resistance = resistance;
+  s.piston_friction = s.material.friction;
+  s.piston_start = start;
+  return s;
+}
+
+TEST(PlaneHistory, APistonFromAfarFindsItsParticlesEntered) {
+  // Free speed 2.3 mm/s against R_m = 4.4e7 1/m, from three skins above the layer's top: beyond the refresh's margin.
+  const Scenario plain = layer_scenario();
+  System sys = build_system(with_piston(plain, 4.4e7, 6 * kLayerR + 3 * plain.skin), layer());
   const std::int64_t builds = sys.neighbor_builds();
   for (int k = 0; k < 40000 && sys.piston().contacts == 0; ++k) {
     sys.step();
@@ -153,27 +167,10 @@ TEST(PlaneHistory, APistonFromAfarFindsItsParticlesEntered) {
 
 // A stage that brings a piston in finds the particles near it where the piston starts, before its first step.
 TEST(PlaneHistory, APistonAStageBringsInKeepsItsNearParticlesFromTheStart) {
-  constexpr double r = 5e-5;
-  Scenario s = validation::base_scenario(r);
-  s.width = 4 * 1.005e-4;
-  s.material.youngs_modulus = 1e9;
-  validation::sync_material(s);
-  s.dt_mode = "fixed";
-  s.dt_value = 1e-6;
-  std::vector<std::array<double, 3>> at;
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) at.push_back({(i + 0.5) * 1.005e-4, (j + 0.5) * 1.005e-4, r + k * 2 * r});
-  System sys = build_system(s, validation::make_particles(at, r));
+  const Scenario plain = layer_scenario();
+  System sys = build_system(plain, layer());
   for (int k = 0; k < 10; ++k) sys.step();
-  Scenario pressed = s;
-  pressed.piston_mode = "darcy";
-  pressed.piston_pressure = 100;
-  pressed.outlet_pressure = 0;
-  pressed.filter_resistance = 4.4e10;
-  pressed.piston_friction = s.material.friction;
-  pressed.piston_start = 6 * r - 1e-8;  // on the layer's top: touching at once
-  sys.reconfigure(system_config(pressed));
+  sys.reconfigure(system_config(with_piston(plain, 4.4e10, 6 * kLayerR - 1e-8)));  // on the top: touching at once
   EXPECT_EQ(sys.plane_history(kPiston).size(), 16u) << "the top layer is near the piston where it starts";
   for (int k = 0; k < 200; ++k) {
     sys.step();
