@@ -18,9 +18,17 @@ inline double block_max(const double* __restrict u, std::size_t n, double start)
   return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
 
+// |v - v_l|^2 of a velocity, v_l = (0, 0, v_fluid), as a motion bound: a NaN as +inf (std::max would drop it).
+inline double speed_bound(double vx, double vy, double vz, double v_fluid) {
+  const double wz = vz - v_fluid;
+  const double v2 = vx * vx + vy * vy + wz * wz;
+  return v2 == v2 ? v2 : std::numeric_limits<double>::infinity();
+}
+
 // The end of a particle's force pass for n particles whose forces (sum_*) and sum k are complete: the force out,
-// the closing half-kick v += h F/m, and the motion bounds for the dt criteria, k/m, |v - v_l|^2 and |F/m|^2 (a NaN
-// as +inf).
+// the closing half-kick v += h F/m (kKick; none at a force evaluation outside a step), and the motion bounds for the
+// dt criteria, k/m, |v - v_l|^2 and |F/m|^2 (a NaN as +inf).
+template <bool kKick>
 inline void block_kick_and_bounds(std::size_t n, const double* __restrict sum_x, const double* __restrict sum_y,
                                   const double* __restrict sum_z, const double* __restrict sum_k,
                                   double* __restrict out_fx, double* __restrict out_fy, double* __restrict out_fz,
@@ -34,16 +42,15 @@ inline void block_kick_and_bounds(std::size_t n, const double* __restrict sum_x,
     out_fy[s] = fy;
     out_fz[s] = fz;
     const double im = inv_mass[s];
-    const double a = h * im;
-    const double vxi = vx[s] + a * fx, vyi = vy[s] + a * fy, vzi = vz[s] + a * fz;
-    vx[s] = vxi;
-    vy[s] = vyi;
-    vz[s] = vzi;
-    const double wz = vzi - v_fluid;
-    const double v2 = vxi * vxi + vyi * vyi + wz * wz;
+    if constexpr (kKick) {
+      const double a = h * im;
+      vx[s] += a * fx;
+      vy[s] += a * fy;
+      vz[s] += a * fz;
+    }
     const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
     bound_k[s] = sum_k[s] * im;
-    bound_v[s] = v2 == v2 ? v2 : kInf;
+    bound_v[s] = speed_bound(vx[s], vy[s], vz[s], v_fluid);
     bound_a[s] = a2 == a2 ? a2 : kInf;
   }
 }

@@ -26,7 +26,7 @@ void block_moves(std::size_t n, double* __restrict x, double* __restrict y, doub
                  const double* __restrict fz, const double* __restrict inv_mass, const double* __restrict x_built,
                  const double* __restrict y_built, const double* __restrict z_built,
                  const std::uint8_t* __restrict ghost, StepLengths l, double* __restrict u2) {
-  const double half_width = 0.5 * l.width;
+  const Box box{l.width, kPeriodic};
   for (std::size_t i = 0; i < n; ++i) {
     if (kGhosts && ghost[i]) {
       u2[i] = 0.0;
@@ -39,18 +39,11 @@ void block_moves(std::size_t n, double* __restrict x, double* __restrict y, doub
     vz[i] = vzi;
     double xi = x[i] + l.dt * vxi, yi = y[i] + l.dt * vyi;
     const double zi = z[i] + l.dt * vzi;
-    double ux, uy;
-    if constexpr (kPeriodic) {  // the wrap of a periodic side, then wrap_delta's, as selects
+    if constexpr (kPeriodic) {  // back into [0, W), as selects
       xi = xi < 0 ? xi + l.width : (xi >= l.width ? xi - l.width : xi);
       yi = yi < 0 ? yi + l.width : (yi >= l.width ? yi - l.width : yi);
-      ux = xi - x_built[i];
-      uy = yi - y_built[i];
-      ux = ux > half_width ? ux - l.width : (ux < -half_width ? ux + l.width : ux);
-      uy = uy > half_width ? uy - l.width : (uy < -half_width ? uy + l.width : uy);
-    } else {
-      ux = xi - x_built[i];
-      uy = yi - y_built[i];
     }
+    const double ux = wrap_delta(xi - x_built[i], box), uy = wrap_delta(yi - y_built[i], box);
     x[i] = xi;
     y[i] = yi;
     z[i] = zi;

@@ -197,7 +197,6 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
   const double half = kick ? kick->half : 0.0;
   const double viscosity = m.fluid.viscosity();
   const bool exact_drag = m.exact_drag;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   constexpr std::size_t kBlock = 64;  // particles per block (32: 1.017x the bed's wall time)
   // The sweep over a range of blocks, compiled for each storage kind; the run's settings in locals rather than
   // behind the references of the closure.
@@ -400,40 +399,33 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         sum_z[s] = fz;
         sum_k[s] = stiffness;
       }
-      // The force, the half-kick (this particle's force is complete) and the motion bounds for the dt criteria;
-      // std::max drops a NaN, so a non-finite value enters as +inf.
-      auto finish = [&](std::size_t s) {
+      // The force, the half-kick (each particle's force is complete) and the motion bounds for the dt criteria, over
+      // count particles from block slot s: vectorized (block_kernels.hpp).
+      auto finish = [&](std::size_t s, std::size_t count) {
         const std::size_t i = b0 + s;
-        const double fx = sum_x[s], fy = sum_y[s], fz = sum_z[s];
-        out_fx[i] = fx;
-        out_fy[i] = fy;
-        out_fz[i] = fz;
-        const double im = inv_mass[i];
-        if (kicks) {
-          const double a = h * im;
-          vx[i] += a * fx;
-          vy[i] += a * fy;
-          vz[i] += a * fz;
-          if (decays)
-            decay_towards_fluid(vx[i], vy[i], vz[i], drag_decay_factor(radius[i], im, h, drag_viscosity), v_fluid);
-        }
-        const double wz = vz[i] - v_fluid;
-        const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + wz * wz;
-        const double a2 = (fx * fx + fy * fy + fz * fz) * im * im;
-        bound_k[s] = sum_k[s] * im;
-        bound_v[s] = v2 == v2 ? v2 : kInf;
-        bound_a[s] = a2 == a2 ? a2 : kInf;
+        auto run = [&]<bool kKick>() {
+          block_kick_and_bounds<kKick>(count, sum_x + s, sum_y + s, sum_z + s, sum_k + s, out_fx + i, out_fy + i,
+                                       out_fz + i, vx + i, vy + i, vz + i, inv_mass + i, h, v_fluid, bound_k + s,
+                                       bound_v + s, bound_a + s);
+        };
+        kicks ? run.template operator()<true>() : run.template operator()<false>();
       };
-      if (ghost) {
+      if (ghost || decays) {  // one particle at a time: a ghost's owner computes its force; the exact drag's decay
         for (std::size_t s = 0; s < len; ++s) {
-          bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
-          if (!ghost[b0 + s]) finish(s);
+          const std::size_t i = b0 + s;
+          if (ghost && ghost[i]) {
+            bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
+            continue;
+          }
+          finish(s, 1);
+          if (kicks && decays) {  // after the kick, and the speed bound of the decayed velocity
+            decay_towards_fluid(vx[i], vy[i], vz[i], drag_decay_factor(radius[i], inv_mass[i], h, drag_viscosity),
+                                v_fluid);
+            bound_v[s] = speed_bound(vx[i], vy[i], vz[i], v_fluid);
+          }
         }
-      } else if (kicks && !decays) {  // the same operations, vectorized
-        block_kick_and_bounds(len, sum_x, sum_y, sum_z, sum_k, out_fx + b0, out_fy + b0, out_fz + b0, vx + b0, vy + b0,
-                              vz + b0, inv_mass + b0, h, v_fluid, bound_k, bound_v, bound_a);
       } else {
-        for (std::size_t s = 0; s < len; ++s) finish(s);
+        finish(0, len);
       }
       acc[0] = block_max(bound_k, len, acc[0]);
       acc[1] = block_max(bound_v, len, acc[1]);

@@ -25,14 +25,17 @@ using physics::PlaneHistory;
 PlaneHistory plane_of(std::vector<std::uint32_t> slots, std::vector<double> xi) {
   PlaneHistory h;
   h.assign(true, true, false);
-  h.set_particles(std::move(slots));
+  ContactHistory scratch;
+  h.set_particles(slots, scratch);
   for (std::size_t e = 0; e < xi.size(); ++e) h.history.xi_x[e] = xi[e];
   return h;
 }
 
 TEST(PlaneHistory, ARefreshKeepsTheEntriesOfTheParticlesThatStayNear) {
   PlaneHistory h = plane_of({2, 5, 9}, {0.2, 0.5, 0.9});
-  h.set_particles({1, 5, 9, 12});
+  std::vector<std::uint32_t> near = {1, 5, 9, 12};
+  ContactHistory scratch;
+  h.set_particles(near, scratch);
   ASSERT_EQ(h.size(), 4u);
   EXPECT_EQ(h.history.xi_x, (std::vector<double>{0.0, 0.5, 0.9, 0.0}));
   EXPECT_EQ(h.find(9), 2u);

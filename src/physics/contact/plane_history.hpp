@@ -60,10 +60,6 @@ struct PlaneHistory {
     std::swap(particle, near);
     std::swap(history, scratch);
   }
-  void set_particles(std::vector<std::uint32_t> near) {
-    ContactHistory scratch;
-    set_particles(near, scratch);
-  }
   // The particles moved to other slots (new slot r is old slot from[r]): the entries follow them.
   void permute(const std::vector<std::uint32_t>& from) {
     std::vector<std::uint32_t> to(from.size());
@@ -83,9 +79,8 @@ struct PlaneHistory {
   // One field over n slots, 0 where a slot has no entry (a checkpoint's per-particle dataset).
   template <class T>
   std::vector<T> dense(const std::vector<T> ContactHistory::*field, std::size_t n) const {
-    std::vector<T> out(has_field(field) ? n : 0, T{});
-    const std::vector<T>& v = history.*field;
-    for (std::size_t e = 0; e < particle.size() && !v.empty(); ++e) out[particle[e]] = v[e];
+    std::vector<T> out(has_field(field) ? n : 0);
+    dense_piece(field, 0, out.size(), out.data());
     return out;
   }
   // Values [begin, begin + count) of one field over the slots into out (a checkpoint written a piece at a time).
@@ -146,14 +141,6 @@ struct PlaneHistory {
   // No entries, the layout of a per-particle history (present: it has entries; spring: it keeps the spring).
   void assign_layout(const ContactHistory& layout, bool rotation_run) {
     assign(layout.size() > 0, !layout.xi_x.empty(), rotation_run);
-  }
-  // Whether a per-particle history of n slots has this plane's layout.
-  bool fits_dense(const ContactHistory& per_particle, std::size_t n) const {
-    bool ok = true;
-    ContactHistory::for_each_field([&](const char* name, auto field, ContactHistory::Parity) {
-      ok = ok && (per_particle.*field).size() == (has(name) ? n : 0);
-    });
-    return ok;
   }
 };
 
