@@ -70,7 +70,7 @@ add_custom_target(sedem_commit_stamp
 file(GLOB_RECURSE SEDEM_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 if(NOT SEDEM_MPI)
-  list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/mpi/.*")
+  list(FILTER SEDEM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/ranks/mpi_comm\\.cpp$")
 endif()
 # The version and compiler only in the files that print them (the commit comes from the generated header), so that
 # a new commit recompiles two files rather than the whole library.

@@ -77,7 +77,7 @@ def main():
                 s = run_once(binary, r, os.path.join(SCENARIOS, file), out, overrides)
                 pss = s["particle_steps_per_second"]
                 results.setdefault((name, r), []).append(pss)
-                ghosts = s["mpi"]["ghosts_per_rank_max"] if "mpi" in s else 0
+                ghosts = s["decomposition"]["ghosts_per_rank_max"] if "decomposition" in s else 0
                 results.setdefault((name, r, "ghosts"), []).append(ghosts)
                 print(f"  pass {rep + 1}/{args.repeats}  {name:12s} ranks={r}  {pss:.3g} particle-steps/s, "
                       f"{ghosts} ghosts per rank at most", flush=True)

@@ -69,8 +69,17 @@ if(SEDEM_SLOW_SOURCES)
   gtest_discover_tests(sedem_slow_tests PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60)
 endif()
 
+# tests/mpi/ twice: over threads of one process (`sedem run --ranks N`, label app, every build) and over MPI processes.
+file(GLOB SEDEM_MPI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+add_executable(sedem_thread_ranks_tests ${SEDEM_MPI_TEST_SOURCES})
+target_link_libraries(sedem_thread_ranks_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(sedem_thread_ranks_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                            SEDEM_BINARY="$<TARGET_FILE:sedem>" SEDEM_RANKS_ON_THREADS=1)
+add_dependencies(sedem_thread_ranks_tests sedem)
+gtest_discover_tests(sedem_thread_ranks_tests TEST_PREFIX "Threads." PROPERTIES LABELS "app" PROCESSORS 2
+                     DISCOVERY_TIMEOUT 60)
+
 if(SEDEM_MPI)
-  file(GLOB SEDEM_MPI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
   add_executable(sedem_mpi_tests ${SEDEM_MPI_TEST_SOURCES})
   target_link_libraries(sedem_mpi_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(sedem_mpi_tests PRIVATE SEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -61,10 +61,12 @@ void check_step(const System& sys) {
     if (const std::int64_t id = first_non_finite(sys); id >= 0)
       fail(sys, fmt::format("particle id {} has a non-finite position, velocity or force", id), kBlowUpCause);
     const auto [id, value] = fastest(sys);
-    fail(sys,
-         id >= 0 && value > 1e100
-             ? fmt::format("particle id {} has a runaway velocity or acceleration ({:.3g} in SI units)", id, value)
-             : std::string("a particle of another MPI rank has a non-finite or runaway velocity or acceleration"),
+    if (id < 0 || !(value > 1e100))
+      throw RemoteFault(
+          fmt::format("numerical fault at step {}, t = {:.6g} s: a particle of another rank has a "
+                      "non-finite or runaway velocity or acceleration; likely cause: {}",
+                      sys.steps(), sys.time(), kBlowUpCause));
+    fail(sys, fmt::format("particle id {} has a runaway velocity or acceleration ({:.3g} in SI units)", id, value),
          kBlowUpCause);
   }
   if (!std::isfinite(sys.dt()) || sys.dt() <= 0)

@@ -3,11 +3,22 @@
 // interval, overlaps beyond [output] max_overlap and runaway kinetic energy.
 #pragma once
 #include <string>
+#include <utility>
 
+#include "core/error.hpp"
 #include "integrate/system.hpp"
 #include "scenario/scenario.hpp"
 
 namespace sedem::app {
+
+// The blow-up of a particle that another rank holds, as a rank that sees it only in the step's maxima reports it (the
+// rank that holds it names it). `note`: what the run loop adds to the message (the checkpoint kept).
+class RemoteFault : public RuntimeError {
+ public:
+  explicit RemoteFault(std::string what, std::string note = {})
+      : RuntimeError(what + note), base(std::move(what)), note(std::move(note)) {}
+  std::string base, note;
+};
 
 // After every step (on every rank): throws RuntimeError when a particle's velocity or acceleration became
 // non-finite (the step's maxima, which propagate it, are not finite) or the time step is not finite and positive.

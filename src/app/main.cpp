@@ -21,7 +21,7 @@
 
 #include <sedem_commit.hpp>  // SEDEM_COMMIT, generated at build time (cmake/commit_stamp.cmake)
 #include "app/check.hpp"
-#include "app/mpi_run.hpp"
+#include "app/ranks_run.hpp"
 #include "app/runner.hpp"
 #include "app/soften.hpp"
 #include "app/sweep.hpp"
@@ -127,11 +127,15 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   std::string file;
   std::vector<std::string> sets;
   std::string output;
-  int threads = 0;
+  int threads = 0, thread_ranks = 0;
   bool force = false, quiet = false, fixed_threads = false;
   constexpr const char* kFixedThreadsHelp =
       "use exactly --threads threads (default: up to --threads, as many as step fastest here, measured every few "
       "seconds; the results are the same bit for bit)";
+  constexpr const char* kRanksHelp =
+      "split the box over N ranks, each on a thread of its own with memory of its own (the decomposition of "
+      "`mpirun -np N`, without MPI; the results are the same bit for bit); 1: one team of --threads threads; "
+      "default: ranks for small systems (fewer than 4096 particles per thread), one team otherwise";
 
   auto* run = app.add_subcommand("run", "run a scenario file");
   run->add_option("file", file, "scenario file (TOML)")->required();
@@ -139,6 +143,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   run->add_option("--output,-o", output, "output directory (default: [run] output)");
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
   run->add_flag("--fixed-threads", fixed_threads, kFixedThreadsHelp);
+  run->add_option("--ranks", thread_ranks, kRanksHelp)->check(CLI::Range(1, kMaxThreads));
   run->add_flag("--force", force, "replace an existing run in the output directory");
   run->add_flag("--quiet,-q", quiet, "no progress line");
   std::string from;
@@ -157,6 +162,7 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
   resume->add_option("--until", until, "new end time [s] (default: the scenario's duration)");
   resume->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, kMaxThreads));
   resume->add_flag("--fixed-threads", fixed_threads, kFixedThreadsHelp);
+  resume->add_option("--ranks", thread_ranks, kRanksHelp)->check(CLI::Range(1, kMaxThreads));
   resume->add_flag("--quiet,-q", quiet, "no progress line");
   resume->add_option("--imbalance", imbalance, "MPI runs: rebalance threshold (as for run)")
       ->check(CLI::Range(1.0, 1e9));
@@ -251,11 +257,13 @@ int sedem_main(int argc, char** argv, int rank, int ranks) {
         throw sedem::InputError(
             "--output is empty: expected the directory for the run's outputs (write . to mean "
             "the current directory)");
-      sedem::app::RunOptions options{output, threads, force, quiet || rank != 0, imbalance, from, fixed_threads};
+      sedem::app::RunOptions options{output,    threads, force,         quiet || rank != 0,
+                                     imbalance, from,    fixed_threads, thread_ranks};
       return sedem::app::run_scenario(load(file, sets), options);
     }
     if (*resume) {
-      sedem::app::RunOptions options{resume_dir, threads, false, quiet || rank != 0, imbalance, {}, fixed_threads};
+      sedem::app::RunOptions options{resume_dir, threads, false,         quiet || rank != 0,
+                                     imbalance,  {},      fixed_threads, thread_ranks};
       return sedem::app::resume_run(resume_dir, parse_until(*resume, until), options);
     }
     if (*sweep) {

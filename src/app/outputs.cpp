@@ -330,7 +330,7 @@ void write_h5part_snapshot(const fs::path& path, std::int64_t step, const System
 
 double write_summary(const fs::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
                      const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
-                     const nlohmann::ordered_json& mpi) {
+                     const nlohmann::ordered_json& ranks) {
   const std::size_t n = sys.particles().size();
   nlohmann::ordered_json j;
   j["sedem_version"] = SEDEM_VERSION;
@@ -338,13 +338,14 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
   j["compiler"] = SEDEM_COMPILER;
   j["scenario"] = s.source_file;
   j["particles"] = n;
-  j["threads"] = parallel::threads();
+  // The threads that stepped: the team's, or one per rank where the ranks are threads.
+  j["threads"] = !ranks.is_null() && ranks["over"] == "threads" ? ranks["ranks"].get<int>() : parallel::threads();
   if (!times.thread_seconds.empty()) {  // the sizes the run chose (parallel/thread_tuner.hpp)
     nlohmann::ordered_json at;
     for (const auto& [size, seconds] : times.thread_seconds) at[std::to_string(size)] = seconds;
     j["thread_seconds"] = at;
   }
-  if (!mpi.is_null()) j["mpi"] = mpi;
+  if (!ranks.is_null()) j["decomposition"] = ranks;
   j["steps"] = sys.steps();
   j["simulated_time"] = sys.time();
   j["mean_dt"] = sys.steps() > 0 ? sys.time() / static_cast<double>(sys.steps()) : 0.0;
@@ -385,10 +386,11 @@ double write_summary(const fs::path& dir, const Scenario& s, const System& sys, 
                                   {"concentration", "1"},
                                   {"viscosity", "Pa s"}};
   if (times.thread_seconds.empty()) units.erase("thread_seconds");
-  if (!mpi.is_null()) {
-    nlohmann::ordered_json mpi_units;
-    for (const auto& [key, value] : mpi.items()) mpi_units[key] = key.ends_with("seconds_max") ? "s" : "1";
-    units["mpi"] = mpi_units;
+  if (!ranks.is_null()) {
+    nlohmann::ordered_json rank_units;
+    for (const auto& [key, value] : ranks.items())
+      if (!value.is_string()) rank_units[key] = key.ends_with("seconds_max") ? "s" : "1";
+    units["decomposition"] = rank_units;
   }
   j["units"] = units;
   io::write_file_atomic(dir / "summary.json", j.dump(2) + "\n");

@@ -111,10 +111,10 @@ struct RunTimes {
 };
 
 // summary.json: build, sizes, steps, times and throughput (that of this session), phase times, the final values
-// of the time-series columns, C and mu. `mpi`: the block of a distributed run (null: none). Returns the throughput
-// in particle-steps/s.
+// of the time-series columns, C and mu. `ranks`: the block of a run over ranks, summary.json's "decomposition"
+// (null: none). Returns the throughput in particle-steps/s.
 double write_summary(const std::filesystem::path& dir, const Scenario& s, const System& sys, const PhaseTimes& phases,
                      const RunTimes& times, const TimeSeriesColumns& series, const std::vector<double>& final_values,
-                     const nlohmann::ordered_json& mpi);
+                     const nlohmann::ordered_json& ranks);
 
 }  // namespace sedem::app

@@ -12,8 +12,8 @@
 
 #include "app/check.hpp"
 #include "app/checkpointing.hpp"
-#include "app/mpi_run.hpp"
 #include "app/outputs.hpp"
+#include "app/ranks_run.hpp"
 #include "app/run_dir.hpp"
 #include "app/runner.hpp"
 #include "core/error.hpp"
@@ -66,25 +66,27 @@ io::Checkpoint start_state(const Scenario& s, const fs::path& given) {
   const fs::path dir = run_directory(given, "--from");
   const fs::path file = dir / "checkpoint.h5";
   if (!fs::exists(file))
-    throw InputError(fmt::format("--from {}: no checkpoint.h5 there; expected the directory of a run sedem wrote "
-                                 "(finished or interrupted)",
-                                 given.string()));
+    throw InputError(
+        fmt::format("--from {}: no checkpoint.h5 there; expected the directory of a run sedem wrote "
+                    "(finished or interrupted)",
+                    given.string()));
   io::Checkpoint c = io::read_checkpoint(file);
   const Scenario old = load_scenario_string(c.scenario_toml, (dir / "scenario.resolved.toml").string()).scenario;
   const Particles& p = c.system.particles;
   std::vector<std::string> problems;
   if (old.width != s.width)
-    problems.push_back(fmt::format("{}: [domain] width = {:g} m: the run in {} has a box of width {:g} m; expected "
-                                   "the same box to start from its particles",
-                                   location(s, "domain.width"), s.width, given.string(), old.width));
+    problems.push_back(
+        fmt::format("{}: [domain] width = {:g} m: the run in {} has a box of width {:g} m; expected "
+                    "the same box to start from its particles",
+                    location(s, "domain.width"), s.width, given.string(), old.width));
   if (old.lateral != s.lateral)
     problems.push_back(fmt::format("{}: [domain] lateral = \"{}\": the run in {} has \"{}\"; expected the same box",
                                    location(s, "domain.lateral"), s.lateral, given.string(), old.lateral));
   if (old.rotation != s.rotation)
-    problems.push_back(fmt::format("{}: [contact] rotation = {}: the run in {} has rotation = {}; expected the same "
-                                   "(its state {} spins)",
-                                   location(s, "contact.rotation"), s.rotation, given.string(), old.rotation,
-                                   old.rotation ? "has" : "has no"));
+    problems.push_back(fmt::format(
+        "{}: [contact] rotation = {}: the run in {} has rotation = {}; expected the same "
+        "(its state {} spins)",
+        location(s, "contact.rotation"), s.rotation, given.string(), old.rotation, old.rotation ? "has" : "has no"));
   const std::int32_t species = static_cast<std::int32_t>(std::max<std::size_t>(1, s.species.size()));
   std::int32_t largest = 0;
   double top = 0;
@@ -93,13 +95,15 @@ io::Checkpoint start_state(const Scenario& s, const fs::path& given) {
     top = std::max(top, p.z[i] + p.radius[i]);
   }
   if (largest >= species)
-    problems.push_back(fmt::format("{}: [[species]]: {} species; the particles of {} use species 0..{}: expected at "
-                                   "least {} [[species]] tables (their materials apply by index)",
-                                   s.source_file, species, given.string(), largest, largest + 1));
+    problems.push_back(
+        fmt::format("{}: [[species]]: {} species; the particles of {} use species 0..{}: expected at "
+                    "least {} [[species]] tables (their materials apply by index)",
+                    s.source_file, species, given.string(), largest, largest + 1));
   if (s.piston_mode != "none" && s.piston_start < top)
-    problems.push_back(fmt::format("{}: [piston] start_height = {:g} m: below the top of the particles of {} ({:g} "
-                                   "m); expected a height of at least {:g} m",
-                                   location(s, "piston.start_height"), s.piston_start, given.string(), top, top));
+    problems.push_back(
+        fmt::format("{}: [piston] start_height = {:g} m: below the top of the particles of {} ({:g} "
+                    "m); expected a height of at least {:g} m",
+                    location(s, "piston.start_height"), s.piston_start, given.string(), top, top));
   if (!problems.empty()) throw InputError(problems);
   // A finished run's checkpoint holds the state before its last step (run_loop.cpp): take that step, so that the new
   // run starts from the final state, bit for bit.
@@ -111,6 +115,25 @@ io::Checkpoint start_state(const Scenario& s, const fs::path& given) {
   return c;
 }
 
+// A run over ranks (MPI processes or --ranks threads) takes one of them and no feed.
+void check_ranks(const Scenario& scenario, const RunOptions& options) {
+  if (options.ranks > 1 && distributed())
+    throw InputError(
+        fmt::format("--ranks {}: this run already has {} MPI ranks; split it either with mpirun -np or "
+                    "with --ranks",
+                    options.ranks, mpi_ranks()));
+  if (options.ranks > 1 && options.threads > 1)
+    throw InputError(
+        fmt::format("--ranks {} --threads {}: each rank steps on one thread of its own; leave --threads "
+                    "out (or give 1)",
+                    options.ranks, options.threads));
+  if ((distributed() || options.ranks > 1) && (scenario.feed_rate > 0 || scenario.feed_filtration))
+    throw InputError(
+        fmt::format("{}: [feed]: a feed adds particles during the run, which a run over ranks (mpirun "
+                    "or --ranks) cannot take yet; run it on one rank (and use --threads)",
+                    location(scenario, scenario.feed_filtration ? "feed.filtration" : "feed.rate")));
+}
+
 }  // namespace
 
 int run_scenario(const Scenario& scenario, const RunOptions& options) {
@@ -118,10 +141,7 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
                                                   : run_directory(options.output_dir, "--output");
   const bool root = is_root();                 // in a distributed run only rank 0 touches the output directory
   if (root) check_output(dir, options.force);  // refused early, before the particles are placed
-  if (distributed() && (scenario.feed_rate > 0 || scenario.feed_filtration))
-    throw InputError(fmt::format("{}: [feed]: a feed adds particles during the run, which a distributed (MPI) run "
-                                 "cannot take yet; run it without mpirun (and use --threads)",
-                                 location(scenario, scenario.feed_filtration ? "feed.filtration" : "feed.rate")));
+  check_ranks(scenario, options);
   if (options.threads > 0) parallel::set_threads(options.threads);
   std::string dense_report;
   std::optional<io::Checkpoint> from;
@@ -137,8 +157,9 @@ int run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (from) {
     system.continue_from(from->system);
     if (root && !options.quiet)
-      fmt::print(stderr, "sedem: starting from the state of {} at its t = {:.6g} s (positions, velocities, contact "
-                         "history); this run's clock starts at 0\n",
+      fmt::print(stderr,
+                 "sedem: starting from the state of {} at its t = {:.6g} s (positions, velocities, contact "
+                 "history); this run's clock starts at 0\n",
                  options.from.string(), from->system.time);
   }
   if (!root) return run_system(scenario, dir, options, std::move(system), nullptr);
@@ -178,6 +199,7 @@ int resume_run(const fs::path& given, std::optional<double> until, const RunOpti
       fmt::print(stderr, "sedem: {}: the run is finished but its final outputs are incomplete; writing them\n",
                  dir.string());
   }
+  check_ranks(scenario, options);
   if (options.threads > 0) parallel::set_threads(options.threads);
   System sys = restore_system(scenario, c);
   if (is_root()) {

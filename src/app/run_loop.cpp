@@ -485,6 +485,8 @@ int run_loop(const Scenario& scenario, const fs::path& dir, const RunOptions& op
   try {
     RunLoop loop(scenario, dir, options, std::move(system), resume_from, engine, record);
     return loop.run();
+  } catch (const RemoteFault& e) {
+    throw RemoteFault(e.base, record.note(dir));
   } catch (const RuntimeError& e) {
     throw RuntimeError(std::string(e.what()) + record.note(dir));
   }

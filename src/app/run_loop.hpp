@@ -4,7 +4,7 @@
 #include <csignal>
 #include <filesystem>
 
-#include "app/mpi_run.hpp"
+#include "app/ranks_run.hpp"
 #include "app/runner.hpp"
 #include "integrate/system.hpp"
 #include "io/checkpoint.hpp"

@@ -1,8 +1,8 @@
-// What a System needs from a decomposition of its particles over several processes (MPI runs). A serial System has
-// none. Each process holds the particles it owns and ghost copies of the others' particles near its region, ordered
-// by global id, so that every loop of the serial code visits them in the serial order (results are bitwise those of
-// a serial run). The implementation is parallel::MpiDomain (src/parallel/mpi/, built with SEDEM_MPI=ON); it works on
-// the State and its field lists only.
+// What a System needs from a decomposition of its particles over several ranks (MPI processes, or threads with
+// `--ranks`). A serial System has none. Each rank holds the particles it owns and ghost copies of the others'
+// particles near its region, ordered by global id, so that every loop of the serial code visits them in the serial
+// order (results are bitwise those of a serial run). The implementation is parallel::RankDomain
+// (src/parallel/ranks/); it works on the State and its field lists only.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -25,7 +25,7 @@ class Domain {
   // Replaces each value by its maximum over all processes (exact: a maximum does not depend on the order).
   virtual void max(double* values, int count) = 0;
   // The same for the maxima of the end of a step (the dt controller's inputs), the one reduction where a domain
-  // may carry other per-step data along (MpiDomain: the run loop's control flags).
+  // may carry other per-step data along (RankDomain: the run loop's control flags).
   virtual void step_maxima(double* values, int count) { max(values, count); }
   // At a list build, before the list: particles migrate to the owners of their regions (rebalanced when needed, if
   // `rebalance`) with their plane history and their pair history (kept by global id), and the new ghosts arrive.
@@ -36,8 +36,10 @@ class Domain {
   // After a stage changed which planes exist or carry springs: the plane histories' layout (one entry each, the
   // fields a plane has) that migration and gathers move from now on.
   virtual void set_wall_layout(const std::array<physics::ContactHistory, kWallCount>& layout) = 0;
-  // Between builds: the ghosts' positions and velocities from their owners.
-  virtual void update_ghosts(Particles& particles) = 0;
+  // At the start of every step, in one message: the largest squared shift since the list build over all processes
+  // (returned: all rebuild at the same steps, those of a serial run), and the ghosts' positions and velocities from
+  // their owners (needed unless that shift calls for a build, which brings new ghosts anyway).
+  virtual double shift_and_ghosts(Particles& particles, double max_shift2) = 0;
   // Sums of per-particle contributions (id, values) over all processes, added in global-id order: bitwise the
   // serial loop over particles (which adds zeros for the particles that do not contribute).
   using Contribution = std::pair<std::int64_t, std::array<double, 3>>;

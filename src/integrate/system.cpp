@@ -289,11 +289,8 @@ void System::step() {
   }
   times_.integration += seconds_since(t0);
 
-  if (domain_) domain_->max(&max_shift2, 1);  // every process rebuilds at the same steps (those of a serial run)
-  if (max_shift2 > trigger)
-    rebuild();
-  else if (domain_)
-    domain_->update_ghosts(st_.particles);
+  if (domain_) max_shift2 = domain_->shift_and_ghosts(st_.particles, max_shift2);  // the same on every process
+  if (max_shift2 > trigger) rebuild();
   if (model_.piston.present() && !(std::abs(st_.piston.position - piston_refreshed_at_) <= piston_travel(model_.skin)))
     refresh_planes(1u << kPiston);  // the piston's near particles, before it can reach others
   // The forces, then the closing half-kick of each particle as soon as its force is complete (the same pass).

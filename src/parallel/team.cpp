@@ -3,40 +3,12 @@
 #include "parallel/team.hpp"
 
 #include "parallel/for_each.hpp"
+#include "parallel/wait.hpp"
 
-#include <chrono>
 #include <cstdlib>
 
 namespace sedem::parallel {
 namespace {
-
-inline void cpu_relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#elif defined(__aarch64__)
-  asm volatile("yield");
-#endif
-}
-
-// Waits until `done(value)` holds: spins with pauses for up to 50 us (the gap between two loops of a step is shorter),
-// then sleeps on `value` (counted in `sleepers`, so that whoever changes it knows to notify). No yield: with other
-// work on the machine, a yield hands the core to it for a whole time slice, while a sleeper is woken at once.
-template <class T, class Done>
-T wait_until(const std::atomic<T>& value, std::atomic<int>& sleepers, Done done) {
-  T now = value.load(std::memory_order_acquire);
-  if (done(now)) return now;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
-  for (int i = 1;; ++i) {
-    cpu_relax();
-    now = value.load(std::memory_order_acquire);
-    if (done(now)) return now;
-    if (i % 64 == 0 && std::chrono::steady_clock::now() >= until) break;
-  }
-  sleepers.fetch_add(1, std::memory_order_seq_cst);
-  while (!done(now = value.load(std::memory_order_seq_cst))) value.wait(now, std::memory_order_seq_cst);
-  sleepers.fetch_sub(1, std::memory_order_relaxed);
-  return now;
-}
 
 int default_threads() {
   if (const char* env = std::getenv("OMP_NUM_THREADS")) {
@@ -83,7 +55,8 @@ bool Team::claim(int b, std::uint32_t generation, bool front, std::uint32_t& chu
   std::uint64_t v = range.load(std::memory_order_acquire);
   while (true) {
     if (static_cast<std::uint32_t>(v >> 40) != (generation & 0xffffffu)) return false;
-    const auto first = static_cast<std::uint32_t>(v >> 20) & kMaxChunks, last = static_cast<std::uint32_t>(v) & kMaxChunks;
+    const auto first = static_cast<std::uint32_t>(v >> 20) & kMaxChunks,
+               last = static_cast<std::uint32_t>(v) & kMaxChunks;
     if (first >= last) return false;
     const std::uint64_t taken = front ? v + (std::uint64_t{1} << 20) : v - 1;
     if (range.compare_exchange_weak(v, taken, std::memory_order_acq_rel, std::memory_order_acquire)) {

@@ -138,8 +138,8 @@ TEST_F(Resume, OneAndTwoThreadsAcrossAResumeAreBitwiseIdentical) {
   };
   const fs::path one = dir_ / "one", mixed = dir_ / "mixed";
   ASSERT_EQ(run(args(one, 0.004, 1), log_), 0) << read(log_);
-  auto fixed = [](std::vector<std::string> a) {  // two threads throughout (not a size the run chooses)
-    a.push_back("--fixed-threads");
+  auto fixed = [](std::vector<std::string> a) {  // two threads throughout (not a size the run chooses), one team
+    a.insert(a.end(), {"--fixed-threads", "--ranks", "1"});
     return a;
   };
   ASSERT_EQ(run(fixed(args(mixed, 0.002, 2)), log_), 0) << read(log_);
@@ -157,7 +157,7 @@ TEST_F(Resume, ARunThatChoosesItsThreadsStepsOnBothSizesAndKeepsTheBits) {
   } restore;
   auto args = [&](const fs::path& out, int threads) {
     auto a = run_args(out, 0.03, threads);  // about 0.8 s of wall time here: a window on each size and more
-    a.insert(a.end(), {"--set", "domain.height=8e-3"});
+    a.insert(a.end(), {"--set", "domain.height=8e-3", "--ranks", "1"});  // one team (the demo would step as ranks)
     return a;
   };
   const fs::path one = dir_ / "one", tuned = dir_ / "tuned";
@@ -202,12 +202,17 @@ TEST_F(Resume, RotatingRunAcrossAResumeWithOneAndTwoThreadsIsBitwiseIdentical) {
                                     "--quiet",
                                     "--threads",
                                     std::to_string(threads),
-                                    "--fixed-threads"};
+                                    "--fixed-threads",
+                                    "--ranks",
+                                    "1"};
   };
   const fs::path one = dir_ / "one", mixed = dir_ / "mixed";
   ASSERT_EQ(run(args(one, 2e-4, 1), log_), 0) << read(log_);
   ASSERT_EQ(run(args(mixed, 1e-4, 2), log_), 0) << read(log_);
-  ASSERT_EQ(run({"resume", mixed.string(), "--until", "2e-4", "--quiet", "--threads", "2", "--fixed-threads"}, log_), 0)
+  ASSERT_EQ(
+      run({"resume", mixed.string(), "--until", "2e-4", "--quiet", "--threads", "2", "--fixed-threads", "--ranks", "1"},
+          log_),
+      0)
       << read(log_);
   expect_same_results(one, mixed);
   EXPECT_NE(read(one / "particles_final.csv").find("wz[rad/s]"), std::string::npos);

@@ -1,6 +1,8 @@
-// Distributed runs (label mpi): `mpirun -np 2` and `-np 4 --oversubscribe` of the sedem binary against the serial
-// run of the same scenario. The decomposition keeps the serial order of every sum, so the outputs must be identical
-// byte for byte: time series (dt, energies, contacts, diagnostics), tracks, final particles, snapshots, profiles.
+// Runs over ranks against the serial run of the same scenario, built twice: sedem_mpi_tests (label mpi, with
+// SEDEM_MPI=ON) starts `mpirun -np 2` and `-np 4 --oversubscribe` of the sedem binary; sedem_thread_ranks_tests
+// (SEDEM_RANKS_ON_THREADS, in every build) runs `sedem run --ranks N`, the same decomposition over threads of one
+// process. The decomposition keeps the serial order of every sum, so the outputs must be identical byte for byte:
+// time series (dt, energies, contacts, diagnostics), tracks, final particles, snapshots, profiles.
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,13 +24,29 @@ namespace {
 
 const fs::path kSource = SEDEM_SOURCE_DIR;
 
-// Runs sedem with `args` serially (ranks = 0: no mpirun) or under mpirun with `ranks` processes, one OpenMP thread
-// each unless args say otherwise; output in `log`. Returns the exit status.
+#ifdef SEDEM_RANKS_ON_THREADS
+constexpr bool kOnThreads = true;
+#else
+constexpr bool kOnThreads = false;
+#endif
+
+// Runs sedem with `args` serially (ranks = 0: no mpirun, one team) or over `ranks` ranks: under mpirun with `ranks`
+// processes, one thread each unless args say otherwise, or with --ranks (each rank one thread: a --threads in args is
+// dropped); output in `log`. Returns the exit status.
 int sedem(int ranks, std::vector<std::string> args, const fs::path& log) {
   std::vector<std::string> all;
+#ifndef SEDEM_RANKS_ON_THREADS
   if (ranks > 0) all = {SEDEM_MPIEXEC, "-np", std::to_string(ranks), "--oversubscribe", "--bind-to", "none"};
+#endif
   all.push_back(SEDEM_BINARY);
-  all.insert(all.end(), args.begin(), args.end());
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    if (kOnThreads && ranks > 0 && args[k] == "--threads") {
+      ++k;
+      continue;
+    }
+    all.push_back(args[k]);
+  }
+  if (kOnThreads) all.insert(all.end(), {"--ranks", std::to_string(ranks > 0 ? ranks : 1)});
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // CI runs as root
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   setenv("OMPI_MCA_mpi_yield_when_idle", "1", 1);  // oversubscribed: waiting ranks give up the core
@@ -115,13 +133,13 @@ TEST_F(Mpi, SettlingSuspensionMatchesSerialOn2And4Ranks) {
   expect_same(serial, four);
   expect_same(serial, three);
   const auto j = summary(four);
-  EXPECT_EQ(j["mpi"]["ranks"], 4);
+  EXPECT_EQ(j["decomposition"]["ranks"], 4);
   // Balanced by count: at most the rebalancing threshold (1.1) apart from the mean, plus one particle; the settling
   // column was re-cut at least once, and particles crossed the cuts.
-  EXPECT_LE(j["mpi"]["particles_per_rank_max"].get<double>(), 1.1 * 764 / 4 + 1);
-  EXPECT_GE(j["mpi"]["decompositions"].get<int>(), 2);
-  EXPECT_GT(j["mpi"]["migrations"].get<std::int64_t>(), 0);
-  EXPECT_GT(summary(three)["mpi"]["decompositions"].get<int>(), 10);
+  EXPECT_LE(j["decomposition"]["particles_per_rank_max"].get<double>(), 1.1 * 764 / 4 + 1);
+  EXPECT_GE(j["decomposition"]["decompositions"].get<int>(), 2);
+  EXPECT_GT(j["decomposition"]["migrations"].get<std::int64_t>(), 0);
+  EXPECT_GT(summary(three)["decomposition"]["decompositions"].get<int>(), 10);
 }
 
 TEST_F(Mpi, FrictionalAdhesiveBedMatchesSerial) {
@@ -215,7 +233,7 @@ TEST_F(Mpi, MigrationUnderPistonLoadMatchesSerial) {
   const fs::path four = run("four", 4, file, sets);
   expect_same(serial, two);
   expect_same(serial, four);
-  EXPECT_GT(summary(four)["mpi"]["migrations"].get<std::int64_t>(), 100);
+  EXPECT_GT(summary(four)["decomposition"]["migrations"].get<std::int64_t>(), 100);
   EXPECT_GT(summary(serial)["final"]["piston_contacts"].get<double>(), 0);  // loaded at the end
 }
 
@@ -244,6 +262,7 @@ TEST_F(Mpi, CheckpointOf2RanksResumesOn1And4) {
 }
 
 TEST_F(Mpi, OnlyRunAndResumeAreDistributed) {
+  if (kOnThreads) GTEST_SKIP() << "mpirun only: --ranks is an option of run and resume";
   const fs::path log = dir_ / "check.log";
   EXPECT_EQ(sedem(2, {"check", (kSource / "examples/demo.toml").string()}, log), 2);
   EXPECT_NE(sedem::test::read(log).find("only `sedem run` and `sedem resume` run over MPI"), std::string::npos)
@@ -271,12 +290,11 @@ namespace {
 TEST_F(Mpi, AFeedIsRefusedAndNothingIsWritten) {
   // A feed adds particles during the run, which the decomposition cannot take: refused before anything is written.
   const fs::path log = dir_ / "feed.log", out = dir_ / "feed";
-  EXPECT_EQ(sedem(2,
-                  {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set", "feed.rate=1e-10"},
-                  log),
-            2);
-  EXPECT_NE(sedem::test::read(log).find("[feed]: a feed adds particles during the run, which a distributed (MPI) run "
-                                        "cannot take yet"),
+  EXPECT_EQ(
+      sedem(2, {"run", (kSource / "examples/demo.toml").string(), "-o", out.string(), "--set", "feed.rate=1e-10"}, log),
+      2);
+  EXPECT_NE(sedem::test::read(log).find("[feed]: a feed adds particles during the run, which a run over ranks (mpirun "
+                                        "or --ranks) cannot take yet"),
             std::string::npos)
       << sedem::test::read(log);
   EXPECT_FALSE(fs::exists(out));
@@ -305,7 +323,7 @@ TEST_F(Mpi, ColumnCouplingMatchesSerialOn2And3Ranks) {
   EXPECT_NE(series.find("column_pressure_drop[Pa]"), std::string::npos);
   for (const auto& e : fs::directory_iterator(serial / "profiles"))  // compared above
     EXPECT_NE(sedem::test::read(e.path()).find("fluid_pressure[Pa]"), std::string::npos) << e.path();
-  EXPECT_GT(summary(three)["mpi"]["migrations"].get<std::int64_t>(), 0);
+  EXPECT_GT(summary(three)["decomposition"]["migrations"].get<std::int64_t>(), 0);
   // The suspension's fluid carries its buoyant weight: the column's pressure difference is far from 0 (a column
   // reduced on one rank only would give another value, and another run).
   EXPECT_LT(summary(serial)["final"]["column_pressure_drop"].get<double>(), -1.0);
@@ -324,7 +342,7 @@ TEST_F(Mpi, ColumnFiltrationUnderThePistonMatchesSerialAndResumes) {
   expect_same(serial, run("two", 2, file, sets("0.004")));
   const fs::path three = run("three", 3, file, sets("0.004"), {"--imbalance", "1"});  // re-cut at every list build
   expect_same(serial, three);
-  EXPECT_GT(summary(three)["mpi"]["decompositions"].get<int>(), 10);
+  EXPECT_GT(summary(three)["decomposition"]["decompositions"].get<int>(), 10);
   const auto j = summary(serial);
   EXPECT_LT(j["final"]["piston_velocity"].get<double>(), -1e-3);  // the piston moves, the filtrate flows
   // The suspension's drag: the column's pressure difference, from the particles of every rank, is part of P_press.

@@ -16,8 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Source {
-  std::string path;  // relative to src/, e.g. "integrate/system.cpp"
-  std::string layer;  // its first folder, e.g. "integrate" ("parallel/mpi" for the MPI domain)
+  std::string path;   // relative to src/, e.g. "integrate/system.cpp"
+  std::string layer;  // its first folder, e.g. "integrate" ("parallel/ranks" for the domain over ranks)
   std::string text;
   std::vector<std::string> includes;  // the project's own includes ("core/box.hpp")
   std::size_t lines = 0;
@@ -31,7 +31,7 @@ std::vector<Source> sources() {
     Source s;
     s.path = fs::relative(e.path(), root).generic_string();
     s.layer = s.path.substr(0, s.path.find('/'));
-    if (s.path.starts_with("parallel/mpi/")) s.layer = "parallel/mpi";
+    if (s.path.starts_with("parallel/ranks/")) s.layer = "parallel/ranks";
     std::ifstream in(e.path());
     std::stringstream buffer;
     buffer << in.rdbuf();
@@ -47,7 +47,7 @@ std::vector<Source> sources() {
 }
 
 std::string layer_of(const std::string& include) {
-  if (include.starts_with("parallel/mpi/")) return "parallel/mpi";
+  if (include.starts_with("parallel/ranks/")) return "parallel/ranks";
   return include.substr(0, include.find('/'));
 }
 
@@ -62,12 +62,13 @@ TEST(Layering, IncludesPointDownwards) {
       {"analysis", {"core"}},
       {"walls", {"core", "physics", "analysis"}},
       {"integrate", {"core", "parallel", "neighbor", "physics", "walls", "analysis"}},
-      {"parallel/mpi", {"core", "parallel", "neighbor", "physics", "integrate"}},
+      {"parallel/ranks", {"core", "parallel", "neighbor", "physics", "integrate"}},
       {"scenario", {"core", "parallel", "neighbor", "physics", "walls", "integrate", "analysis", "io"}},
       {"io", {"core", "parallel", "neighbor", "physics", "walls", "integrate", "analysis"}},
       {"validation", {"core", "parallel", "neighbor", "physics", "walls", "integrate", "analysis", "scenario"}},
-      {"app", {"core", "parallel", "neighbor", "physics", "walls", "integrate", "analysis", "scenario", "io",
-               "validation", "parallel/mpi"}},
+      {"app",
+       {"core", "parallel", "neighbor", "physics", "walls", "integrate", "analysis", "scenario", "io", "validation",
+        "parallel/ranks"}},
   };
   int files = 0;
   for (const Source& s : sources()) {
@@ -76,23 +77,24 @@ TEST(Layering, IncludesPointDownwards) {
     for (const std::string& inc : s.includes) {
       const std::string to = layer_of(inc);
       if (to == s.layer) continue;
-      EXPECT_TRUE(allowed.at(s.layer).count(to)) << "src/" << s.path << " includes \"" << inc << "\": " << s.layer
-                                                 << "/ must not include " << to << "/";
+      EXPECT_TRUE(allowed.at(s.layer).count(to))
+          << "src/" << s.path << " includes \"" << inc << "\": " << s.layer << "/ must not include " << to << "/";
     }
   }
   EXPECT_GT(files, 40);
 }
 
-TEST(Layering, NoFriendAndTheMpiDomainSeesOnlyTheState) {
+TEST(Layering, NoFriendAndTheRankDomainSeesOnlyTheState) {
   for (const Source& s : sources()) {
     EXPECT_EQ(s.text.find("friend "), std::string::npos) << "src/" << s.path << ": no friend (rule 3)";
-    if (s.layer != "parallel/mpi") continue;
+    if (s.layer != "parallel/ranks") continue;
     for (const std::string& inc : s.includes) EXPECT_NE(inc, "integrate/system.hpp") << "src/" << s.path;
     std::istringstream lines(s.text);
     static const std::regex system(R"(\bSystem\b)");
     for (std::string line; std::getline(lines, line);) {
       const std::string code = line.substr(0, line.find("//"));
-      EXPECT_FALSE(std::regex_search(code, system)) << "src/" << s.path << ": works on the State, not a System: " << line;
+      EXPECT_FALSE(std::regex_search(code, system))
+          << "src/" << s.path << ": works on the State, not a System: " << line;
     }
   }
 }
@@ -104,7 +106,7 @@ TEST(Layering, CheckpointsAndMigrationIterateTheFieldLists) {
   // checkpoint's attributes (and throws on a name it lacks), so it is the one file that may name them.
   const std::regex history_field(R"(\b(xi_[xyz]|unloading)\b)"), particle_member(R"(&Particles::)");
   for (const Source& s : sources()) {
-    if (s.layer != "parallel/mpi" && s.path != "io/checkpoint.cpp" && s.path != "io/checkpoint_legacy.cpp") continue;
+    if (s.layer != "parallel/ranks" && s.path != "io/checkpoint.cpp" && s.path != "io/checkpoint_legacy.cpp") continue;
     EXPECT_FALSE(std::regex_search(s.text, history_field)) << "src/" << s.path << " names a history field";
     EXPECT_FALSE(std::regex_search(s.text, particle_member)) << "src/" << s.path << " names a particle field";
   }
@@ -119,8 +121,7 @@ TEST(Layering, HotPathsKeepTheirShape) {
       ASSERT_NE(begin, std::string::npos);
       text = text.substr(begin);
     } else if (s.path != "physics/contact/contact_law.hpp" && s.path != "walls/planes.hpp" &&
-               s.path != "physics/contact/contact_batch.cpp" &&
-               s.path != "physics/contact/material_tables.hpp" &&
+               s.path != "physics/contact/contact_batch.cpp" && s.path != "physics/contact/material_tables.hpp" &&
                s.path != "physics/contact/rolling_resistance.hpp" && s.path != "integrate/force_pass_rotation.cpp") {
       continue;
     }
@@ -139,8 +140,8 @@ TEST(Layering, FilesAreSmallAndSayWhatLivesThere) {
 TEST(Layering, EachFormulaOnce) {
   // Rule 6: the constants that mark a formula appear in one file each.
   const std::map<std::string, std::string> home = {
-      {"2.9432", "physics/contact/effective.hpp"},  // Hertz contact time
-      {"37.5", "physics/body/drag.hpp"},             // Kozeny–Carman
+      {"2.9432", "physics/contact/effective.hpp"},          // Hertz contact time
+      {"37.5", "physics/body/drag.hpp"},                    // Kozeny–Carman
       {"/ (4 * kPi * r * r)", "analysis/diagnostics.cpp"},  // the paper's layer pressure p_i
   };
   std::map<std::string, int> found;

@@ -8,15 +8,10 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
-#include "parallel/mpi/domain.hpp"
-#include "parallel/mpi/mpi_util.hpp"
+#include "parallel/ranks/domain.hpp"
 
 namespace sedem::parallel {
 
-using mpi_util::check;
-using mpi_util::Packer;
-using mpi_util::Reader;
-using mpi_util::to_int;
 using History = physics::ContactHistory;
 using Walls = std::array<History, kWallCount>;                 // per particle
 using Planes = std::array<physics::PlaneHistory, kWallCount>;  // per near particle
@@ -73,7 +68,7 @@ void push_entry(History& to, const History& from, std::size_t s, bool mirrored) 
 
 }  // namespace
 
-void MpiDomain::attach(State& s, const Box& box, double halo) {
+void RankDomain::attach(State& s, const Box& box, double halo) {
   Particles& p = s.particles;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -98,7 +93,7 @@ void MpiDomain::attach(State& s, const Box& box, double halo) {
   migrated_ = 0;  // the hand-over from id blocks to regions is not a migration
 }
 
-void MpiDomain::migrate(State& s, bool rebalance) {
+void RankDomain::migrate(State& s, bool rebalance) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   auto owned = [&](std::size_t i) { return !s.is_ghost(i); };
@@ -113,7 +108,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
     std::vector<std::int64_t> counts(size_, 0);
     for (std::size_t i = 0; i < n; ++i)
       if (dest[i] >= 0) ++counts[dest[i]];
-    check(MPI_Allreduce(MPI_IN_PLACE, counts.data(), size_, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+    comm_.sum(counts.data(), counts.size());
     const double mean = static_cast<double>(std::accumulate(counts.begin(), counts.end(), std::int64_t{0})) / size_;
     const double largest = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
     if (mean > 0 && largest > imbalance_ * mean) {
@@ -164,8 +159,8 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   }
   std::vector<std::vector<char>> out(size_);
   for (int r = 0; r < size_; ++r) out[r] = std::move(packers[r].bytes);
-  std::vector<int> at;
-  const std::vector<char> arrived = mpi_util::exchange(comm_, out, at);
+  std::vector<std::size_t> at;
+  const std::vector<char> arrived = comm_.exchange(out, at);
   {
     Reader in(arrived.data(), arrived.data() + arrived.size());
     while (!in.done()) {
@@ -201,7 +196,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
     }
   }
   for (int r = 0; r < size_; ++r) out[r] = std::move(packers[r].bytes);
-  const std::vector<char> ghosts_in = mpi_util::exchange(comm_, out, at);
+  const std::vector<char> ghosts_in = comm_.exchange(out, at);
   std::vector<int> ghost_source;
   for (int r = 0; r < size_; ++r) {
     Reader in(ghosts_in.data() + at[r], ghosts_in.data() + at[r + 1]);
@@ -245,7 +240,7 @@ void MpiDomain::migrate(State& s, bool rebalance) {
   for (std::size_t g = 0; g < ghost_source.size(); ++g) recv_[ghost_source[g]].push_back(slot_of[owned_count + g]);
 }
 
-void MpiDomain::fill_history(State& s) {
+void RankDomain::fill_history(State& s) {
   // Each pair with an owned particle from the carried records (as that particle saw the pair); a pair of two ghosts
   // is never evaluated here.
   const neighbor::PairList& list = s.pairs;
@@ -266,16 +261,14 @@ void MpiDomain::fill_history(State& s) {
   }
 }
 
-void MpiDomain::update_ghosts(Particles& p) {
+double RankDomain::shift_and_ghosts(Particles& p, double max_shift2) {
   // The fields that change every step (positions and velocities), per particle in the send and receive lists.
   std::size_t per = 0;
   Particles::for_each_field([&](const char*, auto, unsigned r) {
     if ((r & Particles::kMoving) && Particles::present(r, rotation_)) ++per;  // positions, velocities, spins: doubles
   });
-  std::vector<MPI_Request>& requests = requests_;  // members: nothing is allocated per step
-  std::vector<std::size_t>& send_at = send_at_;
+  std::vector<std::size_t>& send_at = send_at_;  // members: nothing is allocated per step
   std::vector<std::size_t>& recv_at = recv_at_;
-  requests.clear();
   send_at.assign(size_ + 1, 0);
   recv_at.assign(size_ + 1, 0);
   for (int r = 0; r < size_; ++r) {
@@ -285,25 +278,13 @@ void MpiDomain::update_ghosts(Particles& p) {
   send_buffer_.resize(send_at[size_]);
   recv_buffer_.resize(recv_at[size_]);
   for (int r = 0; r < size_; ++r) {
-    if (recv_[r].empty()) continue;
-    requests.emplace_back();
-    check(MPI_Irecv(recv_buffer_.data() + recv_at[r], to_int(recv_at[r + 1] - recv_at[r], "the ghost update"),
-                    MPI_DOUBLE, r, 17, comm_, &requests.back()),
-          "MPI_Irecv");
-  }
-  for (int r = 0; r < size_; ++r) {
-    if (send_[r].empty()) continue;
     double* b = send_buffer_.data() + send_at[r];
     for (std::uint32_t i : send_[r])
       Particles::for_each_field([&](const char*, auto f, unsigned roles) {
         if ((roles & Particles::kMoving) && Particles::present(roles, rotation_)) *b++ = static_cast<double>((p.*f)[i]);
       });
-    requests.emplace_back();
-    check(MPI_Isend(send_buffer_.data() + send_at[r], to_int(send_at[r + 1] - send_at[r], "the ghost update"),
-                    MPI_DOUBLE, r, 17, comm_, &requests.back()),
-          "MPI_Isend");
   }
-  check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+  comm_.exchange_doubles(send_buffer_.data(), send_at.data(), recv_buffer_.data(), recv_at.data(), &max_shift2);
   for (int r = 0; r < size_; ++r) {
     const double* b = recv_buffer_.data() + recv_at[r];
     for (std::uint32_t i : recv_[r])
@@ -312,6 +293,7 @@ void MpiDomain::update_ghosts(Particles& p) {
           (p.*f)[i] = static_cast<value_of<decltype(p.*f)>>(*b++);
       });
   }
+  return max_shift2;
 }
 
 }  // namespace sedem::parallel

@@ -1,18 +1,18 @@
-// Domain decomposition over MPI (built with SEDEM_MPI=ON): recursive coordinate bisection of the box by particle
+// Domain decomposition over ranks (MPI processes or threads of one process: parallel/ranks/comm.hpp): recursive
+// coordinate bisection of the box by particle
 // count, ghosts within the pair cutoff of each region, migration at list builds with the contact history keyed by
 // global id, and the reductions of a System in global-id order. A System attached to it on N processes follows the
 // serial run bit for bit: each process keeps its particles and ghosts sorted by id, so every loop of the serial code
 // (pair rows, sums) runs in the serial order, and a pair that straddles two regions is evaluated on both sides with
 // the same operands. It sees the engine only as a State and moves its arrays through their field lists.
 #pragma once
-#include <mpi.h>
-
 #include <array>
 #include <cstdint>
 #include <vector>
 
 #include "integrate/domain.hpp"
 #include "integrate/state.hpp"
+#include "parallel/ranks/comm.hpp"
 
 namespace sedem::parallel {
 
@@ -34,10 +34,10 @@ struct DomainStats {
   std::int64_t migrated = 0;          // particles sent to another rank at list builds, all ranks, since attach
 };
 
-class MpiDomain final : public Domain {
+class RankDomain final : public Domain {
  public:
   // imbalance: rebuild the bisection at a list build when max/mean of the owned counts exceeds it (>= 1).
-  MpiDomain(MPI_Comm comm, double imbalance);
+  RankDomain(Comm& comm, double imbalance);
 
   // The whole state of the distributed system on rank 0, in id order (collective; null on the other ranks). Valid
   // until the next gather.
@@ -58,7 +58,7 @@ class MpiDomain final : public Domain {
   void step_maxima(double* values, int count) override;
   void migrate(State& state, bool rebalance) override;
   void fill_history(State& state) override;
-  void update_ghosts(Particles& particles) override;
+  double shift_and_ghosts(Particles& particles, double max_shift2) override;
   void set_wall_layout(const std::array<physics::ContactHistory, kWallCount>& layout) override {
     wall_layout_ = layout;
   }
@@ -72,7 +72,7 @@ class MpiDomain final : public Domain {
   // Ranks other than this one whose region lies within the halo of the point (minimum image laterally).
   void ranks_near(double x, double y, double z, std::vector<int>& out) const;
 
-  MPI_Comm comm_;
+  Comm& comm_;
   int rank_ = 0, size_ = 1;
   double imbalance_ = 1.1;
   double width_ = 0, halo_ = 0;
@@ -83,7 +83,6 @@ class MpiDomain final : public Domain {
   bool rotation_ = false;  // the State's layout: omega, torques and rolling springs present (State::rotation)
   std::vector<std::vector<std::uint32_t>> send_, recv_;  // per rank: local slots whose state goes there / comes here
   std::vector<double> send_buffer_, recv_buffer_;
-  std::vector<MPI_Request> requests_;
   std::vector<std::int64_t> limbs_;  // sum_fixed's four limbs per sum
   std::vector<std::size_t> send_at_, recv_at_;
   // Pair history carried through a migration, keyed by the global ids (a, b) of the row and its partner, sorted.
@@ -105,8 +104,5 @@ class MpiDomain final : public Domain {
   int rebalances_ = 0;
   std::int64_t migrated_ = 0;
 };
-
-// Whether this process was started by mpirun with more than one rank (MPI is then initialised by main).
-bool launched_with_mpi();
 
 }  // namespace sedem::parallel

@@ -8,39 +8,25 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
-#include "parallel/mpi/domain.hpp"
-#include "parallel/mpi/mpi_util.hpp"
+#include "parallel/ranks/domain.hpp"
 
 namespace sedem::parallel {
-
-using mpi_util::check;
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-bool launched_with_mpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"}) {
-    const char* s = std::getenv(v);
-    if (s && std::atoi(s) > 0) return true;
-  }
-  return false;
-}
-
-MpiDomain::MpiDomain(MPI_Comm comm, double imbalance) : comm_(comm), imbalance_(imbalance) {
-  MPI_Comm_rank(comm_, &rank_);
-  MPI_Comm_size(comm_, &size_);
+RankDomain::RankDomain(Comm& comm, double imbalance)
+    : comm_(comm), rank_(comm.rank()), size_(comm.size()), imbalance_(imbalance) {
   send_.resize(size_);
   recv_.resize(size_);
 }
 
-void MpiDomain::max(double* values, int count) {
-  check(MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_MAX, comm_), "MPI_Allreduce");
-}
+void RankDomain::max(double* values, int count) { comm_.max(values, static_cast<std::size_t>(count)); }
 
-void MpiDomain::step_maxima(double* values, int count) {
+void RankDomain::step_maxima(double* values, int count) {
   constexpr int kBits = 8, kMost = 8;  // one slot per control flag: the maximum of 0/1 is their OR
-  if (count > kMost) throw RuntimeError("MpiDomain::step_maxima: too many values");
+  if (count > kMost) throw RuntimeError("RankDomain::step_maxima: too many values");
   std::array<double, kMost + kBits> all{};
   std::copy(values, values + count, all.begin());
   for (int b = 0; b < kBits; ++b) all[count + b] = (control_ >> b) & 1 ? 1.0 : 0.0;
@@ -50,14 +36,14 @@ void MpiDomain::step_maxima(double* values, int count) {
   for (int b = 0; b < kBits; ++b) control_ |= all[count + b] > 0 ? 1 << b : 0;
 }
 
-int MpiDomain::owner(double x, double y, double z) const {
+int RankDomain::owner(double x, double y, double z) const {
   const double c[3] = {x, y, z};
   int k = 0;
   while (tree_[k].axis >= 0) k = c[tree_[k].axis] < tree_[k].cut ? tree_[k].left : tree_[k].right;
   return tree_[k].first;
 }
 
-void MpiDomain::ranks_near(double x, double y, double z, std::vector<int>& out) const {
+void RankDomain::ranks_near(double x, double y, double z, std::vector<int>& out) const {
   out.clear();
   const double c[3] = {x, y, z};
   auto gap = [](double v, double lo, double hi) { return v < lo ? lo - v : (v > hi ? v - hi : 0.0); };
@@ -84,7 +70,7 @@ void MpiDomain::ranks_near(double x, double y, double z, std::vector<int>& out) 
   std::sort(out.begin(), out.end());
 }
 
-void MpiDomain::build_tree(const State& s) {
+void RankDomain::build_tree(const State& s) {
   const Particles& p = s.particles;
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -139,7 +125,7 @@ void MpiDomain::build_tree(const State& s) {
     std::vector<std::int64_t> total(m, 0), below(m);
     for (std::size_t k = 0; k < mine.size(); ++k)  // particles in finished leaves (slot -1) are done
       if (slot[node_of[k]] >= 0) ++total[slot[node_of[k]]];
-    check(MPI_Allreduce(MPI_IN_PLACE, total.data(), static_cast<int>(m), MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+    comm_.sum(total.data(), m);
     std::vector<std::int64_t> target(m);
     for (std::size_t q = 0; q < m; ++q) {
       const RcbNode& node = tree_[split[q]];
@@ -154,8 +140,7 @@ void MpiDomain::build_tree(const State& s) {
         const int q = slot[node_of[k]];
         if (q >= 0) below[q] += coord(mine[k], axis[q]) < mid[q];
       }
-      check(MPI_Allreduce(MPI_IN_PLACE, below.data(), static_cast<int>(m), MPI_INT64_T, MPI_SUM, comm_),
-            "MPI_Allreduce");
+      comm_.sum(below.data(), m);
       for (std::size_t q = 0; q < m; ++q) (below[q] < target[q] ? a[q] : b[q]) = mid[q];
     }
     std::vector<int> next;

@@ -1,5 +1,6 @@
-// The app's MPI layer, the one place of its `#if SEDEM_HAVE_MPI`: MPI start-up for main, the MPI world, where a run
-// steps (Engine), the loop of the ranks other than 0, and the choice between a distributed and a serial run.
+// The app's layer of runs over ranks: MPI start-up for main and the MPI world (the one place of the app's
+// `#if SEDEM_HAVE_MPI`), where a run steps (Engine), the loop of the ranks other than 0, and run_system's choice
+// between MPI ranks, ranks as threads of this process (`--ranks N`) and a serial run.
 #pragma once
 #include <filesystem>
 
@@ -11,7 +12,7 @@
 #include "scenario/scenario.hpp"
 
 namespace sedem::parallel {
-class MpiDomain;
+class RankDomain;
 }
 
 namespace sedem::app {
@@ -22,20 +23,23 @@ using CommandLine = int (*)(int argc, char** argv, int rank, int ranks);
 int run_processes(int argc, char** argv, CommandLine command_line);
 
 // Whether this process is one of several ranks of an MPI run (MPI initialised by main with more than one rank),
-// and whether it is rank 0 (true in serial runs).
+// and whether it is rank 0 (true in serial runs and in runs over threads: their ranks begin in run_system).
 bool distributed();
 bool is_root();
+int mpi_ranks();  // the ranks of MPI_COMM_WORLD (1 without MPI)
 
 // Run-control decisions of a step, taken together by all ranks of a distributed run.
 // kStageDue: the next stage's condition held at a row; it begins after this step (a stage at a time needs no flag:
 // every rank knows when it is due).
 enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4, kStageDue = 8 };
 
-// Where a run steps: its own System (serial), or this rank's share of it under an MPI decomposition. In the latter
-// case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output or a checkpoint is due.
+// Where a run steps: its own System (serial), or this rank's share of it under a decomposition (MPI processes or
+// threads). In the latter case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output
+// or a checkpoint is due.
 struct Engine {
-  System* local = nullptr;                // null: the RunLoop's System steps
-  parallel::MpiDomain* domain = nullptr;  // null: a serial run
+  System* local = nullptr;                 // null: the RunLoop's System steps
+  parallel::RankDomain* domain = nullptr;  // null: a serial run
+  bool on_threads = false;                 // the ranks are threads of this process (--ranks), not MPI processes
   // Flags decided before a step (rank 0: outputs and checkpoints; any rank: a stop signal) ...
   void propose(int flags) const;
   // ... and, after it, as all ranks agreed on them.
@@ -47,7 +51,8 @@ struct Engine {
   nlohmann::ordered_json rank_summary(double imbalance) const;
 };
 
-// Runs `full` (the whole system, on every rank) over the ranks of MPI_COMM_WORLD, or serially without MPI.
+// Runs `full` (the whole system, on every rank) over the ranks of MPI_COMM_WORLD, over options.ranks threads of this
+// process (each with its own copy of `full`), or serially.
 int run_system(const Scenario& scenario, const std::filesystem::path& dir, const RunOptions& options, System full,
                const io::RunProgress* resume_from);
 

@@ -8,13 +8,10 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
-#include "parallel/mpi/domain.hpp"
-#include "parallel/mpi/mpi_util.hpp"
+#include "parallel/ranks/domain.hpp"
 
 namespace sedem::parallel {
 
-using mpi_util::check;
-using mpi_util::gather_to_root;
 using History = physics::ContactHistory;
 
 namespace {
@@ -32,16 +29,22 @@ std::size_t evolving_fields(bool rotation) {
   return k;
 }
 
+std::vector<double> gathered_to_all(Comm& comm, const std::vector<double>& mine) {
+  std::vector<double> all;
+  gather(comm, mine, all, true);
+  return all;
+}
+
 }  // namespace
 
-std::array<double, 3> MpiDomain::sum_by_id(std::vector<Contribution>& contributions) {
+std::array<double, 3> RankDomain::sum_by_id(std::vector<Contribution>& contributions) {
   std::vector<double> mine;
   mine.reserve(4 * contributions.size());
   for (const auto& [id, v] : contributions) {
     mine.push_back(static_cast<double>(id));  // ids < 2^53: exact
     mine.insert(mine.end(), v.begin(), v.end());
   }
-  const std::vector<double> all = mpi_util::gather_to_all(comm_, size_, mine, "a piston sum");
+  const std::vector<double> all = gathered_to_all(comm_, mine);
   std::vector<std::size_t> order(all.size() / 4);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return all[4 * u] < all[4 * v]; });
@@ -51,23 +54,21 @@ std::array<double, 3> MpiDomain::sum_by_id(std::vector<Contribution>& contributi
   return sums;
 }
 
-void MpiDomain::sum_fixed(std::vector<Fixed>& sums) {
+void RankDomain::sum_fixed(std::vector<Fixed>& sums) {
   limbs_.resize(4 * sums.size());
   for (std::size_t k = 0; k < sums.size(); ++k) to_limbs(sums[k], limbs_.data() + 4 * k);
-  check(MPI_Allreduce(MPI_IN_PLACE, limbs_.data(), mpi_util::to_int(limbs_.size(), "a fixed-point sum"), MPI_INT64_T,
-                      MPI_SUM, comm_),
-        "MPI_Allreduce");
+  comm_.sum(limbs_.data(), limbs_.size());
   for (std::size_t k = 0; k < sums.size(); ++k) sums[k] = from_limbs(limbs_.data() + 4 * k);
 }
 
-Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::uint8_t>& ghost) {
+Particles RankDomain::all_particles(const Particles& p, const std::vector<std::uint8_t>& ghost) {
   std::vector<double> mine;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!ghost.empty() && ghost[i]) continue;
     mine.insert(mine.end(),
                 {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.radius[i], static_cast<double>(p.species[i])});
   }
-  const std::vector<double> all = mpi_util::gather_to_all(comm_, size_, mine, "the particle gather");
+  const std::vector<double> all = gathered_to_all(comm_, mine);
   const std::size_t n = all.size() / 6;
   Particles out;
   out.resize(n);
@@ -83,7 +84,7 @@ Particles MpiDomain::all_particles(const Particles& p, const std::vector<std::ui
   return out;
 }
 
-const State* MpiDomain::gather(const State& s) {
+const State* RankDomain::gather(const State& s) {
   const Particles& p = s.particles;
   const std::size_t per = evolving_fields(rotation_);
   // The owned particles' evolving fields, ids, planes' history, row lengths, partners' ids and row history.
@@ -118,14 +119,14 @@ const State* MpiDomain::gather(const State& s) {
     }
   }
   Gathered& g = all_;
-  gather_to_root(comm_, rank_, size_, m.state, g.state);
-  gather_to_root(comm_, rank_, size_, m.ids, g.ids);
-  gather_to_root(comm_, rank_, size_, m.lengths, g.lengths);
-  gather_to_root(comm_, rank_, size_, m.partners, g.partners);
+  parallel::gather(comm_, m.state, g.state, false);
+  parallel::gather(comm_, m.ids, g.ids, false);
+  parallel::gather(comm_, m.lengths, g.lengths, false);
+  parallel::gather(comm_, m.partners, g.partners, false);
   History::for_each_field([&](const char*, auto f, History::Parity) {
-    gather_to_root(comm_, rank_, size_, m.rows.*f, g.rows.*f);
+    parallel::gather(comm_, m.rows.*f, g.rows.*f, false);
     for (int w = 0; w < kWallCount; ++w)
-      if (!(wall_layout_[w].*f).empty()) gather_to_root(comm_, rank_, size_, m.walls[w].*f, g.walls[w].*f);
+      if (!(wall_layout_[w].*f).empty()) parallel::gather(comm_, m.walls[w].*f, g.walls[w].*f, false);
   });
   if (rank_ != 0) return nullptr;
 
@@ -179,18 +180,19 @@ const State* MpiDomain::gather(const State& s) {
   return &st;
 }
 
-DomainStats MpiDomain::stats(const State& s, const PhaseTimes& times) {
+DomainStats RankDomain::stats(const State& s, const PhaseTimes& times) {
   DomainStats d;
   for (std::uint8_t g : s.ghost) (g ? d.ghosts : d.owned) += 1;
   std::int64_t v[3] = {-d.owned, d.owned, d.ghosts};
-  check(MPI_Allreduce(MPI_IN_PLACE, v, 3, MPI_INT64_T, MPI_MAX, comm_), "MPI_Allreduce");
+  comm_.max(v, 3);
   d.min_owned = -v[0];
   d.max_owned = v[1];
   d.max_ghosts = v[2];
   d.phase_max = {times.neighbors, times.forces, times.integration};
   max(d.phase_max.data(), 3);
   d.rebalances = rebalances_;
-  check(MPI_Allreduce(&migrated_, &d.migrated, 1, MPI_INT64_T, MPI_SUM, comm_), "MPI_Allreduce");
+  d.migrated = migrated_;
+  comm_.sum(&d.migrated, 1);
   return d;
 }
 

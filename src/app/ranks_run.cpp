@@ -1,14 +1,22 @@
-// Every `#if SEDEM_HAVE_MPI` of the app layer: MPI start-up and the world, the Engine's collectives, the loop of
-// ranks other than 0 (`follow`), and run_system's choice between a distributed and a serial run.
-#include "app/mpi_run.hpp"
+// The app's layer of runs over ranks: MPI start-up and the world (every `#if SEDEM_HAVE_MPI` of the app), the
+// Engine's collectives, the loop of ranks other than 0 (`follow`), the ranks as threads of this process
+// (`run_thread_ranks`) and run_system's choice between them and a serial run.
+#include "app/ranks_run.hpp"
+
+#include <exception>
+#include <optional>
+#include <thread>
 
 #include "app/fault_monitor.hpp"
 #include "app/run_loop.hpp"
 #include "app/stages.hpp"
+#include "parallel/ranks/domain.hpp"
+#include "parallel/ranks/thread_comm.hpp"
+#include "parallel/team.hpp"
 #if SEDEM_HAVE_MPI
 #include <mpi.h>
 
-#include "parallel/mpi/domain.hpp"
+#include "parallel/ranks/mpi_comm.hpp"
 #endif
 
 namespace sedem::app {
@@ -29,10 +37,13 @@ std::pair<int, int> world() {
   return {rank, ranks};
 }
 
-#if SEDEM_HAVE_MPI
 // A rank other than 0 of a distributed run: the same steps and collectives as rank 0's RunLoop, without outputs.
-int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const io::RunProgress* resume_from) {
-  const StopSignalScope signals;  // through the last step too (below)
+// An MPI process catches the stop signals itself; a rank on a thread leaves them to rank 0's loop, which proposes a
+// stop for all.
+int follow(const Scenario& s, System& local, parallel::RankDomain& domain, const io::RunProgress* resume_from,
+           bool own_signals) {
+  std::optional<StopSignalScope> signals;  // through the last step too (below)
+  if (own_signals) signals.emplace();
   StagePlan plan(s, resume_from ? *resume_from : io::RunProgress{});
   int status = 0;
   while (local.time() < s.duration) {
@@ -40,7 +51,7 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const 
     const double stage_at = plan.next_time();
     const bool stage_step = local.time() + local.dt() >= stage_at && stage_at < s.duration;
     if (!stage_step && local.time() + local.dt() >= s.duration) break;  // the last step, after the loop
-    domain.set_control(stop_signal() != 0 ? kStopDue : 0);
+    domain.set_control(own_signals && stop_signal() != 0 ? kStopDue : 0);
     if (stage_step)
       local.step_to(stage_at);
     else
@@ -65,7 +76,65 @@ int follow(const Scenario& s, System& local, parallel::MpiDomain& domain, const 
   domain.stats(local.live_state(), local.phase_times());
   return 0;
 }
-#endif
+
+// The ranks as threads: rank 0 on this thread (outputs, as under MPI), rank r > 0 on a thread of its own, each
+// stepping on one thread with its own copy of `full`, made by its own thread so that its pages are its own. The first
+// error of any rank ends them all (the others leave their collectives with RanksAborted) and is thrown here.
+int run_thread_ranks(const Scenario& scenario, const fs::path& dir, const RunOptions& options, System full,
+                     const io::RunProgress* resume_from) {
+  const int ranks = options.ranks;
+  parallel::set_threads(1);  // the process's team: each rank's loops run on the rank's own thread
+  parallel::ThreadBoard board(ranks);
+  std::vector<std::exception_ptr> errors(ranks);
+  std::vector<int> status(ranks, 0);
+  auto as_rank = [&](int r, auto&& body) {
+    try {
+      status[r] = body();
+    } catch (const parallel::RanksAborted&) {  // another rank's error is the one to report
+    } catch (...) {
+      errors[r] = std::current_exception();
+      board.abort();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int r = 1; r < ranks; ++r)
+    threads.emplace_back([&, r] {
+      as_rank(r, [&] {
+        parallel::ThreadComm comm(board, r);
+        System local = full;
+        comm.barrier();  // every rank has its copy: rank 0 may take `full` over
+        parallel::RankDomain domain(comm, options.imbalance);
+        local.attach(domain);
+        return follow(scenario, local, domain, resume_from, false);
+      });
+    });
+  as_rank(0, [&] {
+    parallel::ThreadComm comm(board, 0);
+    System view = full;  // rank 0 writes the outputs from this copy, refreshed by gathers
+    comm.barrier();
+    parallel::RankDomain domain(comm, options.imbalance);
+    full.attach(domain);
+    return run_loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain, true});
+  });
+  for (std::thread& t : threads) t.join();
+  // The first error in rank order, except that a rank's own fault goes before rank 0's word of a fault elsewhere
+  // (RemoteFault), and takes its note (the checkpoint kept).
+  std::string note;
+  for (int r = 0; r < ranks; ++r) {
+    if (!errors[r]) continue;
+    try {
+      std::rethrow_exception(errors[r]);
+    } catch (const RemoteFault& remote) {
+      if (r == 0) note = remote.note;
+    } catch (const RuntimeError& e) {
+      throw RuntimeError(std::string(e.what()) + (r == 0 ? "" : note));
+    }
+    // anything else leaves this loop as it is
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return status[0];
+}
 
 }  // namespace
 
@@ -91,46 +160,31 @@ bool distributed() { return world().second > 1; }
 
 bool is_root() { return world().first == 0; }
 
+int mpi_ranks() { return world().second; }
+
 void Engine::propose(int flags) const {
-#if SEDEM_HAVE_MPI
   if (domain) domain->set_control(flags);
-#endif
-  (void)flags;
 }
 
-int Engine::agreed(int flags) const {
-#if SEDEM_HAVE_MPI
-  if (domain) return domain->control();
-#endif
-  return flags;
-}
+int Engine::agreed(int flags) const { return domain ? domain->control() : flags; }
 
 void Engine::sync(System& view) const {
-#if SEDEM_HAVE_MPI
   if (domain)
     if (const SystemState* state = domain->gather(local->live_state())) {
       view.restore(*state);
       view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
     }
-#else
-  (void)view;
-#endif
 }
 
-int Engine::ranks() const {
-#if SEDEM_HAVE_MPI
-  if (domain) return domain->size();
-#endif
-  return 1;
-}
+int Engine::ranks() const { return domain ? domain->size() : 1; }
 
 nlohmann::ordered_json Engine::rank_summary(double imbalance) const {
   nlohmann::ordered_json summary;
-#if SEDEM_HAVE_MPI
   if (domain) {
     const parallel::DomainStats ranks = domain->stats(local->live_state(), local->phase_times());
     summary = {
         {"ranks", domain->size()},
+        {"over", on_threads ? "threads" : "MPI processes"},
         {"particles_per_rank_min", ranks.min_owned},
         {"particles_per_rank_max", ranks.max_owned},
         {"ghosts_per_rank_max", ranks.max_ghosts},
@@ -140,9 +194,6 @@ nlohmann::ordered_json Engine::rank_summary(double imbalance) const {
         {"migrations", ranks.migrated},
         {"imbalance_threshold", imbalance}};
   }
-#else
-  (void)imbalance;
-#endif
   return summary;
 }
 
@@ -150,16 +201,22 @@ int run_system(const Scenario& scenario, const fs::path& dir, const RunOptions& 
                const io::RunProgress* resume_from) {
 #if SEDEM_HAVE_MPI
   if (distributed()) {
-    parallel::MpiDomain domain(MPI_COMM_WORLD, options.imbalance);
+    parallel::MpiComm comm(MPI_COMM_WORLD);
+    parallel::RankDomain domain(comm, options.imbalance);
     if (domain.rank() == 0) {
       System view = full;  // rank 0 writes the outputs from this copy, refreshed by gathers
       full.attach(domain);
       return run_loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain});
     }
     full.attach(domain);
-    return follow(scenario, full, domain, resume_from);
+    return follow(scenario, full, domain, resume_from, true);
   }
 #endif
+  RunOptions chosen = options;
+  if (chosen.ranks == 0)
+    chosen.ranks = ranks_for(full.particles().size(), options.threads > 0 ? options.threads : parallel::threads(),
+                             scenario.feed_rate > 0 || scenario.feed_filtration);
+  if (chosen.ranks > 1) return run_thread_ranks(scenario, dir, chosen, std::move(full), resume_from);
   return run_loop(scenario, dir, options, std::move(full), resume_from, Engine{});
 }
 
