@@ -133,6 +133,18 @@ def stepping_rss(samples, t_exit, summary):
 FIXED_THREADS = []  # ["--fixed-threads"] with --fixed-threads: every run on exactly its thread count
 
 
+def threads_label(row):
+    """The threads column: T, how sedem stepped on them (one rank per thread, or one team) and, for a team that
+    chose fewer threads part of the time, the share on all T."""
+    on_all = float(row["share_on_all_threads"])
+    label = str(row["threads"])
+    if row.get("stepped_as") == "ranks":
+        return f"{label} (as {label} ranks)"
+    if row.get("stepped_as") == "team":
+        label += " (team" + ("" if on_all > 0.995 else f", on all {on_all:.0%} of the time") + ")"
+    return label
+
+
 def run_once(binary, scenario, threads, out_dir, overrides, env):
     """Runs one child; returns (summary dict, peak RSS KiB, median RSS KiB while stepping, wall s)."""
     cmd = [binary, "run", scenario, "--threads", str(threads), "--quiet", "--output", out_dir, "--force"]
@@ -427,6 +439,8 @@ def main():
             # Performance); 1 for a fixed or one-thread run.
             at = med.get("thread_seconds") or {}
             on_all = at.get(str(t), 0.0) / sum(at.values()) if at and sum(at.values()) > 0 else 1.0
+            # Small systems step as one rank per thread (README, Performance: "Ranks on threads").
+            as_ranks = (med.get("decomposition") or {}).get("over") == "threads"
             wall_per_sim_s = n / (mean_dt * med_rate) if name.startswith("s2_") and mean_dt > 0 else None
             speedup = med_rate / median_pss[(name, 1)] if t != 1 and (name, 1) in median_pss else None
             # The anchors of this case and thread count: medians over the repeats, and bytes per particle above
@@ -451,6 +465,7 @@ def main():
                 "case": name, "N": n, "threads": t, "steps": med["session_steps"],
                 "pss_min": fmt(min(rates)), "pss_median": fmt(med_rate), "pss_max": fmt(max(rates)),
                 "speedup_vs_1_thread": fmt(speedup, ".3f"), "share_on_all_threads": f"{on_all:.3f}",
+                "stepped_as": "ranks" if as_ranks else ("team" if t > 1 else ""),
                 "bytes_per_particle": fmt(bpp, ".0f"), "bytes_per_particle_stepping": fmt(bpp_stepping, ".0f"),
                 **{f"share_{k}": f"{v:.3f}" for k, v in shares.items()},
                 "mean_dt": fmt(mean_dt), "wall_s_per_simulated_s": fmt(wall_per_sim_s, ".4g"),
@@ -477,8 +492,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lig, lam = r["liggghts_pss_median"] or "–", r["lammps_pss_median"] or "–"
-        on_all = float(r["share_on_all_threads"])
-        threads = r["threads"] if on_all > 0.995 else f"{r['threads']} (on all {on_all:.0%} of the time)"
+        threads = threads_label(r)
         print(f"| {r['case']} | {r['N']} | {threads} | {float(r['pss_min']):.3g} / {float(r['pss_median']):.3g} /"
               f" {float(r['pss_max']):.3g} | {r['bytes_per_particle']} ({r['bytes_per_particle_stepping']}) "
               f"| {r['mean_dt']} | {lig} | {lam} | {r['target'] or '–'} | {r['met'] or '–'} |")
@@ -557,8 +571,7 @@ def results_markdown(rows, versions, args, scale, anchor_procs, load_start, seco
                else r["bytes_per_particle"])
         targets = "; ".join(f"{label}: {met}" for label, met in zip(r["target"].split("; "), r["met"].split("; "))
                             ) if r["target"] else "–"
-        on_all = float(r["share_on_all_threads"])
-        threads = r["threads"] if on_all > 0.995 else f"{r['threads']} (on all {on_all:.0%} of the time)"
+        threads = threads_label(r)
         lines.append(f"| {r['case']} (N = {r['N']}) | {threads} | {rate(r['pss_median'])} "
                      f"| {rate(r['liggghts_pss_median'])} | {rate(r['lammps_pss_median'])} "
                      f"| {ratio(r['ratio_vs_liggghts'])} | {ratio(r['ratio_vs_lammps'])} | {bpp} | {targets} |")

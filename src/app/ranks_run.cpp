@@ -84,6 +84,9 @@ int run_thread_ranks(const Scenario& scenario, const fs::path& dir, const RunOpt
                      const io::RunProgress* resume_from) {
   const int ranks = options.ranks;
   parallel::set_threads(1);  // the process's team: each rank's loops run on the rank's own thread
+  full.release_buffers();    // copied below, without the buffers the next step sizes anew
+  // The whole state, read by every rank's attach (no rank copies it), then rank 0's view of it for the outputs.
+  State whole = full.take_state();
   parallel::ThreadBoard board(ranks);
   std::vector<std::exception_ptr> errors(ranks);
   std::vector<int> status(ranks, 0);
@@ -101,19 +104,22 @@ int run_thread_ranks(const Scenario& scenario, const fs::path& dir, const RunOpt
     threads.emplace_back([&, r] {
       as_rank(r, [&] {
         parallel::ThreadComm comm(board, r);
-        System local = full;
-        comm.barrier();  // every rank has its copy: rank 0 may take `full` over
+        System local = full;  // all but the state: the share comes from `whole`
+        comm.barrier();       // every rank has its copy: rank 0 may attach `full`
         parallel::RankDomain domain(comm, options.imbalance);
-        local.attach(domain);
+        local.attach(domain, &whole);
+        comm.barrier();  // done with `whole`
         return follow(scenario, local, domain, resume_from, false);
       });
     });
   as_rank(0, [&] {
     parallel::ThreadComm comm(board, 0);
-    System view = full;  // rank 0 writes the outputs from this copy, refreshed by gathers
+    System view = full;  // rank 0 writes the outputs from this one, refreshed by gathers
     comm.barrier();
     parallel::RankDomain domain(comm, options.imbalance);
-    full.attach(domain);
+    full.attach(domain, &whole);
+    comm.barrier();
+    view.put_state(std::move(whole));
     return run_loop(scenario, dir, options, std::move(view), resume_from, Engine{&full, &domain, true});
   });
   for (std::thread& t : threads) t.join();
@@ -169,11 +175,10 @@ void Engine::propose(int flags) const {
 int Engine::agreed(int flags) const { return domain ? domain->control() : flags; }
 
 void Engine::sync(System& view) const {
-  if (domain)
-    if (const SystemState* state = domain->gather(local->live_state())) {
-      view.restore(*state);
-      view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
-    }
+  if (domain) {
+    view.gather_from(*local);
+    view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
+  }
 }
 
 int Engine::ranks() const { return domain ? domain->size() : 1; }

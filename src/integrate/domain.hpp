@@ -20,8 +20,9 @@ class Domain {
   virtual ~Domain() = default;
   // Takes this process's share of `state`, which holds every particle (the same on every process, e.g. built from the
   // scenario or restored from a checkpoint) with ids 0..N-1 at their slots; halo: the largest pair cutoff. The
-  // System then builds the list at the build positions and calls fill_history.
-  virtual void attach(State& state, const Box& box, double halo) = 0;
+  // System then builds the list at the build positions and calls fill_history. With `whole` (ranks that share
+  // memory), the particles are read from it, read-only and the same for every rank, and `state` gets the share.
+  virtual void attach(State& state, const Box& box, double halo, const State* whole) = 0;
   // Replaces each value by its maximum over all processes (exact: a maximum does not depend on the order).
   virtual void max(double* values, int count) = 0;
   // The same for the maxima of the end of a step (the dt controller's inputs), the one reduction where a domain
@@ -47,6 +48,11 @@ class Domain {
   // Replaces each fixed-point sum (parallel/fixed_sum.hpp; every process's own terms, at scales every process
   // agrees on) by its sum over all processes: exact integers, so bitwise the serial sum whatever the split.
   virtual void sum_fixed(std::vector<parallel::Fixed>& sums) = 0;
+  // The whole state in id order (collective), into `whole` on rank 0, where it returns true: the fields that evolve,
+  // the ids, the pair list and history, the planes' history, the counters and the piston; the other particle fields
+  // (radii, masses) stay as `whole` has them when it holds all N particles already. Other ranks: false, `whole` as
+  // it was.
+  virtual bool gather(const State& local, State& whole) = 0;
   // Positions, radii, ids and species of every owned particle of every process, in id order.
   virtual Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) = 0;
 };

@@ -123,6 +123,7 @@ enum class PairStorage { kAuto, kDense, kSparse };
 
 class ForcePass {
  public:
+  ForcePass() = default;
   void set_pair_storage(PairStorage storage) { storage_ = storage; }
   // Forces on every owned particle at the current positions and (half-step) velocities, advancing the contact
   // history over dt (0: no slip increment), then the half-kick (if given). Sets the piston's F_part, k_p and
@@ -130,8 +131,11 @@ class ForcePass {
   // column: the fluid's force on each particle under the column coupling (null: the paper's Stokes drag).
   PassMaxima compute(State& state, const Model& model, const ExternalLoads& loads, Domain* domain, double dt,
                      const HalfKick* kick = nullptr, const FluidColumn* column = nullptr);
+  // Frees the per-pair and per-particle buffers, which every pass sizes anew (their contents live within a pass).
+  void release_buffers() { *this = ForcePass{storage_, touching_pairs_}; }
 
  private:
+  ForcePass(PairStorage storage, std::size_t touching) : touching_pairs_(touching), storage_(storage) {}
   struct PairForce {
     double fx, fy, fz, k;  // force on i [N], k_n + k_t [N/m]
   };

@@ -336,14 +336,41 @@ void System::refresh() {
   update_motion_bounds();
 }
 
-void System::attach(Domain& domain) {
+void System::attach(Domain& domain, const State* whole) {
   in_id_order();  // a distributed run keeps each process's particles in id order
   if (!loads_.empty()) throw RuntimeError("distributed run: external forces are a serial test hook");
   domain_ = &domain;
-  domain.attach(st_, model_.box, 2 * model_.max_radius + model_.skin);  // halo: the largest pair cutoff
+  domain.attach(st_, model_.box, 2 * model_.max_radius + model_.skin, whole);  // halo: the largest pair cutoff
   // The list over this process's share at the build positions, as kept: the run continues as the serial one would.
   distributed_list();
   refresh_planes();
+}
+
+void System::gather_from(const System& local) {
+  in_id_order();
+  if (!local.domain_ || !local.domain_->gather(local.st_, st_)) return;
+  if (model_.piston.present())
+    model_.fluid.follow_piston(st_.piston.position, st_.piston.velocity, model_.piston.area());
+  refresh_planes();  // a gathered plane holds its set entries only
+}
+
+State System::take_state() {
+  in_id_order();
+  State whole = std::move(st_);
+  st_ = State{};
+  st_.copy_counters(whole);
+  st_.piston = whole.piston;
+  st_.rotation = whole.rotation;
+  st_.fluid_column = whole.fluid_column;
+  return whole;
+}
+
+void System::put_state(State&& state) { st_ = std::move(state); }
+
+void System::release_buffers() {
+  forces_.release_buffers();
+  carried_ = physics::ContactHistory{};
+  plane_scratch_ = PlaneScratch{};
 }
 
 void System::refresh_planes(unsigned planes) {

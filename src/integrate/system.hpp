@@ -133,6 +133,9 @@ class System {
   void take_fluid_column(const System& local) {
     if (model_.fluid.column_coupling()) column_.take_slabs(local.column_);
   }
+  // Rank 0's full copy for the outputs, from `local`'s domain (collective): the whole state gathered straight into
+  // this System's arrays (what restore() does with a copy).
+  void gather_from(const System& local);
 
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   DtCriteria dt_criteria() const;
@@ -189,7 +192,16 @@ class System {
 
   // Distributed runs: hands this System's particles over to `domain` (which keeps this process's share) and runs on
   // it from then on. Null domain(): serial.
-  void attach(Domain& domain);
+  // With `whole` (ranks on threads), the particles are read from that state (read-only; the same for every rank),
+  // and this System, emptied by take_state, gets its share.
+  void attach(Domain& domain, const State* whole = nullptr);
+  // The whole state, in id order, moved out: the System keeps everything else (a copy of it is small), and its time,
+  // counters and piston. put_state(take_state()) leaves the System as it was.
+  State take_state();
+  void put_state(State&& state);
+  // Frees the buffers that the next step sizes anew (the force pass's per-pair forces, the scratch of list builds and
+  // plane refreshes): before the System is copied for the ranks, whose copies need none of them. Results unchanged.
+  void release_buffers();
   Domain* domain() const { return domain_; }
   const std::vector<std::uint8_t>& ghosts() const {
     in_id_order();

@@ -39,9 +39,12 @@ class RankDomain final : public Domain {
   // imbalance: rebuild the bisection at a list build when max/mean of the owned counts exceeds it (>= 1).
   RankDomain(Comm& comm, double imbalance);
 
-  // The whole state of the distributed system on rank 0, in id order (collective; null on the other ranks). Valid
-  // until the next gather.
-  const State* gather(const State& state);
+  bool gather(const State& local, State& whole) override;
+  // The gather as the ranks other than 0 take part in it.
+  void gather(const State& local) {
+    State none;
+    gather(local, none);
+  }
 
   // Run-control flags every rank takes together: set before a step, they come back OR-ed over the ranks after it
   // (carried by the step's last reduction, so they cost no message of their own).
@@ -53,10 +56,10 @@ class RankDomain final : public Domain {
   DomainStats stats(const State& state, const PhaseTimes& times);  // collective
   const std::vector<RcbNode>& tree() const { return tree_; }
 
-  void attach(State& state, const Box& box, double halo) override;
+  void attach(State& state, const Box& box, double halo, const State* whole) override;
   void max(double* values, int count) override;
   void step_maxima(double* values, int count) override;
-  void migrate(State& state, bool rebalance) override;
+  void migrate(State& state, bool rebalance) override { migrate(state, state.ghost, state, rebalance); }
   void fill_history(State& state) override;
   double shift_and_ghosts(Particles& particles, double max_shift2) override;
   void set_wall_layout(const std::array<physics::ContactHistory, kWallCount>& layout) override {
@@ -67,7 +70,10 @@ class RankDomain final : public Domain {
   Particles all_particles(const Particles& particles, const std::vector<std::uint8_t>& ghost) override;
 
  private:
-  void build_tree(const State& state);
+  // The bisection over the particles of `state` that `ghost` does not mark (all when it is empty).
+  void build_tree(const State& state, const std::vector<std::uint8_t>& ghost);
+  // Migration of the particles of `from` that `ghost` does not mark into `to` (which may be `from`).
+  void migrate(const State& from, const std::vector<std::uint8_t>& ghost, State& to, bool rebalance);
   int owner(double x, double y, double z) const;
   // Ranks other than this one whose region lies within the halo of the point (minimum image laterally).
   void ranks_near(double x, double y, double z, std::vector<int>& out) const;
@@ -89,7 +95,8 @@ class RankDomain final : public Domain {
   std::vector<std::int64_t> carried_a_, carried_b_;
   physics::ContactHistory carried_;
   std::vector<std::uint32_t> carried_order_;
-  // A gather's typed arrays (mine, then all on rank 0), kept between gathers: no new pages each time.
+  // A gather's typed arrays (mine, then all on rank 0), freed as soon as they are read: nothing of a gather stays
+  // between outputs (each pair's history comes from its lower-id particle only).
   struct Gathered {
     std::vector<double> state;  // the evolving double fields of each particle
     std::vector<std::int64_t> ids;
@@ -99,7 +106,6 @@ class RankDomain final : public Domain {
     std::array<physics::ContactHistory, kWallCount> walls;
   };
   Gathered mine_, all_;
-  State gathered_;
   int control_ = 0;
   int rebalances_ = 0;
   std::int64_t migrated_ = 0;

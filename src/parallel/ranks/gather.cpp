@@ -84,7 +84,7 @@ Particles RankDomain::all_particles(const Particles& p, const std::vector<std::u
   return out;
 }
 
-const State* RankDomain::gather(const State& s) {
+bool RankDomain::gather(const State& s, State& st) {
   const Particles& p = s.particles;
   const std::size_t per = evolving_fields(rotation_);
   // The owned particles' evolving fields, ids, planes' history, row lengths, partners' ids and row history.
@@ -109,8 +109,10 @@ const State* RankDomain::gather(const State& s) {
     const std::uint32_t begin = s.pairs.offsets[i], end = s.pairs.offsets[i + 1];
     m.lengths.push_back(end - begin);
     for (std::uint32_t k = begin; k < end; ++k) {
-      m.partners.push_back(p.id[s.pairs.neighbors[k]]);
-      // Each entry as particle i sees its pair (rank 0 keeps the lower-id side's).
+      const std::int64_t partner = p.id[s.pairs.neighbors[k]];
+      m.partners.push_back(partner);
+      // The history of the pairs whose lower id particle i has, as i sees them (rank 0 keeps that side's).
+      if (partner < p.id[i]) continue;
       const bool mirrored = s.pairs.lower(i, k);
       History::for_each_field([&](const char*, auto f, History::Parity parity) {
         if (!(s.history.*f).empty())
@@ -128,7 +130,8 @@ const State* RankDomain::gather(const State& s) {
     for (int w = 0; w < kWallCount; ++w)
       if (!(wall_layout_[w].*f).empty()) parallel::gather(comm_, m.walls[w].*f, g.walls[w].*f, false);
   });
-  if (rank_ != 0) return nullptr;
+  mine_ = Gathered{};  // gathered: nothing of it is kept between outputs
+  if (rank_ != 0) return false;
 
   // Rank 0: the serial state, slot = id.
   const std::size_t n = g.ids.size();
@@ -138,7 +141,6 @@ const State* RankDomain::gather(const State& s) {
       throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
     seen[id] = 1;
   }
-  State& st = gathered_;
   Particles& q = st.particles;
   if (q.size() != n) q.resize(n, rotation_);
   std::array<History, kWallCount> walls;  // per particle, then the planes' set entries
@@ -149,8 +151,10 @@ const State* RankDomain::gather(const State& s) {
   const std::size_t entries = st.pairs.offsets[n];
   st.pairs.neighbors.resize(entries);
   st.rotation = rotation_;
-  std::vector<std::size_t> row_of(n);  // where particle id k's row starts in the concatenation
-  std::size_t row = 0;                 // each particle's rows follow in its order
+  // Where the history of particle id k's pairs with higher ids starts in the concatenation (each particle's rows and
+  // that history follow in its order).
+  std::vector<std::size_t> upper_of(n);
+  std::size_t row = 0, upper_row = 0;
   for (std::size_t u = 0; u < n; ++u) {
     const auto k = static_cast<std::size_t>(g.ids[u]);
     const double* v = g.state.data() + per * u;
@@ -161,9 +165,11 @@ const State* RankDomain::gather(const State& s) {
     q.id[k] = static_cast<std::int64_t>(k);
     for (int w = 0; w < kWallCount; ++w)
       if (wall_layout_[w].size() > 0) walls[w].copy_entry(k, g.walls[w], u);
-    row_of[k] = row;
-    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row)
+    upper_of[k] = upper_row;
+    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row) {
       st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
+      upper_row += g.partners[row] > static_cast<std::int64_t>(k);
+    }
   }
   for (int w = 0; w < kWallCount; ++w) {
     st.walls[w].assign_layout(wall_layout_[w], rotation_);
@@ -174,10 +180,11 @@ const State* RankDomain::gather(const State& s) {
   st.history.assign(st.pairs.pair_count, true, rotation_);
   for (std::size_t k = 0; k < n; ++k)
     for (std::uint32_t e = st.pairs.upper[k]; e < st.pairs.offsets[k + 1]; ++e)
-      st.history.copy_entry(st.pairs.slot[e], g.rows, row_of[k] + (e - st.pairs.offsets[k]));
+      st.history.copy_entry(st.pairs.slot[e], g.rows, upper_of[k] + (e - st.pairs.upper[k]));
+  all_ = Gathered{};
   st.copy_counters(s);
   st.piston = s.piston;
-  return &st;
+  return true;
 }
 
 DomainStats RankDomain::stats(const State& s, const PhaseTimes& times) {

@@ -68,8 +68,9 @@ void push_entry(History& to, const History& from, std::size_t s, bool mirrored) 
 
 }  // namespace
 
-void RankDomain::attach(State& s, const Box& box, double halo) {
-  Particles& p = s.particles;
+void RankDomain::attach(State& s, const Box& box, double halo, const State* whole) {
+  const State& from = whole ? *whole : s;
+  const Particles& p = from.particles;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i)
     if (p.id[i] != static_cast<std::int64_t>(i))
@@ -78,25 +79,24 @@ void RankDomain::attach(State& s, const Box& box, double halo) {
   width_ = box.width;
   periodic_ = box.periodic;
   halo_ = halo;
-  rotation_ = s.rotation;
+  rotation_ = from.rotation;
   for (int w = 0; w < kWallCount; ++w)
-    wall_layout_[w].assign(s.walls[w].present ? 1 : 0, s.walls[w].spring, s.walls[w].rotation);
-  // Every rank holds everything: each takes a block of ids, then the ordinary migration sends particles to the
-  // owners of their regions.
+    wall_layout_[w].assign(from.walls[w].present ? 1 : 0, from.walls[w].spring, from.walls[w].rotation);
+  // Every rank holds (or reads) everything: each takes a block of ids, then the ordinary migration sends particles to
+  // the owners of their regions.
   const std::size_t first = n * static_cast<std::size_t>(rank_) / static_cast<std::size_t>(size_),
                     last = n * static_cast<std::size_t>(rank_ + 1) / static_cast<std::size_t>(size_);
-  s.ghost.assign(n, 1);
-  std::fill(s.ghost.begin() + static_cast<std::ptrdiff_t>(first), s.ghost.begin() + static_cast<std::ptrdiff_t>(last),
-            0);
-  build_tree(s);
-  migrate(s, false);
+  std::vector<std::uint8_t> block(n, 1);
+  std::fill(block.begin() + static_cast<std::ptrdiff_t>(first), block.begin() + static_cast<std::ptrdiff_t>(last), 0);
+  build_tree(from, block);
+  migrate(from, block, s, false);
   migrated_ = 0;  // the hand-over from id blocks to regions is not a migration
 }
 
-void RankDomain::migrate(State& s, bool rebalance) {
+void RankDomain::migrate(const State& s, const std::vector<std::uint8_t>& ghost, State& to, bool rebalance) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
-  auto owned = [&](std::size_t i) { return !s.is_ghost(i); };
+  auto owned = [&](std::size_t i) { return ghost.empty() || !ghost[i]; };
   auto destination = [&](std::size_t i) {
     const double x = p.x_built[i], y = p.y_built[i], z = p.z_built[i];
     return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) ? owner(x, y, z) : rank_;
@@ -112,7 +112,7 @@ void RankDomain::migrate(State& s, bool rebalance) {
     const double mean = static_cast<double>(std::accumulate(counts.begin(), counts.end(), std::int64_t{0})) / size_;
     const double largest = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
     if (mean > 0 && largest > imbalance_ * mean) {
-      build_tree(s);
+      build_tree(s, ghost);
       for (std::size_t i = 0; i < n; ++i)
         if (owned(i)) dest[i] = destination(i);
     }
@@ -215,23 +215,23 @@ void RankDomain::migrate(State& s, bool rebalance) {
   for (std::size_t k = 0; k < m; ++k) slot_of[order[k]] = static_cast<std::uint32_t>(k);
   Particles q;
   q.resize(m, rotation_);
-  s.ghost.assign(m, 0);
+  to.ghost.assign(m, 0);
   for (std::size_t k = 0; k < m; ++k) {
     const std::uint32_t u = order[k];
     Particles::for_each_field([&](const char*, auto f, unsigned r) {
       if (Particles::present(r, rotation_)) (q.*f)[k] = (mine.*f)[u];
     });
-    s.ghost[k] = u >= owned_count;
+    to.ghost[k] = u >= owned_count;
   }
   for (int w = 0; w < kWallCount; ++w) {  // the set entries; the System's refresh adds the other near particles
     History per_particle;
     per_particle.assign_like(wall_layout_[w], m);
     if (wall_layout_[w].size() > 0)
       for (std::size_t u = 0; u < owned_count; ++u) per_particle.copy_entry(slot_of[u], mine_walls[w], u);
-    s.walls[w].assign_layout(wall_layout_[w], rotation_);
-    s.walls[w].assign_dense(per_particle);
+    to.walls[w].assign_layout(wall_layout_[w], rotation_);
+    to.walls[w].assign_dense(per_particle);
   }
-  s.particles = std::move(q);
+  to.particles = std::move(q);
   for (int r = 0; r < size_; ++r) {
     send_[r].clear();
     recv_[r].clear();

@@ -70,11 +70,12 @@ void RankDomain::ranks_near(double x, double y, double z, std::vector<int>& out)
   std::sort(out.begin(), out.end());
 }
 
-void RankDomain::build_tree(const State& s) {
+void RankDomain::build_tree(const State& s, const std::vector<std::uint8_t>& ghost) {
   const Particles& p = s.particles;
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (!s.is_ghost(i) && std::isfinite(p.x_built[i]) && std::isfinite(p.y_built[i]) && std::isfinite(p.z_built[i]))
+    if ((ghost.empty() || !ghost[i]) && std::isfinite(p.x_built[i]) && std::isfinite(p.y_built[i]) &&
+        std::isfinite(p.z_built[i]))
       mine.push_back(i);
   auto coord = [&](std::size_t i, int a) { return a == 0 ? p.x_built[i] : (a == 1 ? p.y_built[i] : p.z_built[i]); };
   // Extent of the particles: the search interval of the cuts (regions themselves extend to the domain's bounds).
