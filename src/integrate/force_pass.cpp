@@ -410,7 +410,7 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
         };
         kicks ? run.template operator()<true>() : run.template operator()<false>();
       };
-      if (ghost || decays) {  // one particle at a time: a ghost's owner computes its force; the exact drag's decay
+      if (decays) {  // one particle at a time: the exact drag's decay (and a ghost's owner computes its force)
         for (std::size_t s = 0; s < len; ++s) {
           const std::size_t i = b0 + s;
           if (ghost && ghost[i]) {
@@ -423,6 +423,18 @@ PassMaxima ForcePass::compute(State& st, const Model& m, const ExternalLoads& lo
                                 v_fluid);
             bound_v[s] = speed_bound(vx[i], vy[i], vz[i], v_fluid);
           }
+        }
+      } else if (ghost) {  // the runs of owned particles between the ghosts, whose owners compute their forces
+        for (std::size_t s = 0; s < len;) {
+          if (ghost[b0 + s]) {
+            bound_k[s] = bound_v[s] = bound_a[s] = 0.0;
+            ++s;
+            continue;
+          }
+          std::size_t e = s + 1;
+          while (e < len && !ghost[b0 + e]) ++e;
+          finish(s, e - s);
+          s = e;
         }
       } else {
         finish(0, len);
