@@ -95,17 +95,6 @@ class RankDomain final : public Domain {
   std::vector<std::int64_t> carried_a_, carried_b_;
   physics::ContactHistory carried_;
   std::vector<std::uint32_t> carried_order_;
-  // A gather's typed arrays (mine, then all on rank 0), freed as soon as they are read: nothing of a gather stays
-  // between outputs (each pair's history comes from its lower-id particle only).
-  struct Gathered {
-    std::vector<double> state;  // the evolving double fields of each particle
-    std::vector<std::int64_t> ids;
-    std::vector<std::uint32_t> lengths;
-    std::vector<std::int64_t> partners;
-    physics::ContactHistory rows;
-    std::array<physics::ContactHistory, kWallCount> walls;
-  };
-  Gathered mine_, all_;
   int control_ = 0;
   int rebalances_ = 0;
   std::int64_t migrated_ = 0;

@@ -19,16 +19,6 @@ namespace {
 template <class V>
 using value_of = typename std::remove_reference_t<V>::value_type;
 
-// The number of evolving fields of a particle (positions, velocities, forces, build positions: doubles, gathered in
-// one array of doubles).
-std::size_t evolving_fields(bool rotation) {
-  std::size_t k = 0;
-  Particles::for_each_field([&](const char*, auto, unsigned roles) {
-    k += (roles & Particles::kEvolving) != 0 && Particles::present(roles, rotation);
-  });
-  return k;
-}
-
 std::vector<double> gathered_to_all(Comm& comm, const std::vector<double>& mine) {
   std::vector<double> all;
   gather(comm, mine, all, true);
@@ -85,103 +75,99 @@ Particles RankDomain::all_particles(const Particles& p, const std::vector<std::u
 }
 
 bool RankDomain::gather(const State& s, State& st) {
+  // Field by field, so that no more than one field of every particle (or pair) is in transit at a time: first the
+  // ids, row lengths and partners' ids (the topology), then each evolving particle field, each pair history field
+  // (the pairs whose lower id is the owned particle, as it sees them) and each plane history field.
   const Particles& p = s.particles;
-  const std::size_t per = evolving_fields(rotation_);
-  // The owned particles' evolving fields, ids, planes' history, row lengths, partners' ids and row history.
-  Gathered& m = mine_;
-  m.state.clear();
-  m.ids.clear();
-  m.lengths.clear();
-  m.partners.clear();
-  m.rows.assign(0, true, rotation_);
-  for (int w = 0; w < kWallCount; ++w) m.walls[w].assign_like(wall_layout_[w], 0);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (s.is_ghost(i)) continue;
-    Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-      if ((roles & Particles::kEvolving) && Particles::present(roles, rotation_))
-        m.state.push_back(static_cast<double>((p.*f)[i]));
-    });
-    m.ids.push_back(p.id[i]);
-    for (int w = 0; w < kWallCount; ++w)
-      History::for_each_field([&](const char*, auto f, History::Parity) {
-        if (!(wall_layout_[w].*f).empty()) (m.walls[w].*f).push_back(s.walls[w].value(f, i));
-      });
-    const std::uint32_t begin = s.pairs.offsets[i], end = s.pairs.offsets[i + 1];
-    m.lengths.push_back(end - begin);
-    for (std::uint32_t k = begin; k < end; ++k) {
-      const std::int64_t partner = p.id[s.pairs.neighbors[k]];
-      m.partners.push_back(partner);
-      // The history of the pairs whose lower id particle i has, as i sees them (rank 0 keeps that side's).
-      if (partner < p.id[i]) continue;
-      const bool mirrored = s.pairs.lower(i, k);
-      History::for_each_field([&](const char*, auto f, History::Parity parity) {
-        if (!(s.history.*f).empty())
-          (m.rows.*f).push_back(History::seen((s.history.*f)[s.pairs.slot[k]], parity, mirrored));
-      });
+  std::vector<std::size_t> owned;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!s.is_ghost(i)) owned.push_back(i);
+  std::vector<std::int64_t> ids, all_ids, partners, all_partners;
+  std::vector<std::uint32_t> lengths, all_lengths;
+  for (std::size_t i : owned) {
+    ids.push_back(p.id[i]);
+    lengths.push_back(s.pairs.offsets[i + 1] - s.pairs.offsets[i]);
+    for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k)
+      partners.push_back(p.id[s.pairs.neighbors[k]]);
+  }
+  parallel::gather(comm_, ids, all_ids, false);
+  parallel::gather(comm_, lengths, all_lengths, false);
+  parallel::gather(comm_, partners, all_partners, false);
+  const bool root = rank_ == 0;
+  const std::size_t n = all_ids.size();
+  std::vector<std::uint32_t> pair_of;  // rank 0: the pair slot of each gathered history entry, in arrival order
+  if (root) {
+    std::vector<std::uint8_t> seen(n, 0);
+    for (std::int64_t id : all_ids) {
+      if (id < 0 || static_cast<std::size_t>(id) >= n || seen[id])
+        throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
+      seen[id] = 1;
+    }
+    if (st.particles.size() != n) st.particles.resize(n, rotation_);
+    st.rotation = rotation_;
+    for (std::size_t u = 0; u < n; ++u) st.particles.id[all_ids[u]] = all_ids[u];
+    neighbor::PairList& list = st.pairs;
+    list.offsets.assign(n + 1, 0);
+    for (std::size_t u = 0; u < n; ++u) list.offsets[all_ids[u] + 1] = all_lengths[u];
+    std::partial_sum(list.offsets.begin(), list.offsets.end(), list.offsets.begin());
+    list.neighbors.resize(list.offsets[n]);
+    std::size_t row = 0;
+    for (std::size_t u = 0; u < n; ++u) {
+      const auto k = static_cast<std::size_t>(all_ids[u]);
+      for (std::uint32_t e = list.offsets[k]; e < list.offsets[k + 1]; ++e)
+        list.neighbors[e] = static_cast<std::uint32_t>(all_partners[row++]);
+    }
+    // The pairs numbered as a serial list numbers them; each takes the entry of its lower-id particle's row, which
+    // arrive in that particle's order.
+    neighbor::link_pairs(list);
+    pair_of.reserve(list.pair_count);
+    for (std::size_t u = 0; u < n; ++u) {
+      const auto k = static_cast<std::size_t>(all_ids[u]);
+      for (std::uint32_t e = list.upper[k]; e < list.offsets[k + 1]; ++e) pair_of.push_back(list.slot[e]);
     }
   }
-  Gathered& g = all_;
-  parallel::gather(comm_, m.state, g.state, false);
-  parallel::gather(comm_, m.ids, g.ids, false);
-  parallel::gather(comm_, m.lengths, g.lengths, false);
-  parallel::gather(comm_, m.partners, g.partners, false);
-  History::for_each_field([&](const char*, auto f, History::Parity) {
-    parallel::gather(comm_, m.rows.*f, g.rows.*f, false);
-    for (int w = 0; w < kWallCount; ++w)
-      if (!(wall_layout_[w].*f).empty()) parallel::gather(comm_, m.walls[w].*f, g.walls[w].*f, false);
+  std::vector<std::int64_t>().swap(all_partners);
+  std::vector<std::uint32_t>().swap(all_lengths);
+  Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+    if (!(roles & Particles::kEvolving) || !Particles::present(roles, rotation_)) return;
+    using T = value_of<decltype(p.*f)>;
+    std::vector<T> mine, all;
+    mine.reserve(owned.size());
+    for (std::size_t i : owned) mine.push_back((p.*f)[i]);
+    parallel::gather(comm_, mine, all, false);
+    if (root)
+      for (std::size_t u = 0; u < n; ++u) (st.particles.*f)[all_ids[u]] = all[u];
   });
-  mine_ = Gathered{};  // gathered: nothing of it is kept between outputs
-  if (rank_ != 0) return false;
-
-  // Rank 0: the serial state, slot = id.
-  const std::size_t n = g.ids.size();
-  std::vector<std::uint8_t> seen(n, 0);
-  for (std::int64_t id : g.ids) {
-    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[id])
-      throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
-    seen[id] = 1;
-  }
-  Particles& q = st.particles;
-  if (q.size() != n) q.resize(n, rotation_);
-  std::array<History, kWallCount> walls;  // per particle, then the planes' set entries
-  for (int w = 0; w < kWallCount; ++w) walls[w].assign_like(wall_layout_[w], n);
-  st.pairs.offsets.assign(n + 1, 0);
-  for (std::size_t u = 0; u < n; ++u) st.pairs.offsets[g.ids[u] + 1] = g.lengths[u];
-  std::partial_sum(st.pairs.offsets.begin(), st.pairs.offsets.end(), st.pairs.offsets.begin());
-  const std::size_t entries = st.pairs.offsets[n];
-  st.pairs.neighbors.resize(entries);
-  st.rotation = rotation_;
-  // Where the history of particle id k's pairs with higher ids starts in the concatenation (each particle's rows and
-  // that history follow in its order).
-  std::vector<std::size_t> upper_of(n);
-  std::size_t row = 0, upper_row = 0;
-  for (std::size_t u = 0; u < n; ++u) {
-    const auto k = static_cast<std::size_t>(g.ids[u]);
-    const double* v = g.state.data() + per * u;
-    Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-      if ((roles & Particles::kEvolving) && Particles::present(roles, rotation_))
-        (q.*f)[k] = static_cast<value_of<decltype(q.*f)>>(*v++);
+  if (root) st.history.assign(st.pairs.pair_count, true, rotation_);
+  History::for_each_field([&](const char*, auto f, History::Parity parity) {
+    if ((s.history.*f).empty()) return;
+    using T = value_of<decltype(s.history.*f)>;
+    std::vector<T> mine, all;
+    for (std::size_t i : owned)
+      for (std::uint32_t k = s.pairs.upper[i]; k < s.pairs.offsets[i + 1]; ++k)
+        mine.push_back(History::seen((s.history.*f)[s.pairs.slot[k]], parity, false));
+    parallel::gather(comm_, mine, all, false);
+    if (root)
+      for (std::size_t r = 0; r < all.size(); ++r) (st.history.*f)[pair_of[r]] = all[r];
+  });
+  std::array<History, kWallCount> walls;  // rank 0: per particle, then the planes' set entries
+  for (int w = 0; w < kWallCount; ++w) {
+    if (root) walls[w].assign_like(wall_layout_[w], n);
+    History::for_each_field([&](const char*, auto f, History::Parity) {
+      if ((wall_layout_[w].*f).empty()) return;
+      using T = value_of<decltype(walls[w].*f)>;
+      std::vector<T> mine, all;
+      for (std::size_t i : owned) mine.push_back(s.walls[w].value(f, i));
+      parallel::gather(comm_, mine, all, false);
+      if (root)
+        for (std::size_t u = 0; u < n; ++u) (walls[w].*f)[all_ids[u]] = all[u];
     });
-    q.id[k] = static_cast<std::int64_t>(k);
-    for (int w = 0; w < kWallCount; ++w)
-      if (wall_layout_[w].size() > 0) walls[w].copy_entry(k, g.walls[w], u);
-    upper_of[k] = upper_row;
-    for (std::uint32_t e = st.pairs.offsets[k]; e < st.pairs.offsets[k + 1]; ++e, ++row) {
-      st.pairs.neighbors[e] = static_cast<std::uint32_t>(g.partners[row]);
-      upper_row += g.partners[row] > static_cast<std::int64_t>(k);
-    }
   }
+  if (!root) return false;
   for (int w = 0; w < kWallCount; ++w) {
     st.walls[w].assign_layout(wall_layout_[w], rotation_);
     st.walls[w].assign_dense(walls[w]);
   }
-  // The pairs numbered as a serial list numbers them; each takes the entry of its lower-id particle's row.
-  neighbor::link_pairs(st.pairs);
-  st.history.assign(st.pairs.pair_count, true, rotation_);
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::uint32_t e = st.pairs.upper[k]; e < st.pairs.offsets[k + 1]; ++e)
-      st.history.copy_entry(st.pairs.slot[e], g.rows, upper_of[k] + (e - st.pairs.upper[k]));
-  all_ = Gathered{};
   st.copy_counters(s);
   st.piston = s.piston;
   return true;
