@@ -78,8 +78,10 @@ int follow(const Scenario& s, System& local, parallel::RankDomain& domain, const
 }
 
 // The ranks as threads: rank 0 on this thread (outputs, as under MPI), rank r > 0 on a thread of its own, each
-// stepping on one thread with its own copy of `full`, made by its own thread so that its pages are its own. The first
-// error of any rank ends them all (the others leave their collectives with RanksAborted) and is thrown here.
+// stepping on one thread. Each rank's thread builds its share from the whole state (read, never copied whole) in
+// memory its thread allocates, so that no two ranks write within the same pages; rank 0's view for the outputs then
+// takes the whole state over. The first error of any rank ends them all (the others leave their collectives with
+// RanksAborted) and is thrown here.
 int run_thread_ranks(const Scenario& scenario, const fs::path& dir, const RunOptions& options, System full,
                      const io::RunProgress* resume_from) {
   const int ranks = options.ranks;
@@ -100,18 +102,24 @@ int run_thread_ranks(const Scenario& scenario, const fs::path& dir, const RunOpt
     }
   };
   std::vector<std::thread> threads;
-  for (int r = 1; r < ranks; ++r)
-    threads.emplace_back([&, r] {
-      as_rank(r, [&] {
-        parallel::ThreadComm comm(board, r);
-        System local = full;  // all but the state: the share comes from `whole`
-        comm.barrier();       // every rank has its copy: rank 0 may attach `full`
-        parallel::RankDomain domain(comm, options.imbalance);
-        local.attach(domain, &whole);
-        comm.barrier();  // done with `whole`
-        return follow(scenario, local, domain, resume_from, false);
+  try {
+    for (int r = 1; r < ranks; ++r)
+      threads.emplace_back([&, r] {
+        as_rank(r, [&] {
+          parallel::ThreadComm comm(board, r);
+          System local = full;  // all but the state: the share comes from `whole`
+          comm.barrier();       // every rank has its copy: rank 0 may attach `full`
+          parallel::RankDomain domain(comm, options.imbalance);
+          local.attach(domain, &whole);
+          comm.barrier();  // done with `whole`
+          return follow(scenario, local, domain, resume_from, false);
+        });
       });
-    });
+  } catch (...) {  // no thread for a rank: the ranks started leave their first barrier
+    board.abort();
+    for (std::thread& t : threads) t.join();
+    throw;
+  }
   as_rank(0, [&] {
     parallel::ThreadComm comm(board, 0);
     System view = full;  // rank 0 writes the outputs from this one, refreshed by gathers
