@@ -91,7 +91,8 @@ class RankDomain final : public Domain {
   std::vector<double> send_buffer_, recv_buffer_;
   std::vector<std::int64_t> limbs_;  // sum_fixed's four limbs per sum
   std::vector<std::size_t> send_at_, recv_at_;
-  // Pair history carried through a migration, keyed by the global ids (a, b) of the row and its partner, sorted.
+  // Pair history carried through a migration, keyed by the global ids (a, b) of the row and its partner, sorted;
+  // from migrate to fill_history only.
   std::vector<std::int64_t> carried_a_, carried_b_;
   physics::ContactHistory carried_;
   std::vector<std::uint32_t> carried_order_;

@@ -259,6 +259,11 @@ void RankDomain::fill_history(State& s) {
         s.history.copy_entry(list.slot[k], carried_, *it, list.lower(i, k));
     }
   }
+  // The records served: none stays between builds (they were about as large as the pair history itself).
+  std::vector<std::int64_t>().swap(carried_a_);
+  std::vector<std::int64_t>().swap(carried_b_);
+  std::vector<std::uint32_t>().swap(carried_order_);
+  carried_ = History{};
 }
 
 double RankDomain::shift_and_ghosts(Particles& p, double max_shift2) {
