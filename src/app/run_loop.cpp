@@ -426,8 +426,9 @@ class RunLoop {
                  "sedem: done: {} particles, {} steps, {:.4g} s simulated in {:.1f} s wall ({:.3g} particle-steps/s, "
                  "{}); results in {}\n",
                  n, sys_.steps(), sys_.time(), wall, rate,
-                 ranks > 1 ? fmt::format("{} ranks x {} threads", ranks, parallel::threads())
-                           : fmt::format("{} threads", parallel::threads()),
+                 engine_.on_threads ? fmt::format("{} ranks on threads", ranks)
+                 : ranks > 1        ? fmt::format("{} ranks x {} threads", ranks, parallel::threads())
+                                    : fmt::format("{} threads", parallel::threads()),
                  dir_.string());
   }
 
