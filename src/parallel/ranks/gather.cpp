@@ -139,13 +139,13 @@ bool RankDomain::gather(const State& s, State& st) {
       for (std::size_t u = 0; u < n; ++u) (st.particles.*f)[all_ids[u]] = all[u];
   });
   if (root) st.history.assign(st.pairs.pair_count, true, rotation_);
-  History::for_each_field([&](const char*, auto f, History::Parity parity) {
+  History::for_each_field([&](const char*, auto f, History::Parity) {
     if ((s.history.*f).empty()) return;
     using T = value_of<decltype(s.history.*f)>;
     std::vector<T> mine, all;
-    for (std::size_t i : owned)
+    for (std::size_t i : owned)  // the upper entries: the pair as its lower-id particle sees it, as stored
       for (std::uint32_t k = s.pairs.upper[i]; k < s.pairs.offsets[i + 1]; ++k)
-        mine.push_back(History::seen((s.history.*f)[s.pairs.slot[k]], parity, false));
+        mine.push_back((s.history.*f)[s.pairs.slot[k]]);
     parallel::gather(comm_, mine, all, false);
     if (root)
       for (std::size_t r = 0; r < all.size(); ++r) (st.history.*f)[pair_of[r]] = all[r];
