@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <iterator>
 #include <limits>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -262,15 +265,24 @@ void write_particles_csv(const fs::path& path, const System& sys, const ContactS
   const Particles& p = sys.particles();
   const std::vector<double> pressure = analysis::particle_pressure(p, c.elastic_sum);  // paper p_i (§10)
   const bool spin = sys.rotation();  // a rotating run adds omega (a translation-only run writes what it always wrote)
-  std::string text = "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]";
-  text += spin ? ",wx[rad/s],wy[rad/s],wz[rad/s]\n" : "\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    text +=
-        fmt::format("{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}", p.id[i], p.species[i],
-                    p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i], pressure[i]);
-    text += spin ? fmt::format(",{:.10g},{:.10g},{:.10g}\n", p.wx[i], p.wy[i], p.wz[i]) : "\n";
-  }
-  io::write_file_atomic(path, text);
+  // Written in pieces of about 64 KiB, so that the text of the whole file is never in memory (275 B per particle).
+  io::write_file_atomic_pieces(path, [&](const std::function<void(std::string_view)>& emit) {
+    std::string text = "id[1],species[1],radius[m],x[m],y[m],z[m],vx[m/s],vy[m/s],vz[m/s],contacts[1],pressure[Pa]";
+    text += spin ? ",wx[rad/s],wy[rad/s],wz[rad/s]\n" : "\n";
+    auto out = std::back_inserter(text);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      fmt::format_to(out, "{},{},{:.10g},{:.17g},{:.17g},{:.17g},{:.10g},{:.10g},{:.10g},{},{:.10g}", p.id[i],
+                     p.species[i], p.radius[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], c.contacts[i],
+                     pressure[i]);
+      if (spin) fmt::format_to(out, ",{:.10g},{:.10g},{:.10g}", p.wx[i], p.wy[i], p.wz[i]);
+      text += '\n';
+      if (text.size() >= (std::size_t{1} << 16)) {
+        emit(text);
+        text.clear();
+      }
+    }
+    emit(text);
+  });
 }
 
 std::vector<std::string> species_names(const Scenario& s) {
