@@ -10,6 +10,7 @@
 #include "app/fault_monitor.hpp"
 #include "app/run_loop.hpp"
 #include "app/stages.hpp"
+#include "core/memory.hpp"
 #include "parallel/ranks/domain.hpp"
 #include "parallel/ranks/thread_comm.hpp"
 #include "parallel/team.hpp"
@@ -60,6 +61,7 @@ int follow(const Scenario& s, System& local, parallel::RankDomain& domain, const
     const int flags = domain.control();
     if (flags != 0) domain.gather(local.live_state());
     if (stage_step || (flags & kStageDue)) plan.begin_next(local, nullptr);
+    if (flags & (kStopDue | kCheckpointDue)) before_checkpoint(local, &domain);  // rank 0 writes one
     if (flags & kStopDue) {
       status = kInterruptedStatus;
       break;
@@ -69,11 +71,13 @@ int follow(const Scenario& s, System& local, parallel::RankDomain& domain, const
   // The handlers stay through the last step and rank 0's final outputs, as on rank 0 (run_loop.cpp).
   domain.gather(local.live_state());
   if (local.time() < s.duration) {  // rank 0 checkpoints the state before it, then all take it
+    before_checkpoint(local, &domain);
     local.step_to(s.duration);
     check_step(local);
     domain.gather(local.live_state());
   }
   domain.stats(local.live_state(), local.phase_times());
+  finished(local, &domain);
   return 0;
 }
 
@@ -186,6 +190,28 @@ void Engine::sync(System& view) const {
   if (domain) {
     view.gather_from(*local);
     view.take_fluid_column(*local);  // the column's slabs are not part of the state: they are the last step's
+  }
+}
+
+void before_checkpoint(System& live, parallel::RankDomain* domain) {
+  live.release_buffers();
+  if (domain) domain->barrier();  // every rank's released, so that the trim below finds them free
+  release_free_memory();
+}
+
+void finished(System& live, parallel::RankDomain* domain) {
+  live.release_buffers();
+  if (domain) {
+    live.release_state();  // the share: rank 0's view holds the whole state now
+    domain->barrier();
+  }
+  release_free_memory();
+}
+
+void Engine::release(System& view) const {
+  if (domain) {
+    view.release_gathered();
+    release_free_memory();
   }
 }
 

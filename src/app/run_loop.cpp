@@ -210,6 +210,7 @@ class RunLoop {
         last_checkpoint = now;
         checkpoint_every = running().checkpoint_interval;
       }
+      if (flags != 0) engine_.release(sys_);  // a distributed run's view holds the whole state only for its outputs
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= running().progress_interval) {
         const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
@@ -250,6 +251,7 @@ class RunLoop {
       engine_.sync(sys_);
     }
     rank_summary_ = engine_.rank_summary(options_.imbalance);
+    finished(*live_, engine_.domain);
     finish(wall_now(), sys_.steps() - steps_before, wall_now() - wall_before);
     if (stop_signal() != 0)
       fmt::print(stderr, "sedem: {} during the final outputs: they were completed, and the run is finished\n",
@@ -390,6 +392,7 @@ class RunLoop {
   // Never from a non-finite state: the fault is raised instead, and the previous checkpoint stays.
   void checkpoint(double wall_seconds) {
     check_finite(sys_);
+    before_checkpoint(*live_, engine_.domain);
     timeseries_.sync();
     tracks_.sync();
     progress_.timeseries_bytes = timeseries_.size();

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -354,21 +355,39 @@ void System::gather_from(const System& local) {
   refresh_planes();  // a gathered plane holds its set entries only
 }
 
+void System::release_gathered() {
+  Particles::for_each_field([&](const char*, auto field, unsigned roles) {
+    if (roles & Particles::kEvolving)
+      std::remove_reference_t<decltype(st_.particles.*field)>().swap(st_.particles.*field);
+  });
+  st_.pairs = neighbor::PairList{};
+  st_.history = physics::ContactHistory{};
+  plane_scratch_ = PlaneScratch{};
+}
+
 State System::take_state() {
   in_id_order();
   State whole = std::move(st_);
-  st_ = State{};
-  st_.copy_counters(whole);
-  st_.piston = whole.piston;
-  st_.rotation = whole.rotation;
-  st_.fluid_column = whole.fluid_column;
+  st_ = without_arrays(whole);
   return whole;
+}
+
+void System::release_state() { st_ = without_arrays(st_); }
+
+State System::without_arrays(const State& s) {
+  State kept;
+  kept.copy_counters(s);
+  kept.piston = s.piston;
+  kept.rotation = s.rotation;
+  kept.fluid_column = s.fluid_column;
+  return kept;
 }
 
 void System::put_state(State&& state) { st_ = std::move(state); }
 
 void System::release_buffers() {
   forces_.release_buffers();
+  builder_.release_scratch();
   carried_ = physics::ContactHistory{};
   plane_scratch_ = PlaneScratch{};
 }

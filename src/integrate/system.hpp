@@ -136,6 +136,10 @@ class System {
   // Rank 0's full copy for the outputs, from `local`'s domain (collective): the whole state gathered straight into
   // this System's arrays (what restore() does with a copy).
   void gather_from(const System& local);
+  // That copy between outputs: its evolving particle arrays, the pair list and the pair history freed (the next
+  // gather_from fills them again); the constant fields (radius, mass, id, species), the planes and the counters
+  // stay. particles().size() is 0 until then.
+  void release_gathered();
 
   // Time-step criteria at the current state (§9) [s]; infinite where a criterion does not apply.
   DtCriteria dt_criteria() const;
@@ -199,8 +203,12 @@ class System {
   // counters and piston. put_state(take_state()) leaves the System as it was.
   State take_state();
   void put_state(State&& state);
+  // The arrays freed as they are (no reordering), the rest as take_state leaves it: a distributed run's share after
+  // its last step.
+  void release_state();
   // Frees the buffers that the next step sizes anew (the force pass's per-pair forces, the scratch of list builds and
-  // plane refreshes): before the System is copied for the ranks, whose copies need none of them. Results unchanged.
+  // plane refreshes, the cell grid): before the System is copied for the ranks, whose copies need none of them, and
+  // before a checkpoint is written. Results unchanged.
   void release_buffers();
   Domain* domain() const { return domain_; }
   const std::vector<std::uint8_t>& ghosts() const {
@@ -209,6 +217,7 @@ class System {
   }
 
  private:
+  static State without_arrays(const State& s);  // its counters, piston and layout flags
   void compute_forces(double dt, const HalfKick* kick = nullptr);
   // The spatial order: whether this run may use it; the particles (with their plane histories, marks, loads, pair
   // rows and pair history) moved so that new slot r is old slot from[r]; back to id order (const: the logical state

@@ -48,6 +48,13 @@ class PairListBuilder {
   static constexpr std::uint32_t kNone = 0xffffffffu;
   const std::vector<std::uint32_t>& carried() const { return carried_; }
   void release_carried() { carried_ = {}; }  // once the history has followed (memory)
+  // The cell grid and carried() freed, to be sized anew by the next build (before a checkpoint: memory).
+  void release_scratch() {
+    cell_of_ = {};
+    cell_start_ = {};
+    cell_items_ = {};
+    release_carried();
+  }
 
   std::int64_t builds() const { return builds_; }
   void set_builds(std::int64_t builds) { builds_ = builds; }  // when a run is resumed

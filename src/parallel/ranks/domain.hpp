@@ -53,6 +53,7 @@ class RankDomain final : public Domain {
 
   int rank() const { return rank_; }
   int size() const { return size_; }
+  void barrier() { comm_.barrier(); }
   DomainStats stats(const State& state, const PhaseTimes& times);  // collective
   const std::vector<RcbNode>& tree() const { return tree_; }
 

@@ -103,7 +103,7 @@ bool RankDomain::gather(const State& s, State& st) {
         throw RuntimeError(fmt::format("distributed gather: id {} lost, duplicated or out of 0..{}", id, n - 1));
       seen[id] = 1;
     }
-    if (st.particles.size() != n) st.particles.resize(n, rotation_);
+    if (st.particles.id.size() != n) st.particles.resize(n, rotation_);
     st.rotation = rotation_;
     for (std::size_t u = 0; u < n; ++u) st.particles.id[all_ids[u]] = all_ids[u];
     neighbor::PairList& list = st.pairs;
@@ -135,8 +135,10 @@ bool RankDomain::gather(const State& s, State& st) {
     mine.reserve(owned.size());
     for (std::size_t i : owned) mine.push_back((p.*f)[i]);
     parallel::gather(comm_, mine, all, false);
-    if (root)
-      for (std::size_t u = 0; u < n; ++u) (st.particles.*f)[all_ids[u]] = all[u];
+    if (!root) return;
+    auto& to = st.particles.*f;
+    if (to.size() != n) to.assign(n, T{});  // freed between outputs (System::release_gathered)
+    for (std::size_t u = 0; u < n; ++u) to[all_ids[u]] = all[u];
   });
   if (root) st.history.assign(st.pairs.pair_count, true, rotation_);
   History::for_each_field([&](const char*, auto f, History::Parity) {
