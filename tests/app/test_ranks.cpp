@@ -57,6 +57,25 @@ TEST_F(Ranks, TwoThreadsOnTheDemoStepAsTwoRanksAndRanks1AsOneTeam) {
   }
 }
 
+// A checkpoint at every step: before each, every rank frees its stepping buffers and waits for the others
+// (app/ranks_run.cpp: before_checkpoint), and rank 0's view is gathered and freed around every output. The results
+// stay the serial bits, and no rank is left waiting.
+TEST_F(Ranks, ACheckpointAtEveryStepKeepsTheSerialBits) {
+  const fs::path ranks = dir_ / "ranks", one = dir_ / "one";
+  const std::vector<std::string> rows = {"--set", "output.timeseries_interval=5e-5"};  // 10 outputs: 10 gathers
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), rows.begin(), rows.end());
+    return a;
+  };
+  ASSERT_EQ(sedem(demo(ranks, 5e-4, with({"--ranks", "2", "--set", "output.checkpoint_interval=1e-9"}))), 0)
+      << read(log_);
+  ASSERT_EQ(sedem(demo(one, 5e-4, with({"--threads", "1"}))), 0) << read(log_);
+  for (const char* f : {"timeseries.csv", "particles_final.csv", "tracks.csv"})
+    EXPECT_EQ(read(one / f), read(ranks / f)) << f;
+  const std::string series = read(one / "timeseries.csv");
+  EXPECT_GT(std::count(series.begin(), series.end(), '\n'), 10);
+}
+
 TEST_F(Ranks, RanksWithThreadsOrAFeedAreRefusedAndNothingIsWritten) {
   const fs::path out = dir_ / "run";
   EXPECT_EQ(sedem(demo(out, 0.01, {"--ranks", "2", "--threads", "2"})), 2);
