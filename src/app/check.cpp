@@ -27,7 +27,7 @@ namespace sedem::app {
 
 namespace {
 
-constexpr double kMaxReynolds = 0.1;          // Stokes drag (PHYSICS §7) holds for Re << 1
+constexpr double kMaxReynolds = 0.1;           // Stokes drag (PHYSICS §7) holds for Re << 1
 constexpr double kUnitMistakeReynolds = 100;  // far beyond any suspension: a unit mistake
 
 // The characteristic numbers of a scenario with its particles (PHYSICS §9, §10).
@@ -65,8 +65,8 @@ Estimates estimate(const Scenario& s, const Particles& p) {
   const Material& m = *e.m;
   e.c_domain = e.solid_volume / (s.width * s.width * s.height);
   e.c = s.fixed_concentration ? *s.fixed_concentration : e.c_domain;
-  e.mu =
-      s.viscosity_model == "constant" ? s.viscosity : physics::krieger_dougherty(s.viscosity, e.c, s.concentration_cap);
+  e.mu = s.viscosity_model == "constant" ? s.viscosity
+                                         : physics::krieger_dougherty(s.viscosity, e.c, s.concentration_cap);
   e.drho = s.buoyancy ? m.density - s.fluid_density : m.density;
   e.v_st = physics::stokes_velocity(e.r_ref, e.drho, s.g, s.viscosity);
   e.v_t = physics::stokes_velocity(e.r_ref, e.drho, s.g, e.mu);
@@ -76,9 +76,9 @@ Estimates estimate(const Scenario& s, const Particles& p) {
   const double mass = m.density * (4.0 / 3.0) * units::pi * std::pow(e.r_min, 3);
   e.e_eff = physics::effective_youngs(m.youngs_modulus, m.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
   e.k_h = physics::hertz_stiffness(e.e_eff, 0.5 * e.r_ref, s.hertz == "paper");
-  e.k_h_wall =
-      physics::hertz_stiffness(s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e.e_eff,
-                               e.r_ref, s.hertz == "paper");
+  e.k_h_wall = physics::hertz_stiffness(
+      s.rigid_walls ? m.youngs_modulus / (1 - m.poisson_ratio * m.poisson_ratio) : e.e_eff, e.r_ref,
+      s.hertz == "paper");
   e.m_ref = m.density * (4.0 / 3.0) * units::pi * std::pow(e.r_ref, 3);
   e.tc = e.v_st > 0 ? physics::hertz_contact_time(0.5 * e.m_ref, e.k_h, e.v_st) : 0.0;
   e.tc_wall = e.v_st > 0 ? physics::hertz_contact_time(e.m_ref, e.k_h_wall, e.v_st) : 0.0;
@@ -167,10 +167,9 @@ void print_size_distribution(const Scenario& s, const Particles& p) {
   for (std::size_t k = 0; k < s.species.size(); ++k) {
     const SizeDistribution& d = s.species[k].distribution;
     if (d.kind == "mono") continue;
-    fmt::print(
-        "  species {} size distribution ({}, basis {}): diameter [m], count, number and volume fractions "
-        "realised (target)\n",
-        k, d.kind, basis_of(d));
+    fmt::print("  species {} size distribution ({}, basis {}): diameter [m], count, number and volume fractions "
+               "realised (target)\n",
+               k, d.kind, basis_of(d));
     for (const SizeBin& b : size_bins(s, k, p))
       fmt::print("    {:>10.4g} {:>10.4g} {:>9} {:>8.4f} ({:.4f}) {:>8.4f} ({:.4f})\n", 2 * b.lo, 2 * b.hi, b.count,
                  b.number, b.target_number, b.volume, b.target_volume);
@@ -258,9 +257,10 @@ void print_check(const Scenario& s) {
         own_filter ? std::string() : origin("piston.filter_resistance"), v_free, 1e3 * s.piston_start,
         (s.piston_start - e.solid_volume / (s.width * s.width * 0.6)) / v_free);
   }
-  fmt::print("  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + {} (E* here {:.3g} Pa){}\n",
-             e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights", e.e_eff,
-             e.e_eff < e.e_min ? "  WARNING: too soft" : "");
+  fmt::print(
+      "  softening bound: E* >= {:.3g} Pa for overlaps <= 1 % r under adhesion + {} (E* here {:.3g} Pa){}\n",
+      e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights", e.e_eff,
+      e.e_eff < e.e_min ? "  WARNING: too soft" : "");
   fmt::print("{}", stage_plan_text(s));
   fmt::print("dimensionless groups (PHYSICS §15; `sedem soften` shows how a softer E changes them):\n");
   print_groups(scenario_groups(s, p), nullptr);
@@ -277,9 +277,10 @@ std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) 
     if (!s.buoyancy || m.density > s.fluid_density || (k < e.count.size() && e.count[k] == 0)) continue;
     const std::string key = s.species.empty() ? "material.density" : material_key(s, k, "density");
     const std::string at = location(s, s.where.count(key) ? key : "fluid.density");
-    const std::string what = fmt::format("{}: [{}] density = {:g} kg/m^3 is {} [fluid] density = {:g} kg/m^3", at,
-                                         key.substr(0, key.rfind('.')), m.density,
-                                         m.density < s.fluid_density ? "below" : "equal to", s.fluid_density);
+    const std::string what =
+        fmt::format("{}: [{}] density = {:g} kg/m^3 is {} [fluid] density = {:g} kg/m^3", at,
+                    key.substr(0, key.rfind('.')), m.density, m.density < s.fluid_density ? "below" : "equal to",
+                    s.fluid_density);
     if (settling && m.density < s.fluid_density)
       errors.push_back(what + fmt::format(": the particles rise instead of settling (t0 = {:.3g} s < 0); expected a "
                                           "particle density above the fluid's (in kg/m^3, not g/cm^3)",
@@ -289,38 +290,33 @@ std::vector<std::string> sanity_warnings(const Scenario& s, const Particles& p) 
       warnings.push_back(what + ": the particles do not settle");
   }
   if (s.viscosity == 0 && s.g > 0 && e.drho != 0)
-    errors.push_back(
-        fmt::format("{}: [fluid] viscosity = 0: the Stokes velocity is infinite and the dt estimate "
-                    "undefined; expected a viscosity > 0 (Pa s; water: 1e-3)",
-                    location(s, "fluid.viscosity")));
+    errors.push_back(fmt::format("{}: [fluid] viscosity = 0: the Stokes velocity is infinite and the dt estimate "
+                                 "undefined; expected a viscosity > 0 (Pa s; water: 1e-3)",
+                                 location(s, "fluid.viscosity")));
   else if (!std::isfinite(e.v_st) || !std::isfinite(e.dt_estimate) || !(e.dt_estimate > 0) || std::isnan(e.t0))
-    errors.push_back(
-        fmt::format("{}: the characteristic numbers are not finite (v_St = {:g} m/s, t0 = {:g} s, dt "
-                    "estimate = {:g} s); expected finite material and fluid values",
-                    s.source_file, e.v_st, e.t0, e.dt_estimate));
+    errors.push_back(fmt::format("{}: the characteristic numbers are not finite (v_St = {:g} m/s, t0 = {:g} s, dt "
+                                 "estimate = {:g} s); expected finite material and fluid values",
+                                 s.source_file, e.v_st, e.t0, e.dt_estimate));
   if (!errors.empty()) throw InputError(errors);
 
   const double reynolds = s.viscosity > 0 ? 2 * e.r_ref * s.fluid_density * std::abs(e.v_st) / s.viscosity : 0.0;
   if (reynolds > kMaxReynolds)
-    warnings.push_back(
-        fmt::format("{}: particle Reynolds number Re = 2 r rho_f v_St / mu0 = {:.3g} > {:g} (r = {:g} "
-                    "m, v_St = {:.4g} m/s): Stokes drag (Re << 1) underestimates the drag there{}",
-                    location(s, "fluid.viscosity"), reynolds, kMaxReynolds, e.r_ref, e.v_st,
-                    reynolds > kUnitMistakeReynolds ? " (lengths in mm instead of m?)" : ""));
+    warnings.push_back(fmt::format("{}: particle Reynolds number Re = 2 r rho_f v_St / mu0 = {:.3g} > {:g} (r = {:g} "
+                                   "m, v_St = {:.4g} m/s): Stokes drag (Re << 1) underestimates the drag there{}",
+                                   location(s, "fluid.viscosity"), reynolds, kMaxReynolds, e.r_ref, e.v_st,
+                                   reynolds > kUnitMistakeReynolds ? " (lengths in mm instead of m?)" : ""));
   if (s.dt_mode == "fixed" && s.dt_value > e.dt_estimate)
-    warnings.push_back(
-        fmt::format("{}: [time_step] value = {:g} s is {:.3g} x the adaptive estimate {:.3g} s "
-                    "(collision {:.3g} s, stiffness {:.3g} s, drag {:.3g} s): contacts may blow up",
-                    location(s, "time_step.value"), s.dt_value, s.dt_value / e.dt_estimate, e.dt_estimate, e.dt_coll,
-                    e.dt_stat, e.dt_drag));
+    warnings.push_back(fmt::format("{}: [time_step] value = {:g} s is {:.3g} x the adaptive estimate {:.3g} s "
+                                   "(collision {:.3g} s, stiffness {:.3g} s, drag {:.3g} s): contacts may blow up",
+                                   location(s, "time_step.value"), s.dt_value, s.dt_value / e.dt_estimate,
+                                   e.dt_estimate, e.dt_coll, e.dt_stat, e.dt_drag));
   if (e.e_eff < e.e_min) {
     const std::string key =
         s.species.empty() ? "material.youngs_modulus" : material_key(s, e.ref_species, "youngs_modulus");
-    warnings.push_back(
-        fmt::format("{}: [{}] youngs_modulus = {:g} Pa: E* = {:.3g} Pa is below the softening bound "
-                    "{:.3g} Pa (PHYSICS §9): overlaps may exceed 1 % of r under adhesion + {}",
-                    location(s, key), key.substr(0, key.rfind('.')), e.m->youngs_modulus, e.e_eff, e.e_min,
-                    s.piston_mode != "none" ? "the piston's load" : "10 weights"));
+    warnings.push_back(fmt::format("{}: [{}] youngs_modulus = {:g} Pa: E* = {:.3g} Pa is below the softening bound "
+                                   "{:.3g} Pa (PHYSICS §9): overlaps may exceed 1 % of r under adhesion + {}",
+                                   location(s, key), key.substr(0, key.rfind('.')), e.m->youngs_modulus, e.e_eff,
+                                   e.e_min, s.piston_mode != "none" ? "the piston's load" : "10 weights"));
   }
   return warnings;
 }

@@ -36,15 +36,6 @@ enum StepFlags : int { kOutputDue = 1, kCheckpointDue = 2, kStopDue = 4, kStageD
 // Where a run steps: its own System (serial), or this rank's share of it under a decomposition (MPI processes or
 // threads). In the latter case the RunLoop's System is rank 0's full copy, refreshed from a gather whenever an output
 // or a checkpoint is due.
-// Before a checkpoint is written (collective in a distributed run, where every rank calls it and rank 0 then writes):
-// the stepping System's buffers, which the next step sizes anew, go back to the system, so that the checkpoint's own
-// memory (HDF5's) comes in their place rather than on top. Results unchanged.
-void before_checkpoint(System& live, parallel::RankDomain* domain);
-
-// After the last step and the distributed run's last collective (collective too, then): the stepping System's
-// buffers, and in a distributed run its share of the state, go back to the system before the final outputs.
-void finished(System& live, parallel::RankDomain* domain);
-
 struct Engine {
   System* local = nullptr;                 // null: the RunLoop's System steps
   parallel::RankDomain* domain = nullptr;  // null: a serial run
@@ -62,6 +53,15 @@ struct Engine {
   // At the end of a run (collective): summary.json's block on the ranks; null in a serial run.
   nlohmann::ordered_json rank_summary(double imbalance) const;
 };
+
+// Before a checkpoint is written (collective in a distributed run, where every rank calls it and rank 0 then writes):
+// the stepping System's buffers, which the next step sizes anew, go back to the system, so that the checkpoint's own
+// memory (HDF5's) comes in their place rather than on top. Results unchanged.
+void before_checkpoint(System& live, parallel::RankDomain* domain);
+
+// After the last step and the distributed run's last collective (collective too, then): the stepping System's
+// buffers, and in a distributed run its share of the state, go back to the system before the final outputs.
+void finished(System& live, parallel::RankDomain* domain);
 
 // Runs `full` (the whole system, on every rank) over the ranks of MPI_COMM_WORLD, over options.ranks threads of this
 // process (each with its own copy of `full`), or serially.

@@ -118,8 +118,8 @@ TEST_F(Cli, RunWritesEveryOutput) {
 // the build directory was configured: a build after a new commit must not stamp the old one into its results.
 TEST_F(Cli, VersionNamesTheCommitItWasBuiltFrom) {
   const fs::path head = dir_ / "head.txt";
-  const std::string git =
-      "git -C '" + std::string(SEDEM_SOURCE_DIR) + "' rev-parse --short HEAD > '" + head.string() + "' 2>/dev/null";
+  const std::string git = "git -C '" + std::string(SEDEM_SOURCE_DIR) + "' rev-parse --short HEAD > '" +
+                          head.string() + "' 2>/dev/null";
   if (std::system(git.c_str()) != 0) GTEST_SKIP() << "not a git checkout: the binary says \"unknown\"";
   std::string commit = read(head);
   commit.erase(commit.find_last_not_of(" \n") + 1);
@@ -168,8 +168,8 @@ TEST_F(Cli, RunAndCheckPrintTheSanityWarningsOnce) {
             std::string::npos)
       << c.output;
   const fs::path out = dir_ / "fixed";
-  const auto r =
-      sedem("run " + scenario_.string() + fixed + " --set run.duration=1e-3 --quiet --output " + out.string());
+  const auto r = sedem("run " + scenario_.string() + fixed + " --set run.duration=1e-3 --quiet --output " +
+                       out.string());
   const std::string warning = "[time_step] value = 0.0001 s is ";
   const auto first = r.output.find(warning);
   ASSERT_NE(first, std::string::npos) << r.output;
