@@ -210,7 +210,9 @@ class RunLoop {
         last_checkpoint = now;
         checkpoint_every = running().checkpoint_interval;
       }
-      if (flags != 0) engine_.release(sys_);  // a distributed run's view holds the whole state only for its outputs
+      // A distributed run's view holds the whole state only for its outputs, once every stage has begun (a stage's
+      // reconfigure reads the view's particles: a stage at a time begins before any gather of its step).
+      if (flags != 0 && plan_.index() >= plan_.count()) engine_.release(sys_);
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= running().progress_interval) {
         const double steps_per_s = static_cast<double>(live.steps() - last_steps) / since;
