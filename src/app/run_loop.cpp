@@ -210,8 +210,7 @@ class RunLoop {
         last_checkpoint = now;
         checkpoint_every = running().checkpoint_interval;
       }
-      // A distributed run's view holds the whole state only for its outputs, once every stage has begun (a stage's
-      // reconfigure reads the view's particles: a stage at a time begins before any gather of its step).
+      // The view of a distributed run is freed until the next output, once every stage has begun (begin_stage).
       if (flags != 0 && plan_.index() >= plan_.count()) engine_.release(sys_);
       const double since = std::chrono::duration<double>(now - last_progress).count();
       if (!options_.quiet && since >= running().progress_interval) {
@@ -339,7 +338,7 @@ class RunLoop {
   // The stage scenario running (intervals, the outlet pressure): the base scenario without stages.
   const Scenario& running() const { return plan_.current(); }
 
-  // The next stage, on the stepping System (and rank 0's copy in a distributed run); logged.
+  // The next stage, on the stepping System and rank 0's copy (which reads its particles: kept until the last one).
   void begin_stage(System& live) {
     const std::string line = plan_.begin_next(live, live_ == &sys_ ? nullptr : &sys_);
     if (!options_.quiet) fmt::print(stderr, "sedem: {}\n", line);
