@@ -78,6 +78,7 @@ int follow(const Scenario& s, System& local, parallel::RankDomain& domain, const
   }
   domain.stats(local.live_state(), local.phase_times());
   finished(local, &domain);
+  if (signals) signals->keep();  // as rank 0's finished run (run_loop.hpp)
   return 0;
 }
 

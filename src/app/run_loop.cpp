@@ -143,9 +143,9 @@ class RunLoop {
     auto wall_now = [&] {
       return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     };
-    const StopSignalScope signals;  // through the final outputs too (below)
-    release_free_memory();          // the setup's and the first outputs' temporaries
-    System& live = *live_;          // the stepping system (this rank's share in a distributed run)
+    StopSignalScope signals;  // through the final outputs too (below), and kept once they are complete
+    release_free_memory();    // the setup's and the first outputs' temporaries
+    System& live = *live_;    // the stepping system (this rank's share in a distributed run)
     const std::size_t n = sys_.particles().size();
     const std::int64_t steps_before = live.steps();
     auto last_progress = std::chrono::steady_clock::now(), last_checkpoint = last_progress;
@@ -154,8 +154,7 @@ class RunLoop {
     // A resumed run already has its checkpoint; a fresh one writes its first early.
     double checkpoint_every = record_.exists ? running().checkpoint_interval
                                              : std::min(kFirstCheckpointSeconds, running().checkpoint_interval);
-    // The team size by measurement (parallel/thread_tuner.hpp) unless fixed; a distributed run keeps its ranks' size
-    // (one rank's probe would slow every rank's step and mislead the others).
+    // The team size by measurement (parallel/thread_tuner.hpp) unless fixed or distributed (a probe would slow all).
     std::optional<parallel::ThreadTuner> tuner;
     if (!options_.fixed_threads && engine_.ranks() == 1 && parallel::threads() > 1) tuner.emplace(parallel::threads());
     struct TeamSize {  // the run's own size again on every way out of the loop (an end, a stop, a fault)
@@ -257,6 +256,7 @@ class RunLoop {
     if (stop_signal() != 0)
       fmt::print(stderr, "sedem: {} during the final outputs: they were completed, and the run is finished\n",
                  stopped_by(stop_signal()));
+    signals.keep();
     return 0;
   }
 

@@ -33,16 +33,22 @@ struct StopSignals {
 StopSignals catch_stop_signals();
 int stop_signal();
 void release_stop_signals(const StopSignals& previous);
-// Catches them for its lifetime, and puts the previous handlers back on every way out (a return, an exception).
+// Catches them for its lifetime, and puts the previous handlers back on every way out (a return, an exception),
+// except after keep(): a finished run keeps catching them until the process exits, so that a stop signal between its
+// last output and the exit (a scheduler's SIGTERM) does not turn a complete run into one killed (status 143).
 class StopSignalScope {
  public:
   StopSignalScope() : previous_(catch_stop_signals()) {}
-  ~StopSignalScope() { release_stop_signals(previous_); }
+  ~StopSignalScope() {
+    if (!kept_) release_stop_signals(previous_);
+  }
   StopSignalScope(const StopSignalScope&) = delete;
   StopSignalScope& operator=(const StopSignalScope&) = delete;
+  void keep() { kept_ = true; }
 
  private:
   StopSignals previous_;
+  bool kept_ = false;
 };
 
 }  // namespace sedem::app
