@@ -201,12 +201,8 @@ void before_checkpoint(System& live, parallel::RankDomain* domain) {
 }
 
 void finished(System& live, parallel::RankDomain* domain) {
-  live.release_buffers();
-  if (domain) {
-    live.release_state();  // the share: rank 0's view holds the whole state now
-    domain->barrier();
-  }
-  release_free_memory();
+  if (domain) live.release_state();  // the share: rank 0's view holds the whole state now
+  before_checkpoint(live, domain);   // and the buffers, on every rank before rank 0's final outputs
 }
 
 void Engine::release(System& view) const {

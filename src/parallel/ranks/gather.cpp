@@ -128,17 +128,21 @@ bool RankDomain::gather(const State& s, State& st) {
   }
   std::vector<std::int64_t>().swap(all_partners);
   std::vector<std::uint32_t>().swap(all_lengths);
-  Particles::for_each_field([&](const char*, auto f, unsigned roles) {
-    if (!(roles & Particles::kEvolving) || !Particles::present(roles, rotation_)) return;
-    using T = value_of<decltype(p.*f)>;
+  // One value of each owned particle, value(i), into rank 0's array `to` at the particle's id (sized there if it was
+  // freed between outputs: System::release_gathered).
+  auto by_id = [&](auto value, auto& to) {
+    using T = value_of<decltype(to)>;
     std::vector<T> mine, all;
     mine.reserve(owned.size());
-    for (std::size_t i : owned) mine.push_back((p.*f)[i]);
+    for (std::size_t i : owned) mine.push_back(value(i));
     parallel::gather(comm_, mine, all, false);
     if (!root) return;
-    auto& to = st.particles.*f;
-    if (to.size() != n) to.assign(n, T{});  // freed between outputs (System::release_gathered)
+    if (to.size() != n) to.assign(n, T{});
     for (std::size_t u = 0; u < n; ++u) to[all_ids[u]] = all[u];
+  };
+  Particles::for_each_field([&](const char*, auto f, unsigned roles) {
+    if ((roles & Particles::kEvolving) && Particles::present(roles, rotation_))
+      by_id([&](std::size_t i) { return (p.*f)[i]; }, st.particles.*f);
   });
   if (root) st.history.assign(st.pairs.pair_count, true, rotation_);
   History::for_each_field([&](const char*, auto f, History::Parity) {
@@ -156,13 +160,7 @@ bool RankDomain::gather(const State& s, State& st) {
   for (int w = 0; w < kWallCount; ++w) {
     if (root) walls[w].assign_like(wall_layout_[w], n);
     History::for_each_field([&](const char*, auto f, History::Parity) {
-      if ((wall_layout_[w].*f).empty()) return;
-      using T = value_of<decltype(walls[w].*f)>;
-      std::vector<T> mine, all;
-      for (std::size_t i : owned) mine.push_back(s.walls[w].value(f, i));
-      parallel::gather(comm_, mine, all, false);
-      if (root)
-        for (std::size_t u = 0; u < n; ++u) (walls[w].*f)[all_ids[u]] = all[u];
+      if (!(wall_layout_[w].*f).empty()) by_id([&](std::size_t i) { return s.walls[w].value(f, i); }, walls[w].*f);
     });
   }
   if (!root) return false;
